@@ -1,0 +1,115 @@
+//! The initial state: static equilibrium of the stuck blade at t = 0 (the paper starts in stick
+//! but gives no state). The blade is pressed onto the glass quasi-statically, h_d growing from 0,
+//! with the tip held where it first touched (θ = φ = −θ0); where the static bound |f| ≤ μ_max N
+//! would be exceeded the tip slides with |f| = μ_max N. See MODEL.md.
+
+use crate::error::SolveError;
+use crate::linalg::solve;
+use crate::mode::Contact;
+use crate::model::Model;
+use crate::params::Params;
+
+/// The static state reached at full compression.
+#[derive(Clone, Copy, Debug)]
+pub struct Equilibrium {
+    pub theta: f64,
+    pub phi: f64,
+    pub n: f64,
+    pub f: f64,
+    /// Tip position v3 (Eq. 6), the α of the stick state that follows.
+    pub v3: f64,
+    pub contact: Contact,
+}
+
+/// Number of continuation steps in h_d.
+const LOAD_STEPS: usize = 16;
+/// Newton iterations allowed per load step.
+const NEWTON_MAX: usize = 30;
+
+/// Residuals of the static equations at (θ, φ, N, f): Eqs. 2-4 at rest with ÿ = 0 (scaled to
+/// O(1)), and either the stuck tip v3 = α or the sliding condition f = `slide` μ_max N.
+fn residual(m: &Model, z: &[f64; 4], alpha: f64, slide: Option<f64>) -> [f64; 4] {
+    let [th, ph, n, f] = *z;
+    let contact = Contact::of(th + m.p.theta0(), m.theta_c);
+    let (rw, _, [v3, _, _]) = m.rows_with_holder(contact, [0.0, 0.0, 0.0], &[th, 0.0, ph, 0.0]);
+    let fs = m.p.k0 * m.p.l0;
+    let ms = fs * m.p.l1;
+    let last = match slide {
+        None => (v3 - alpha) / m.p.l1,
+        Some(s) => (f - s * m.mu_max * n) / fs,
+    };
+    [
+        (rw.r[0] + rw.n[0] * n + rw.q[0] * f) / fs,
+        (rw.r[1] + rw.n[1] * n + rw.q[1] * f) / ms,
+        (rw.r[2] + rw.n[2] * n + rw.q[2] * f) / ms,
+        last,
+    ]
+}
+
+fn newton(m: &Model, z: &mut [f64; 4], alpha: f64, slide: Option<f64>) -> Result<(), SolveError> {
+    let scale = [1.0, 1.0, m.p.k0 * m.p.l0, m.p.k0 * m.p.l0];
+    for _ in 0..NEWTON_MAX {
+        let r = residual(m, z, alpha, slide);
+        if r.iter().all(|v| v.abs() < 1e-14) {
+            return Ok(());
+        }
+        let mut jac = [[0.0; 4]; 4];
+        for j in 0..4 {
+            let d = 1e-7 * scale[j];
+            let (mut zp, mut zm) = (*z, *z);
+            zp[j] += d;
+            zm[j] -= d;
+            let (rp, rm) = (residual(m, &zp, alpha, slide), residual(m, &zm, alpha, slide));
+            for i in 0..4 {
+                jac[i][j] = (rp[i] - rm[i]) / (2.0 * d);
+            }
+        }
+        let dz = solve(jac, r.map(|v| -v))
+            .ok_or_else(|| SolveError::InitialState { reason: "singular Jacobian of the static equations".into() })?;
+        for i in 0..4 {
+            z[i] += dz[i];
+        }
+        if !z.iter().all(|v| v.is_finite()) {
+            break;
+        }
+    }
+    let r = residual(m, z, alpha, slide);
+    if r.iter().all(|v| v.abs() < 1e-10) {
+        Ok(())
+    } else {
+        Err(SolveError::InitialState { reason: format!("Newton did not converge (residual {r:?})") })
+    }
+}
+
+/// Presses the blade onto the glass and returns the static equilibrium at h_d.
+pub fn press(p: &Params) -> Result<Equilibrium, SolveError> {
+    let th0 = p.theta0();
+    let mut z = [-th0, -th0, 0.0, 0.0];
+    // First contact (h_d = 0, links along the global vertical): v3 of Eq. 6 at y = 0.
+    let mut alpha = -(p.l0 + p.l1 + p.l2) * th0.sin();
+    let mut model = Model::new(p);
+    for step in 1..=LOAD_STEPS {
+        let mut q = p.clone();
+        q.h_d = p.h_d * step as f64 / LOAD_STEPS as f64;
+        model = Model::new(&q);
+        let guess = z;
+        newton(&model, &mut z, alpha, None)?;
+        if z[3].abs() > model.mu_max * z[2] {
+            // The tip cannot stay: it slides until the friction is at its bound.
+            let s = z[3].signum();
+            z = guess;
+            newton(&model, &mut z, alpha, Some(s))?;
+            alpha = residual_v3(&model, &z);
+        }
+    }
+    let [theta, phi, n, f] = z;
+    if n <= 0.0 {
+        return Err(SolveError::InitialState { reason: format!("normal force N = {n:e} N is not positive") });
+    }
+    Ok(Equilibrium { theta, phi, n, f, v3: residual_v3(&model, &z), contact: Contact::of(theta + th0, model.theta_c) })
+}
+
+fn residual_v3(m: &Model, z: &[f64; 4]) -> f64 {
+    let (_, _, [v3, _, _]) = m.rows_with_holder(Contact::Free, [0.0, 0.0, 0.0], &[z[0], 0.0, z[1], 0.0]);
+    v3
+}

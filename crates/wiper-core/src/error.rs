@@ -1,0 +1,57 @@
+//! Errors of the model crate: bad input ([`ParamError`]) and numerical failure of a run
+//! ([`SolveError`]), each carrying where it happened.
+
+use crate::mode::Mode;
+use thiserror::Error;
+
+/// Invalid parameters or solver options; the message names the field and its allowed range.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum ParamError {
+    #[error("unknown parameter `{name}`{}", suggestion.as_ref().map(|s| format!(" (did you mean `{s}`?)")).unwrap_or_default())]
+    Unknown { name: String, suggestion: Option<String> },
+    #[error("parameter `{name}` = {value} is outside its allowed range {range} {unit}")]
+    OutOfRange { name: &'static str, value: f64, range: String, unit: &'static str },
+    #[error("parameter `{name}` = {value} must lie in {range}: {why}")]
+    Relation { name: &'static str, value: f64, range: String, why: &'static str },
+    #[error("solver option `{name}` = {value} is outside its allowed range {range}")]
+    Option { name: &'static str, value: f64, range: &'static str },
+}
+
+/// A run that could not be completed numerically.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum SolveError {
+    #[error("step size underflow at t = {t} s in state {mode}: h = {h:e} s")]
+    StepSizeTooSmall { t: f64, h: f64, mode: Mode },
+    #[error("singular {what} system at t = {t} s in state {mode}")]
+    Singular { t: f64, mode: Mode, what: &'static str },
+    #[error("non-finite state at t = {t} s in state {mode}")]
+    NonFinite { t: f64, mode: Mode },
+    #[error("more than {max} steps before t = {t} s")]
+    TooManySteps { t: f64, max: u64 },
+    #[error("more than {max} events before t = {t} s")]
+    TooManyEvents { t: f64, max: u64 },
+    #[error("state switched {count} times at t = {t} s without settling (last state {mode})")]
+    Chattering { t: f64, count: u32, mode: Mode },
+    #[error(
+        "no consistent friction state at t = {t} s: stick needs |f| = {f_needed:e} N > μ_max N = {f_max:e} N, and slip in either direction decelerates to rest"
+    )]
+    InconsistentFriction { t: f64, f_needed: f64, f_max: f64 },
+    #[error("no static equilibrium of the stuck blade at t = 0: {reason}")]
+    InitialState { reason: String },
+}
+
+impl SolveError {
+    /// A short machine-readable kind, for the `error_kind` result column.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            SolveError::StepSizeTooSmall { .. } => "step_size_too_small",
+            SolveError::Singular { .. } => "singular",
+            SolveError::NonFinite { .. } => "non_finite",
+            SolveError::TooManySteps { .. } => "too_many_steps",
+            SolveError::TooManyEvents { .. } => "too_many_events",
+            SolveError::Chattering { .. } => "chattering",
+            SolveError::InconsistentFriction { .. } => "inconsistent_friction",
+            SolveError::InitialState { .. } => "initial_state",
+        }
+    }
+}

@@ -1,0 +1,74 @@
+//! The slack-variable method of Section 4.1 (Eqs. 52-55; Hénon 1982): with s = R(t, x) as the
+//! independent variable, dt/ds = 1/Ṙ and dx/ds = ẋ/Ṙ, so one Runge-Kutta step of size Δs = −R
+//! lands on the event surface R = 0. Repeating it from the landed point drives R to round-off.
+
+use super::dopri5;
+
+/// Result of landing on a surface.
+#[derive(Clone, Copy, Debug)]
+pub struct Landing {
+    pub t: f64,
+    pub x: [f64; 4],
+    /// R at the landed point.
+    pub r: f64,
+    /// Number of slack steps taken.
+    pub iterations: u32,
+}
+
+/// Lands on R = 0 from `(t, x)`. `flow(t, x)` returns `(ẋ, R, Ṙ)` (Ṙ along the flow).
+/// Stops when |R| ≤ `tol` or when a step no longer reduces |R|; `None` if Ṙ vanishes or the
+/// first step fails, in which case the caller keeps its dense-output estimate.
+pub fn land<E>(
+    flow: &impl Fn(f64, &[f64; 4]) -> Result<([f64; 4], f64, f64), E>,
+    t: f64,
+    x: &[f64; 4],
+    tol: f64,
+    max_iter: u32,
+) -> Result<Option<Landing>, E> {
+    let (_, r0, _) = flow(t, x)?;
+    let mut best = Landing { t, x: *x, r: r0, iterations: 0 };
+    // Augmented state z = (t, x) with s as independent variable, Eq. 55.
+    let mut rhs = |_s: f64, z: &[f64; 5]| -> Result<[f64; 5], E> {
+        let x = [z[1], z[2], z[3], z[4]];
+        let (xd, _, rd) = flow(z[0], &x)?;
+        let inv = 1.0 / rd;
+        Ok([inv, xd[0] * inv, xd[1] * inv, xd[2] * inv, xd[3] * inv])
+    };
+    for it in 1..=max_iter {
+        if best.r.abs() <= tol {
+            break;
+        }
+        let z0 = [best.t, best.x[0], best.x[1], best.x[2], best.x[3]];
+        let k1 = rhs(best.r, &z0)?;
+        if !k1.iter().all(|v| v.is_finite()) {
+            return Ok(if it == 1 { None } else { Some(best) });
+        }
+        let st = dopri5::step(&mut rhs, best.r, &z0, &k1, -best.r)?;
+        let z = st.y1;
+        if !z.iter().all(|v| v.is_finite()) {
+            break;
+        }
+        let xn = [z[1], z[2], z[3], z[4]];
+        let (_, rn, _) = flow(z[0], &xn)?;
+        if rn.abs() >= best.r.abs() {
+            break;
+        }
+        best = Landing { t: z[0], x: xn, r: rn, iterations: it };
+    }
+    Ok(Some(best))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lands_on_the_zero_of_cos_to_round_off() {
+        // x = (cos t, -sin t, 0, 0); R = x0 = cos t vanishes at t = π/2.
+        let flow = |t: f64, x: &[f64; 4]| -> Result<_, ()> { Ok(([x[1], -x[0], 0.0, 0.0], x[0], x[1] + 0.0 * t)) };
+        let t0 = 1.3;
+        let l = land(&flow, t0, &[t0.cos(), -t0.sin(), 0.0, 0.0], 1e-15, 4).unwrap().unwrap();
+        assert!((l.t - std::f64::consts::FRAC_PI_2).abs() < 1e-13, "t = {}", l.t);
+        assert!(l.r.abs() < 1e-15);
+    }
+}

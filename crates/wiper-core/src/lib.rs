@@ -1,0 +1,26 @@
+//! wiper-core: the two-link wiper-blade model of "Dynamic Analysis of a Wiper Blade in
+//! Consideration of Attack Angle and Clarification of the Jumping Phenomenon", solved with an
+//! adaptive Dormand-Prince 5(4) integrator and exact (slack-variable) location of every state
+//! transition. Pure and deterministic: no I/O, no threads. See `MODEL.md` for the equations as
+//! implemented and every deviation from the print.
+
+pub mod equilibrium;
+pub mod error;
+pub mod events;
+pub mod friction;
+pub mod integrate;
+pub mod linalg;
+pub mod mode;
+pub mod model;
+pub mod options;
+pub mod params;
+pub mod real;
+pub mod simulate;
+pub mod summary;
+
+pub use error::{ParamError, SolveError};
+pub use mode::{Contact, Friction, Mode};
+pub use options::SolverOptions;
+pub use params::{PARAMS, ParamInfo, Params, Range, closest_name, param_info};
+pub use simulate::{Event, EventKind, Run, TracePoint, simulate};
+pub use summary::{Status, Summary};

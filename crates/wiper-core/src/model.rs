@@ -1,0 +1,212 @@
+//! The equations of motion: geometry and tip kinematics (Eqs. 6-7, A10-A20), restoring moment
+//! (Eq. 1), the three balance equations (Eqs. 2-4), the slip system (Eqs. 18-45) and the stick
+//! system (Eqs. 46-51, Appendix B), all in SI units and generic over the scalar type.
+//!
+//! State `x = [θ, θ̇, φ, φ̇]` (rad, rad/s); time `t` in s.
+
+use crate::error::SolveError;
+use crate::friction;
+use crate::linalg::solve;
+use crate::mode::{Contact, Friction, Mode};
+use crate::params::Params;
+use crate::real::Real;
+
+/// Constants of one parameter set, precomputed for the right-hand side.
+#[derive(Clone, Debug)]
+pub struct Model {
+    pub p: Params,
+    /// sin θ0, cos θ0, tan θ0.
+    pub s0: f64,
+    pub c0: f64,
+    pub tan0: f64,
+    /// Total mass m0 + m1 + m2 (kg).
+    pub m_tot: f64,
+    /// m1 l_g1 + m2 l1 (kg m), m_e of Eq. 17 before scaling.
+    pub m_e: f64,
+    /// Distance C from the origin to the glass, Eq. A10 (m).
+    pub c_dist: f64,
+    /// θ_c (rad).
+    pub theta_c: f64,
+    /// μ_max = A + E, Eq. 9.
+    pub mu_max: f64,
+    /// Baumgarte coefficients in SI: β1/T (1/s), β2/T² (1/s²), T from Eq. 17.
+    pub beta1_si: f64,
+    pub beta2_si: f64,
+}
+
+/// Coefficients of Eqs. 2-4 at one state: row i reads
+/// `a[i][0] θ̈ + a[i][1] φ̈ = r[i] + n[i] N + q[i] f`.
+#[derive(Clone, Copy, Debug)]
+pub struct Rows<T> {
+    pub a: [[T; 2]; 3],
+    pub r: [T; 3],
+    pub n: [T; 3],
+    pub q: [T; 3],
+}
+
+/// Everything the solver needs at one state: derivative, forces and tip kinematics.
+#[derive(Clone, Copy, Debug)]
+pub struct Eval<T> {
+    /// dx/dt = [θ̇, θ̈, φ̇, φ̈].
+    pub xdot: [T; 4],
+    /// Normal force N on the tip (N); the blade jumps when it turns negative.
+    pub n: T,
+    /// Friction force f on the tip along y (N): −μ_d N in slip (Eq. 11), the constraint force in stick.
+    pub f: T,
+    /// Tip position v3 (Eq. 6, m), velocity v̇3 (Eq. 7, m/s), acceleration v̈3 (Eq. 57, m/s²).
+    pub v3: T,
+    pub v3d: T,
+    pub v3dd: T,
+}
+
+impl Model {
+    pub fn new(p: &Params) -> Self {
+        let th0 = p.theta0();
+        let ts = p.time_scale();
+        Model {
+            s0: th0.sin(),
+            c0: th0.cos(),
+            tan0: th0.tan(),
+            m_tot: p.m0 + p.m1 + p.m2,
+            m_e: p.m1 * p.l_g1 + p.m2 * p.l1,
+            c_dist: (p.l0 + p.l1 + p.l2 - p.h_d) * th0.cos(),
+            theta_c: p.theta_c(),
+            mu_max: p.mu_max(),
+            beta1_si: p.beta1 / ts,
+            beta2_si: p.beta2 / (ts * ts),
+            p: p.clone(),
+        }
+    }
+
+    /// Restoring moment M_k1 of the first link on the given branch of Eq. 1 (N m).
+    /// The branch is the integrator's discrete state, so the moment is smooth within a step.
+    #[inline]
+    pub fn m_k1<T: Real>(&self, contact: Contact, theta: T) -> T {
+        let p = &self.p;
+        let rel = theta + T::c(self.p.theta0());
+        match contact {
+            Contact::Free => -T::c(p.k11) * rel,
+            Contact::Plus => -T::c(p.k12) * rel + T::c((p.k12 - p.k11) * self.theta_c),
+            Contact::Minus => -T::c(p.k12) * rel - T::c((p.k12 - p.k11) * self.theta_c),
+        }
+    }
+
+    /// Holder position y (Eq. A14) and its first two derivatives at time t.
+    #[inline]
+    pub fn holder<T: Real>(&self, t: T) -> [T; 3] {
+        let (s, c) = (T::c(self.p.omega) * t).sin_cos();
+        let a = self.p.amplitude;
+        let w = self.p.omega;
+        [T::c(a) - T::c(a) * c, T::c(a * w) * s, T::c(a * w * w) * c]
+    }
+
+    /// The coefficients of Eqs. 2, 3 (corrected) and 4, and the tip kinematics Eqs. 6, 7.
+    #[inline]
+    pub fn rows<T: Real>(&self, contact: Contact, t: T, x: &[T; 4]) -> (Rows<T>, [T; 2], [T; 3]) {
+        self.rows_with_holder(contact, self.holder(t), x)
+    }
+
+    /// [`Model::rows`] with the holder position, velocity and acceleration `[y, ẏ, ÿ]` given.
+    #[inline]
+    pub fn rows_with_holder<T: Real>(&self, contact: Contact, holder: [T; 3], x: &[T; 4]) -> (Rows<T>, [T; 2], [T; 3]) {
+        let p = &self.p;
+        let k = T::c;
+        let [th, thd, ph, phd] = *x;
+        let (st, ct) = th.sin_cos();
+        let (sp, cp) = ph.sin_cos();
+        let (s0, c0) = (k(self.s0), k(self.c0));
+        // sin/cos of θ+θ0, φ+θ0, φ−θ by the addition theorems (no further trig calls).
+        let s_t = st * c0 + ct * s0;
+        let c_t = ct * c0 - st * s0;
+        let s_p = sp * c0 + cp * s0;
+        let c_p = cp * c0 - sp * s0;
+        let s_pt = sp * ct - cp * st;
+        let c_pt = cp * ct + sp * st;
+        let inv_c0 = k(1.0 / self.c0);
+        let [y, yd, ydd] = holder;
+        let (m0, m1, m2, mt, me) = (p.m0, p.m1, p.m2, self.m_tot, self.m_e);
+        let (l1, l2, lg1, lg2) = (p.l1, p.l2, p.l_g1, p.l_g2);
+        let thd2 = thd * thd;
+        let phd2 = phd * phd;
+        // Spring compression change Δl (A11) and its rate (A13).
+        let dl = k(l1) * (k(1.0) - ct * inv_c0) + k(l2) * (k(1.0) - cp * inv_c0) - k(p.h_d);
+        let dl_dot = (thd * k(l1) * st + phd * k(l2) * sp) * inv_c0;
+        // Eq. 2: the head along its free (global vertical) direction, F0 eliminated.
+        let a1 = [
+            -k((m0 + m1) * l1) * st * inv_c0 + k(m1 * lg1) * s_t + k(m2 * l1 * self.tan0) * c_t,
+            -k(mt * l2) * sp * inv_c0 + k(m2 * lg2) * s_p,
+        ];
+        let r1 = thd2 * (k((m0 + m1) * l1) * ct * inv_c0 - k(m1 * lg1) * c_t + k(m2 * l1 * self.tan0) * s_t)
+            + phd2 * (k(mt * l2) * cp * inv_c0 - k(m2 * lg2) * c_p)
+            + k(p.k0) * dl
+            + k(p.c0) * dl_dot
+            - k(mt * self.s0) * ydd;
+        // Eq. 3 (its φ̈ coefficient with l_g2, not the printed l_g1: see MODEL.md).
+        let a2 = [
+            -k(m1 * l1 * lg1) * st * s_t * inv_c0 + k(m2 * l1 * l1) * ct * c_t * inv_c0 + k(m1 * lg1 * lg1 + p.i1),
+            k(m2 * l1 * lg2) * c_pt - k(me * l2) * sp * s_t * inv_c0,
+        ];
+        let r2 = thd2 * (k(me * l1) * ct * s_t * inv_c0)
+            + phd2 * (k(me * l2) * cp * s_t * inv_c0 + k(m2 * l1 * lg2) * s_pt)
+            + self.m_k1(contact, th)
+            - k(p.c1) * thd
+            + k(p.k2) * (ph - th)
+            + k(p.c2) * (phd - thd)
+            - k(me) * ct * ydd;
+        // Eq. 4: rotation of the second link.
+        let a3 =
+            [k(m2 * l1 * lg2) * cp * c_t * inv_c0, -k(m2 * l2 * lg2) * sp * s_p * inv_c0 + k(m2 * lg2 * lg2 + p.i2)];
+        let r3 = thd2 * (k(m2 * l1 * lg2) * cp * s_t * inv_c0) + phd2 * (k(m2 * l2 * lg2) * cp * s_p * inv_c0)
+            - k(p.k2) * (ph - th)
+            - k(p.c2) * (phd - thd)
+            - k(m2 * lg2) * cp * ydd;
+        let rows =
+            Rows { a: [a1, a2, a3], r: [r1, r2, r3], n: [c0, k(l1) * st, k(l2) * sp], q: [s0, k(l1) * ct, k(l2) * cp] };
+        // Tip kinematics: v3 (Eq. 6), v̇3 (Eq. 7); and the v̈3 coefficients of Eq. 57.
+        let v3 = y - (k(self.c_dist) - k(l1) * ct - k(l2) * cp) * k(self.tan0) + k(l1) * st + k(l2) * sp;
+        let b41 = k(l1) * c_t * inv_c0;
+        let b42 = k(l2) * c_p * inv_c0;
+        let v3d = yd + thd * b41 + phd * b42;
+        // v̈3 = b41 θ̈ + b42 φ̈ + v3dd_rest (Eq. 57).
+        let v3dd_rest = ydd - (thd2 * k(l1) * s_t + phd2 * k(l2) * s_p) * inv_c0;
+        (rows, [b41, b42], [v3, v3d, v3dd_rest])
+    }
+
+    /// Evaluates the right-hand side, forces and tip kinematics in the given state.
+    /// `alpha` is the stuck tip position α of Eq. 46 (used in stick only).
+    pub fn eval<T: Real>(&self, mode: Mode, alpha: f64, t: T, x: &[T; 4]) -> Result<Eval<T>, SolveError> {
+        let (rw, [b41, b42], [v3, v3d, v3dd_rest]) = self.rows(mode.contact, t, x);
+        let singular = |what| SolveError::Singular { t: t.re(), mode, what };
+        let (thdd, phdd, n, f) = match mode.friction {
+            Friction::Slip { dir } => {
+                // Eqs. 18-20 with f = −μ_d N (Eq. 11): unknowns θ̈, φ̈, N, solved without the
+                // division by l2 G2 of Eqs. 33-44 (which vanishes when tan φ = μ_d).
+                let mu = friction::mu_dynamic(&self.p, dir, v3d);
+                let a: [[T; 3]; 3] = std::array::from_fn(|i| [rw.a[i][0], rw.a[i][1], -(rw.n[i] - mu * rw.q[i])]);
+                let [thdd, phdd, n] = solve(a, rw.r).ok_or_else(|| singular("slip"))?;
+                (thdd, phdd, n, -mu * n)
+            }
+            Friction::Stick => {
+                // Eq. 49 with unknowns θ̈, φ̈, N, f (the print's Ṅ is a typo), rows A21-A38.
+                let phi = v3 - T::c(alpha);
+                // Φ̈ + β1 Φ̇ + β2 Φ = 0 (Eq. 47) with Φ̈ = b41 θ̈ + b42 φ̈ + v3dd_rest (Eq. 57): Q4 of A38.
+                let q4 = -v3dd_rest - T::c(self.beta1_si) * v3d - T::c(self.beta2_si) * phi;
+                let z = T::c(0.0);
+                let a = [
+                    [rw.a[0][0], rw.a[0][1], -rw.n[0], -rw.q[0]],
+                    [rw.a[1][0], rw.a[1][1], -rw.n[1], -rw.q[1]],
+                    [rw.a[2][0], rw.a[2][1], -rw.n[2], -rw.q[2]],
+                    [b41, b42, z, z],
+                ];
+                let [thdd, phdd, n, f] = solve(a, [rw.r[0], rw.r[1], rw.r[2], q4]).ok_or_else(|| singular("stick"))?;
+                (thdd, phdd, n, f)
+            }
+        };
+        let v3dd = b41 * thdd + b42 * phdd + v3dd_rest;
+        let out = Eval { xdot: [x[1], thdd, x[3], phdd], n, f, v3, v3d, v3dd };
+        if !(thdd.re().is_finite() && phdd.re().is_finite() && n.re().is_finite()) {
+            return Err(SolveError::NonFinite { t: t.re(), mode });
+        }
+        Ok(out)
+    }
+}

@@ -1,0 +1,48 @@
+//! Solver options, kept apart from the physical parameters.
+
+use crate::error::ParamError;
+
+/// Tolerances and limits of the integrator.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SolverOptions {
+    /// Relative tolerance of the local error (default 1e-8, allowed [1e-14, 1e-2]).
+    pub rtol: f64,
+    /// Absolute tolerance on the angles θ, φ in rad (default 1e-10, allowed (0, 1e-2]); the rates
+    /// θ̇, φ̇ use atol/T with T the time scale of Eq. 17.
+    pub atol: f64,
+    /// Largest step (s); `None` for period/200.
+    pub h_max: Option<f64>,
+    /// Largest number of accepted plus rejected steps (default 5,000,000).
+    pub max_steps: u64,
+    /// Largest number of events (default 1,000,000).
+    pub max_events: u64,
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        SolverOptions { rtol: 1e-8, atol: 1e-10, h_max: None, max_steps: 5_000_000, max_events: 1_000_000 }
+    }
+}
+
+impl SolverOptions {
+    /// Checks each option against its range.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let bad = |name, value, range| Err(ParamError::Option { name, value, range });
+        if !(self.rtol >= 1e-14 && self.rtol <= 1e-2) {
+            return bad("rtol", self.rtol, "[1e-14, 1e-2]");
+        }
+        if !(self.atol > 0.0 && self.atol <= 1e-2) {
+            return bad("atol", self.atol, "(0, 1e-2]");
+        }
+        if let Some(h) = self.h_max.filter(|h| !(*h > 0.0 && h.is_finite())) {
+            return bad("h_max", h, "(0, inf) s");
+        }
+        if self.max_steps == 0 {
+            return bad("max_steps", 0.0, "[1, 2^64)");
+        }
+        if self.max_events == 0 {
+            return bad("max_events", 0.0, "[1, 2^64)");
+        }
+        Ok(())
+    }
+}

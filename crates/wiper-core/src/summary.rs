@@ -1,0 +1,74 @@
+//! Jump-onset metrics of one run.
+
+/// How a run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
+    /// Reached the end of the span with N > 0 throughout.
+    NoJump,
+    /// N reached zero: the blade leaves the glass; the run ends there, as in the paper.
+    Jumped,
+    /// The solver could not continue; see `error`.
+    Failed,
+}
+
+impl Status {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::NoJump => "no_jump",
+            Status::Jumped => "jumped",
+            Status::Failed => "failed",
+        }
+    }
+}
+
+/// The summary of one run. Angles in degrees, forces in N, times in s, lengths in m.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Summary {
+    pub status: Status,
+    /// End of the requested span (s).
+    pub t_end: f64,
+    /// Time reached: t_end, the jump time, or where the run failed (s).
+    pub t_reached: f64,
+    /// Time of the jump, N = 0 (s).
+    pub t_jump: Option<f64>,
+    /// Holder position y = a(1 − cos ωt) at the jump (m), 0 … 2a.
+    pub y_jump: Option<f64>,
+    /// Direction of travel of the holder at the jump: +1 outbound (ẏ > 0), −1 return.
+    pub dir_jump: Option<i8>,
+    /// θ and φ at the jump (deg).
+    pub theta_jump_deg: Option<f64>,
+    pub phi_jump_deg: Option<f64>,
+    /// Normal force of the initial static equilibrium (N).
+    pub n_initial: f64,
+    /// Extremes of N over step ends and event points (N).
+    pub n_min: f64,
+    pub n_max: f64,
+    pub max_abs_theta_deg: f64,
+    pub max_abs_phi_deg: f64,
+    pub slip_to_stick: u64,
+    pub stick_to_slip: u64,
+    /// Slip that reverses direction at v̇3 = 0 because stick cannot hold.
+    pub slip_reversals: u64,
+    pub contact_on: u64,
+    pub contact_off: u64,
+    /// Fraction of t_reached spent in stick.
+    pub stick_fraction: f64,
+    /// Largest |Φ| = |v3 − α| in stick over step ends (m), the Baumgarte drift.
+    pub max_stick_drift: f64,
+    /// Largest |R|/scale over all located events (dimensionless).
+    pub max_event_residual: f64,
+    pub steps_accepted: u64,
+    pub steps_rejected: u64,
+    /// Right-hand-side evaluations, real and dual (each dual one carries a derivative).
+    pub rhs_evals: u64,
+    pub dual_evals: u64,
+    /// Reason of failure, and its kind.
+    pub error: Option<String>,
+    pub error_kind: Option<&'static str>,
+}
+
+impl Summary {
+    pub fn jumped(&self) -> bool {
+        self.status == Status::Jumped
+    }
+}

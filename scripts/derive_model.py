@@ -1,0 +1,201 @@
+#!/usr/bin/env python3
+"""Derive the wiper-blade equations of motion from the free-body diagram and check the print.
+
+Derives Eqs. (2)-(4) from Appendix A (A1-A6, A8-A9 with the geometry A10-A20),
+eliminating the holder force F0 and the internal joint forces, and compares every
+printed coefficient with the derivation. It also checks A7, Eq. (5), Eq. (48)/(A38),
+Eq. (7), Eq. (57) and the continuity of Eq. (1). Exits non-zero if a check that
+MODEL.md relies on fails. Dependencies: sympy.
+
+Usage: python3 scripts/derive_model.py
+"""
+import argparse
+import sys
+
+import sympy as sp
+
+t = sp.symbols("t", real=True)
+m0, m1, m2, I1, I2 = sp.symbols("m0 m1 m2 I1 I2", positive=True)
+l0, l1, l2, lg1, lg2 = sp.symbols("l0 l1 l2 l_g1 l_g2", positive=True)
+k0, k2, c0, c1, c2, a, w, hd = sp.symbols("k0 k2 c0 c1 c2 a omega h_d", positive=True)
+th0 = sp.symbols("theta0", real=True)
+N, f, F0, Mk1 = sp.symbols("N f F0 M_k1", real=True)
+th = sp.Function("theta")(t)
+ph = sp.Function("phi")(t)
+
+failures = []
+
+
+def check(name, expr, expect_zero=True):
+    ok = sp.simplify(expr) == 0
+    status = "ok" if ok == expect_zero else "FAIL"
+    print(f"[{status}] {name}" + ("" if ok else f"  (difference: {sp.simplify(expr)})"))
+    if ok != expect_zero:
+        failures.append(name)
+    return ok
+
+
+# Geometry, A10-A20
+C = (l0 + l1 + l2 - hd) * sp.cos(th0)  # A10
+y = a * (1 - sp.cos(w * t))  # A14
+u = C - l1 * sp.cos(th) - l2 * sp.cos(ph)  # A15
+v = y - (C - l1 * sp.cos(th) - l2 * sp.cos(ph)) * sp.tan(th0)  # A16
+u1 = u + lg1 * sp.cos(th)  # A17
+v1 = v + lg1 * sp.sin(th)  # A18
+u2 = C - l2 * sp.cos(ph) + lg2 * sp.cos(ph)  # A19
+v2 = v + l1 * sp.sin(th) + lg2 * sp.sin(ph)  # A20
+dl = l1 * (1 - sp.cos(th) / sp.cos(th0)) + l2 * (1 - sp.cos(ph) / sp.cos(th0)) - hd  # A11
+Fs = k0 * dl  # A12
+Fd = c0 * sp.diff(dl, t)  # A13
+check("A13 is the time derivative of A11 times c0",
+      Fd - c0 * (sp.diff(th, t) * l1 * sp.sin(th) / sp.cos(th0)
+                 + sp.diff(ph, t) * l2 * sp.sin(ph) / sp.cos(th0)))
+check("A19 equals u + l1 cos(theta) + l_g2 cos(phi)", u2 - (u + l1 * sp.cos(th) + lg2 * sp.cos(ph)))
+
+# Head free direction: A14-A16 put the head on the line v = y - u tan(theta0), i.e. it moves along
+# e = (cos th0, -sin th0) (global vertical); F0 acts along (sin th0, cos th0), orthogonal to e.
+D = sp.diff
+Fu2 = -N - m2 * D(u2, t, 2)  # A5
+Fv2 = f - m2 * D(v2, t, 2)  # A6
+Fu1 = Fu2 - m1 * D(u1, t, 2)  # A3
+Fv1 = Fv2 - m1 * D(v1, t, 2)  # A4
+A1 = m0 * D(u, t, 2) - (Fu1 - (Fs + Fd) * sp.cos(th0) + F0 * sp.sin(th0))
+A2 = m0 * D(v, t, 2) - (Fv1 + (Fs + Fd) * sp.sin(th0) + F0 * sp.cos(th0))
+head = sp.expand(A1 * sp.cos(th0) - A2 * sp.sin(th0))  # projection that eliminates F0
+check("projection of A1, A2 on the head's free direction eliminates F0", sp.diff(head, F0))
+
+M = m0 + m1 + m2
+sumu = m0 * D(u, t, 2) + m1 * D(u1, t, 2) + m2 * D(u2, t, 2)
+sumv = m0 * D(v, t, 2) + m1 * D(v1, t, 2) + m2 * D(v2, t, 2)
+A7_derived = sumu * sp.cos(th0) - sumv * sp.sin(th0) + N * sp.cos(th0) + f * sp.sin(th0) + Fs + Fd
+check("A7 corrected: (sum m u'')cos - (sum m v'')sin + N cos + f sin = -(Fs+Fd)", head - A7_derived)
+A7_print = sumu * sp.cos(th0) + sumv * sp.sin(th0) + N * sp.cos(th0) + f * sp.sin(th0) - (Fs + Fd)
+ok = sp.simplify(head - A7_print) == 0
+print(f"[{'FAIL' if ok else 'ok'}] A7 as printed is NOT the F0-free head equation (typo confirmed)")
+if ok:
+    failures.append("A7 print unexpectedly correct")
+
+# Rotations A8, A9 with k2(phi - theta) (the print's +theta0 there is a typo, see Eqs. 3, 4).
+A8 = (I1 * D(th, t, 2) - (-Fu1 * lg1 * sp.sin(th) + Fv1 * lg1 * sp.cos(th)
+                          - Fu2 * (l1 - lg1) * sp.sin(th) + Fv2 * (l1 - lg1) * sp.cos(th)
+                          + Mk1 - c1 * D(th, t) + k2 * (ph - th) + c2 * (D(ph, t) - D(th, t))))
+A9 = (I2 * D(ph, t, 2) - (-Fu2 * lg2 * sp.sin(ph) + Fv2 * lg2 * sp.cos(ph)
+                          + N * (l2 - lg2) * sp.sin(ph) + f * (l2 - lg2) * sp.cos(ph)
+                          - k2 * (ph - th) - c2 * (D(ph, t) - D(th, t))))
+
+# Replace derivatives by plain symbols.
+T, P, Td, Pd, Tdd, Pdd = sp.symbols("theta phi thetad phid thetadd phidd", real=True)
+subs = [(D(th, t, 2), Tdd), (D(ph, t, 2), Pdd), (D(th, t), Td), (D(ph, t), Pd), (th, T), (ph, P)]
+
+
+def plain(e):
+    return sp.expand(e.subs(subs))
+
+
+E1, E2, E3 = plain(head), plain(A8), plain(A9)
+
+# Printed Eqs. (2)-(4), each written as LHS - RHS = 0.
+st, ct, sp_, cp = sp.sin(T), sp.cos(T), sp.sin(P), sp.cos(P)
+s0, c0_ = sp.sin(th0), sp.cos(th0)
+dl_p = l1 * (1 - ct / c0_) + l2 * (1 - cp / c0_) - hd
+eq2 = (Tdd * (-(m0 + m1) * l1 * st / c0_ + m1 * lg1 * sp.sin(T + th0) + m2 * l1 * sp.tan(th0) * sp.cos(T + th0))
+       + Pdd * (-M * l2 * sp_ / c0_ + m2 * lg2 * sp.sin(P + th0))
+       - (Td**2 * ((m0 + m1) * l1 * ct / c0_ - m1 * lg1 * sp.cos(T + th0) + m2 * l1 * sp.tan(th0) * sp.sin(T + th0))
+          + Pd**2 * (M * l2 * cp / c0_ - m2 * lg2 * sp.cos(P + th0))
+          + k0 * dl_p + c0 * (Td * l1 * st / c0_ + Pd * l2 * sp_ / c0_)
+          + N * c0_ + f * s0 - M * a * w**2 * s0 * sp.cos(w * t)))
+me = m1 * lg1 + m2 * l1
+eq3_print_B2 = m2 * l1 * lg1 * sp.cos(P - T) - me * l2 * sp_ * sp.sin(T + th0) / c0_
+
+
+def eq3(B2):
+    return (Tdd * (-m1 * l1 * lg1 * st / c0_ * sp.sin(T + th0) + m2 * l1**2 * ct / c0_ * sp.cos(T + th0)
+                   + m1 * lg1**2 + I1)
+            + Pdd * B2
+            - (Td**2 * (me * l1 * ct * sp.sin(T + th0) / c0_)
+               + Pd**2 * (me * l2 * cp * sp.sin(T + th0) / c0_ + m2 * l1 * lg2 * sp.sin(P - T))
+               + Mk1 - c1 * Td + k2 * (P - T) + c2 * (Pd - Td)
+               + N * l1 * st + f * l1 * ct - me * a * w**2 * ct * sp.cos(w * t)))
+
+
+eq4 = (Tdd * (m2 * l1 * lg2 * cp / c0_ * sp.cos(T + th0))
+       + Pdd * (-m2 * l2 * lg2 * sp_ / c0_ * sp.sin(P + th0) + m2 * lg2**2 + I2)
+       - (Td**2 * (m2 * l1 * lg2 * cp * sp.sin(T + th0) / c0_)
+          + Pd**2 * (m2 * l2 * lg2 * cp * sp.sin(P + th0) / c0_)
+          - k2 * (P - T) - c2 * (Pd - Td) + N * l2 * sp_ + f * l2 * cp - m2 * lg2 * a * w**2 * cp * sp.cos(w * t)))
+
+
+def coeffs(e):
+    """Coefficients of e in (thetadd, phidd, N, f) and the remainder."""
+    e = sp.expand(e)
+    out = [e.coeff(x) for x in (Tdd, Pdd, N, f)]
+    rest = sp.expand(e - sum(c * x for c, x in zip(out, (Tdd, Pdd, N, f))))
+    return out + [rest]
+
+
+def compare(label, derived, printed, sign):
+    names = ["theta''", "phi''", "N", "f", "rest"]
+    bad = []
+    for n, d, p in zip(names, coeffs(derived), coeffs(printed)):
+        if sp.simplify(sp.expand_trig(d - sign * p)) != 0:
+            bad.append(n)
+    return bad
+
+
+# The derived head equation is "inertia + N cos + f sin + Fs + Fd = 0"; Eq. 2 is its negative.
+for label, derived, printed, sign, expect in [
+    ("Eq. (2) vs derived head equation", E1, eq2, -1, []),
+    ("Eq. (3) with printed B2 = m2 l1 l_g1 cos(phi-theta) ...", E2, eq3(eq3_print_B2), 1, ["phi''"]),
+    ("Eq. (3) with B2 = m2 l1 l_g2 cos(phi-theta) ...", E2,
+     eq3(m2 * l1 * lg2 * sp.cos(P - T) - me * l2 * sp_ * sp.sin(T + th0) / c0_), 1, None),
+    ("Eq. (4) vs derived rotation of link 2", E3, eq4, 1, []),
+]:
+    bad = compare(label, derived, printed, sign)
+    if expect is None:
+        expect = []
+    status = "ok" if bad == expect else "FAIL"
+    if status == "FAIL":
+        failures.append(label)
+    print(f"[{status}] {label}: mismatching coefficients {bad or 'none'}"
+          + (" (print typo)" if bad else ""))
+
+# Eq. (5): theta0 = 0 solved for N. Static check: theta=phi=0 at rest must give N = k0 h_d > 0.
+Nsol = sp.solve(E1.subs(th0, 0), N)[0]
+static = sp.simplify(Nsol.subs({T: 0, P: 0, Td: 0, Pd: 0, Tdd: 0, Pdd: 0, f: 0}))
+check("at rest, theta=phi=0, theta0=0: N = k0 h_d (so Eq. 5's +k0[...] and +c0(...) signs are typos)",
+      static - k0 * hd)
+
+# Tip kinematics: Eq. (6), (7), (56)-(57), and the Baumgarte row (47)-(48)/(A38).
+v3 = a * (1 - sp.cos(w * t)) - (C - l1 * sp.cos(th) - l2 * sp.cos(ph)) * sp.tan(th0) + l1 * sp.sin(th) + l2 * sp.sin(ph)
+check("Eq. (6) equals v + l1 sin(theta) + l2 sin(phi)", v3 - (v + l1 * sp.sin(th) + l2 * sp.sin(ph)))
+v3d = a * w * sp.sin(w * t) + D(th, t) * l1 * sp.cos(th + th0) / sp.cos(th0) + D(ph, t) * l2 * sp.cos(ph + th0) / sp.cos(th0)
+check("Eq. (7) is dv3/dt", sp.expand_trig(D(v3, t) - v3d))
+v3dd = (a * w**2 * sp.cos(w * t) + l1 * D(th, t, 2) * sp.cos(th + th0) / sp.cos(th0)
+        + l2 * D(ph, t, 2) * sp.cos(ph + th0) / sp.cos(th0)
+        - l1 * D(th, t)**2 * sp.sin(th + th0) / sp.cos(th0) - l2 * D(ph, t)**2 * sp.sin(ph + th0) / sp.cos(th0))
+check("Eq. (57) is d2v3/dt2", sp.expand_trig(D(v3, t, 2) - v3dd))
+b1, b2, Phi, Phid = sp.symbols("beta1 beta2 Phi Phid", real=True)
+row4_print_Q = (Td * l1 * sp.sin(T + th0) / c0_ + Pd * l2 * sp.sin(P + th0) / c0_ - b1 * Phid - b2 * Phi
+                - a * w**2 * sp.cos(w * t))
+row4_true_Q = (Td**2 * l1 * sp.sin(T + th0) / c0_ + Pd**2 * l2 * sp.sin(P + th0) / c0_ - b1 * Phid - b2 * Phi
+               - a * w**2 * sp.cos(w * t))
+baum = plain(v3dd) + b1 * Phid + b2 * Phi  # Phi'' + b1 Phi' + b2 Phi = 0, Phi = v3 - alpha
+b41, b42 = baum.coeff(Tdd), baum.coeff(Pdd)
+check("A33/A34 are the theta'', phi'' coefficients of Phi''", sp.simplify(b41 - l1 * sp.cos(T + th0) / c0_)
+      + sp.simplify(b42 - l2 * sp.cos(P + th0) / c0_))
+check("Q4 with squared rates equals the rest of Phi''", sp.expand_trig(-(baum - b41 * Tdd - b42 * Pdd) - row4_true_Q))
+ok = sp.simplify(sp.expand_trig(-(baum - b41 * Tdd - b42 * Pdd) - row4_print_Q)) == 0
+print(f"[{'FAIL' if ok else 'ok'}] Eq. (48)/(A38) as printed (rates not squared) is NOT Phi'' (typo confirmed)")
+
+# Eq. (1) is continuous at both contact angles; Eq. (60) must therefore switch on theta+theta0 = +-theta_c.
+k11, k12, thc, x = sp.symbols("k11 k12 theta_c x", positive=True)
+lo = -k12 * x - (k12 - k11) * thc
+mid = -k11 * x
+hi = -k12 * x + (k12 - k11) * thc
+check("Eq. (1) continuous at theta+theta0 = +theta_c", (hi - mid).subs(x, thc))
+check("Eq. (1) continuous at theta+theta0 = -theta_c", (lo - mid).subs(x, -thc))
+
+if __name__ == "__main__":
+    argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter).parse_args()
+    print(f"\n{len(failures)} failed check(s)" + (": " + ", ".join(failures) if failures else ""))
+    sys.exit(1 if failures else 0)
