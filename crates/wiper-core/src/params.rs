@@ -146,6 +146,10 @@ pub fn param_info(name: &str) -> Option<&'static ParamInfo> {
 
 /// The parameter name closest to `name` (edit distance), for "did you mean" messages.
 pub fn closest_name(name: &str) -> Option<&'static str> {
+    let lower = name.to_lowercase();
+    if let Some(p) = PARAMS.iter().filter(|p| p.name.to_lowercase().starts_with(&lower)).min_by_key(|p| p.name.len()) {
+        return Some(p.name);
+    }
     PARAMS
         .iter()
         .map(|p| (edit_distance(&name.to_lowercase(), &p.name.to_lowercase()), p.name))
