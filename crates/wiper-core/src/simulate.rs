@@ -59,6 +59,8 @@ pub struct Event {
     pub after: Mode,
     /// |R|/scale of the guard at the located point.
     pub residual: f64,
+    /// dR/dt / scale at the located point (1/s): how fast the surface is crossed.
+    pub rate: f64,
     /// The root of the guard on the dense output, before the slack-variable landing (s).
     pub t_dense: f64,
     /// Slack steps taken (0 when the event was found at an instant where another happened).
@@ -444,6 +446,7 @@ impl Sim {
         let before = self.mode;
         let obs = self.observe(before, self.t, &self.x)?;
         let residual = obs.g[gi(guard)].abs() / guard.scale(&self.model);
+        let rate = obs.gd[gi(guard)] / guard.scale(&self.model);
         self.s.max_event_residual = self.s.max_event_residual.max(residual);
         let kind = self.transition(guard, &obs)?;
         self.events.push(Event {
@@ -454,6 +457,7 @@ impl Sim {
             before,
             after: self.mode,
             residual,
+            rate,
             t_dense,
             slack_iterations: iters,
         });
@@ -521,6 +525,7 @@ impl Sim {
     fn switch_now(&mut self, guard: Guard, obs: &Obs) -> Result<End, SolveError> {
         let before = self.mode;
         let residual = obs.g[gi(guard)].abs() / guard.scale(&self.model);
+        let rate = obs.gd[gi(guard)] / guard.scale(&self.model);
         let kind = self.transition(guard, obs)?;
         self.events.push(Event {
             kind,
@@ -530,6 +535,7 @@ impl Sim {
             before,
             after: self.mode,
             residual,
+            rate,
             t_dense: self.t,
             slack_iterations: 0,
         });

@@ -1,0 +1,134 @@
+//! Whole runs: the paper's Section 4.3 result, event accuracy, stick drift, convergence under
+//! tightened tolerances, determinism and the initial state.
+
+use wiper_core::model::Model;
+use wiper_core::{EventKind, Params, SolverOptions, Status, simulate};
+
+fn run(theta0_deg: f64, rtol: f64) -> wiper_core::Run {
+    let mut p = Params::table1();
+    p.theta0_deg = theta0_deg;
+    let o = SolverOptions { rtol, ..SolverOptions::default() };
+    simulate(&p, &o, p.period(), None).unwrap()
+}
+
+/// Section 4.3, Figures 7-8: over one round trip no jump at θ0 = 0° and 5°, a jump at 10°
+/// near 1.64-1.72 s where θ and φ pass zero together.
+#[test]
+fn paper_section_4_3_jump_at_10_degrees_only() {
+    for th in [0.0, 5.0] {
+        let r = run(th, 1e-6);
+        assert_eq!(r.summary.status, Status::NoJump, "θ0 = {th}°: {:?}", r.summary.error);
+        assert!(r.summary.n_min > 0.0);
+    }
+    let s = run(10.0, 1e-6).summary;
+    assert_eq!(s.status, Status::Jumped);
+    let t = s.t_jump.unwrap();
+    assert!((1.64..=1.72).contains(&t), "t_jump = {t}");
+    assert_eq!(s.dir_jump, Some(-1), "the jump is on the return stroke");
+    assert!(s.theta_jump_deg.unwrap().abs() < 1.0 && s.phi_jump_deg.unwrap().abs() < 1.0, "{s:?}");
+}
+
+/// Every located event lies on its surface to near round-off, and the slack-variable location
+/// agrees with root finding on the dense output to within the interpolant's accuracy.
+#[test]
+fn events_are_located_to_round_off_and_agree_with_dense_root() {
+    for (th, rtol) in [(5.0, 1e-6), (10.0, 1e-6), (10.0, 1e-9)] {
+        let r = run(th, rtol);
+        let m = Model::new(&{
+            let mut p = Params::table1();
+            p.theta0_deg = th;
+            p
+        });
+        assert!(r.events.len() > 100);
+        let (mut worst_dt, mut worst_dr) = (0.0f64, 0.0f64);
+        for e in r.events.iter().filter(|e| e.slack_iterations > 0) {
+            assert!(e.residual < 1e-12, "{:?} at t = {}: |R|/scale = {:e}", e.kind, e.t, e.residual);
+            // The time difference, converted to R by the crossing rate, is within the dense
+            // output's accuracy, which follows the tolerance.
+            let dr = (e.t - e.t_dense).abs() * e.rate.abs();
+            assert!(
+                dr < 100.0 * rtol,
+                "{:?} at {}: slack {} vs dense {} (ΔR/scale {dr:e})",
+                e.kind,
+                e.t,
+                e.t,
+                e.t_dense
+            );
+            worst_dt = worst_dt.max((e.t - e.t_dense).abs());
+            worst_dr = worst_dr.max(dr);
+        }
+        // Recompute R independently at contact events: θ+θ0 = ±θ_c.
+        for e in r.events.iter().filter(|e| matches!(e.kind, EventKind::ContactOn | EventKind::ContactOff)) {
+            let rel = e.x[0] + m.p.theta0();
+            assert!((rel.abs() - m.theta_c).abs() < 1e-15, "contact at θ+θ0 = {rel}");
+        }
+        // Slip→stick events: v̇3 = 0 recomputed from Eq. 7.
+        for e in r.events.iter().filter(|e| e.kind == EventKind::SlipToStick) {
+            let v3d = m.rows(e.before.contact, e.t, &e.x).2[1];
+            assert!(v3d.abs() < 1e-14 * m.p.amplitude * m.p.omega, "v̇3 = {v3d:e} at t = {}", e.t);
+        }
+        assert!(r.summary.max_event_residual < 1e-12);
+        eprintln!(
+            "θ0 = {th}°: {} events, max |t_slack − t_dense| = {worst_dt:e} s, max ΔR/scale = {worst_dr:e}",
+            r.events.len()
+        );
+    }
+}
+
+/// Events are not lost to long steps: a loose and a tight run see the same sequence of
+/// events up to the jump.
+#[test]
+fn loose_and_tight_runs_see_the_same_events() {
+    let kinds = |r: &wiper_core::Run| r.events.iter().map(|e| e.kind).collect::<Vec<_>>();
+    let (a, b) = (run(10.0, 1e-5), run(10.0, 1e-9));
+    assert_eq!(kinds(&a), kinds(&b));
+    for (x, y) in a.events.iter().zip(&b.events) {
+        assert!((x.t - y.t).abs() < 1e-6, "{:?}: {} vs {}", x.kind, x.t, y.t);
+    }
+}
+
+/// The Baumgarte-stabilised constraint keeps |Φ| = |v3 − α| below 1e-9 m over a whole run.
+#[test]
+fn stick_constraint_drift_is_bounded() {
+    for th in [0.0, 10.0] {
+        let s = run(th, 1e-6).summary;
+        assert!(s.stick_fraction > 0.1);
+        assert!(s.max_stick_drift < 1e-9, "θ0 = {th}: drift {:e} m", s.max_stick_drift);
+    }
+}
+
+/// Tightening the tolerances 100× moves t_jump by less than 2e-7 s (measured: 4e-8 s).
+#[test]
+fn jump_time_converges_when_tolerances_tighten() {
+    let t: Vec<f64> = [1e-6, 1e-7, 1e-8].iter().map(|&r| run(10.0, r).summary.t_jump.unwrap()).collect();
+    assert!((t[0] - t[2]).abs() < 2e-7, "{t:?}");
+    assert!((t[1] - t[2]).abs() < (t[0] - t[2]).abs(), "no convergence: {t:?}");
+}
+
+#[test]
+fn runs_are_bitwise_deterministic() {
+    let (a, b) = (run(10.0, 1e-6).summary, run(10.0, 1e-6).summary);
+    assert_eq!(a, b);
+}
+
+#[test]
+fn initial_state_is_the_symmetric_equilibrium_at_zero_attack_angle() {
+    let p = Params::table1();
+    let eq = wiper_core::equilibrium::press(&p).unwrap();
+    assert!(eq.theta.abs() < 1e-12 && eq.phi.abs() < 1e-12 && eq.f.abs() < 1e-12, "{eq:?}");
+    assert!((eq.n - p.k0 * p.h_d).abs() < 1e-12);
+}
+
+#[test]
+fn bad_span_and_options_are_errors_not_runs() {
+    let p = Params::table1();
+    assert!(simulate(&p, &SolverOptions::default(), 0.0, None).is_err());
+    assert!(simulate(&p, &SolverOptions::default(), f64::NAN, None).is_err());
+    assert!(simulate(&p, &SolverOptions::default(), 1.0, Some(-1.0)).is_err());
+    let o = SolverOptions { rtol: 0.5, ..SolverOptions::default() };
+    let e = simulate(&p, &o, 1.0, None).unwrap_err().to_string();
+    assert!(e.contains("rtol"), "{e}");
+    let mut bad = Params::table1();
+    bad.k0 = -1.0;
+    assert!(simulate(&bad, &SolverOptions::default(), 1.0, None).unwrap_err().to_string().contains("k0"));
+}
