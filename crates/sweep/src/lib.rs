@@ -1,0 +1,11 @@
+//! sweep: the batch engine of wiper-jump. Expands sweep specs into plans of runs, runs them in
+//! parallel, reduces each to jump-onset metrics and writes a Parquet dataset; finds jump
+//! boundaries. The binary `sweep` (src/main.rs) is a thin command line over this library.
+
+pub mod columns;
+pub mod error;
+pub mod output;
+pub mod overrides;
+pub mod trace;
+
+pub use error::SweepError;
