@@ -1,4 +1,5 @@
-//! Dense solve of the small linear systems of the slip (3×3) and stick (4×4) states.
+//! Solves of the small linear systems of the slip (3×3) and stick (4×4) states: a direct 3×3
+//! solve for the hot path, and Gaussian elimination with pivoting for the general case.
 
 use crate::real::Real;
 
@@ -44,9 +45,51 @@ pub fn solve<T: Real, const K: usize>(mut a: [[T; K]; K], mut b: [T; K]) -> Opti
     Some(x)
 }
 
+/// Solves the 3×3 system `a x = b` by Cramer's rule, which is invariant to the scaling of rows
+/// and columns (the unknowns mix accelerations and forces of very different size). `None` when
+/// the determinant of the row- and column-equilibrated matrix is below 1e-13 (numerically singular).
+#[inline]
+pub fn solve3<T: Real>(a: [[T; 3]; 3], b: [T; 3]) -> Option<[T; 3]> {
+    let row_max = |r: &[T; 3]| r[0].re().abs().max(r[1].re().abs()).max(r[2].re().abs());
+    let inv_r = [1.0 / row_max(&a[0]), 1.0 / row_max(&a[1]), 1.0 / row_max(&a[2])];
+    if !inv_r.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let col_max = |j: usize| {
+        (a[0][j].re().abs() * inv_r[0]).max(a[1][j].re().abs() * inv_r[1]).max(a[2][j].re().abs() * inv_r[2])
+    };
+    let c0 = a[1][1] * a[2][2] - a[1][2] * a[2][1];
+    let c1 = a[1][2] * a[2][0] - a[1][0] * a[2][2];
+    let c2 = a[1][0] * a[2][1] - a[1][1] * a[2][0];
+    let det = a[0][0] * c0 + a[0][1] * c1 + a[0][2] * c2;
+    let scaled_det = det.re().abs() * inv_r[0] * inv_r[1] * inv_r[2];
+    if !(scaled_det >= 1e-13 * col_max(0) * col_max(1) * col_max(2)) {
+        return None;
+    }
+    let inv = T::c(1.0) / det;
+    let x0 =
+        (b[0] * c0 + a[0][1] * (a[1][2] * b[2] - b[1] * a[2][2]) + a[0][2] * (b[1] * a[2][1] - a[1][1] * b[2])) * inv;
+    let x1 =
+        (a[0][0] * (b[1] * a[2][2] - a[1][2] * b[2]) + b[0] * c1 + a[0][2] * (a[1][0] * b[2] - b[1] * a[2][0])) * inv;
+    let x2 =
+        (a[0][0] * (a[1][1] * b[2] - b[1] * a[2][1]) + a[0][1] * (b[1] * a[2][0] - a[1][0] * b[2]) + b[0] * c2) * inv;
+    Some([x0, x1, x2])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn direct_3x3_agrees_with_elimination() {
+        let a = [[2.0, -1.0, 0.5], [1e-4, 3e-4, -2e-4], [7.0, 0.0, 1.0]];
+        let b = [1.0, -2e-4, 3.0];
+        let (x, y) = (solve3(a, b).unwrap(), solve(a, b).unwrap());
+        for i in 0..3 {
+            assert!((x[i] - y[i]).abs() < 1e-14 * y[i].abs().max(1.0), "{x:?} vs {y:?}");
+        }
+        assert!(solve3([[1.0, 2.0, 3.0], [2.0, 4.0, 6.0], [0.0, 1.0, 1.0]], [1.0, 2.0, 3.0]).is_none());
+    }
 
     #[test]
     fn solves_badly_scaled_system_and_detects_singular() {

@@ -6,7 +6,7 @@
 
 use crate::error::SolveError;
 use crate::friction;
-use crate::linalg::solve;
+use crate::linalg::solve3;
 use crate::mode::{Contact, Friction, Mode};
 use crate::params::Params;
 use crate::real::Real;
@@ -183,7 +183,7 @@ impl Model {
                 // division by l2 G2 of Eqs. 33-44 (which vanishes when tan φ = μ_d).
                 let mu = friction::mu_dynamic(&self.p, dir, v3d);
                 let a: [[T; 3]; 3] = std::array::from_fn(|i| [rw.a[i][0], rw.a[i][1], -(rw.n[i] - mu * rw.q[i])]);
-                let [thdd, phdd, n] = solve(a, rw.r).ok_or_else(|| singular("slip"))?;
+                let [thdd, phdd, n] = solve3(a, rw.r).ok_or_else(|| singular("slip"))?;
                 (thdd, phdd, n, -mu * n)
             }
             Friction::Stick => {
@@ -191,14 +191,17 @@ impl Model {
                 let phi = v3 - T::c(alpha);
                 // Φ̈ + β1 Φ̇ + β2 Φ = 0 (Eq. 47) with Φ̈ = b41 θ̈ + b42 φ̈ + v3dd_rest (Eq. 57): Q4 of A38.
                 let q4 = -v3dd_rest - T::c(self.beta1_si) * v3d - T::c(self.beta2_si) * phi;
-                let z = T::c(0.0);
-                let a = [
-                    [rw.a[0][0], rw.a[0][1], -rw.n[0], -rw.q[0]],
-                    [rw.a[1][0], rw.a[1][1], -rw.n[1], -rw.q[1]],
-                    [rw.a[2][0], rw.a[2][1], -rw.n[2], -rw.q[2]],
-                    [b41, b42, z, z],
-                ];
-                let [thdd, phdd, n, f] = solve(a, [rw.r[0], rw.r[1], rw.r[2], q4]).ok_or_else(|| singular("stick"))?;
+                // Row 4 (b41 θ̈ + b42 φ̈ = Q4) eliminates one acceleration: with the larger of
+                // b41, b42 as pivot, write it as c + d·(the other) and solve rows 1-3 for the rest.
+                let swap = b42.re().abs() > b41.re().abs();
+                let (piv, oth) = if swap { (b42, b41) } else { (b41, b42) };
+                let (cst, lin) = (q4 / piv, -oth / piv);
+                let (ip, io) = if swap { (1, 0) } else { (0, 1) };
+                let a: [[T; 3]; 3] = std::array::from_fn(|i| [rw.a[i][io] + rw.a[i][ip] * lin, -rw.n[i], -rw.q[i]]);
+                let r: [T; 3] = std::array::from_fn(|i| rw.r[i] - rw.a[i][ip] * cst);
+                let [other, n, f] = solve3(a, r).ok_or_else(|| singular("stick"))?;
+                let first = cst + lin * other;
+                let (thdd, phdd) = if swap { (other, first) } else { (first, other) };
                 (thdd, phdd, n, f)
             }
         };

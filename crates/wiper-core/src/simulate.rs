@@ -10,7 +10,7 @@ use std::cell::Cell;
 use crate::equilibrium;
 use crate::error::{ParamError, SolveError};
 use crate::events::Guard;
-use crate::integrate::controller::{error_norm, next_step};
+use crate::integrate::controller::{Controller, error_norm};
 use crate::integrate::dopri5::{self, State};
 use crate::integrate::slack;
 use crate::mode::{Contact, Friction, Mode};
@@ -150,6 +150,7 @@ struct Sim {
     k1: State,
     obs: Option<Obs>,
     h: f64,
+    ctrl: Controller,
     rhs_evals: Cell<u64>,
     dual_evals: Cell<u64>,
     events: Vec<Event>,
@@ -172,6 +173,7 @@ impl Sim {
             atol: [opts.atol, opts.atol / ts, opts.atol, opts.atol / ts],
             h_max: opts.h_max.unwrap_or(p.period() / 200.0),
             h: 0.1 * ts,
+            ctrl: Controller::default(),
             model,
             opts: opts.clone(),
             t_end,
@@ -279,7 +281,7 @@ impl Sim {
             let err = error_norm(&st.err, &self.x, &st.y1, self.opts.rtol, &self.atol);
             if err.is_nan() || err > 1.0 {
                 self.s.steps_rejected += 1;
-                self.h = if err.is_finite() { next_step(h, err, true) } else { h * 0.25 };
+                self.h = self.ctrl.reject(h, err);
                 continue;
             }
             self.s.steps_accepted += 1;
@@ -297,7 +299,7 @@ impl Sim {
                     self.k1 = st.k7;
                     self.track(&obs1.ev);
                     self.obs = Some(obs1);
-                    self.h = next_step(h, err, false);
+                    self.h = self.ctrl.accept(h, err);
                 }
                 Some((guard, t_dense)) => {
                     let (te, xe, iters) = self.locate(guard, t_dense)?;
@@ -350,20 +352,22 @@ impl Sim {
             let i = gi(guard);
             let (g0, d0, g1, d1) = (obs0.g[i], obs0.gd[i] * h, obs1.g[i], obs1.gd[i] * h);
             // Sample points: both ends and the interior extrema of the cubic Hermite interpolant.
-            let mut pts: Vec<(f64, f64, bool)> = vec![(0.0, g0, true)];
-            for s in hermite_extrema(g0, d0, g1, d1) {
-                pts.push((s, hermite(g0, d0, g1, d1, s), false));
+            let (ext, n_ext) = hermite_extrema(g0, d0, g1, d1);
+            let mut pts = [(0.0, g0, true); 4];
+            for (k, &s) in ext[..n_ext].iter().enumerate() {
+                pts[k + 1] = (s, hermite(g0, d0, g1, d1, s), false);
             }
-            pts.push((1.0, g1, true));
+            pts[n_ext + 1] = (1.0, g1, true);
+            let pts = &mut pts[..n_ext + 2];
             // A crossing is the first point at or above zero after a point below zero. Decide on
             // the interpolant, then confirm with the true guard at the interior points.
-            if first_crossing(&pts).is_none() {
+            if first_crossing(pts).is_none() {
                 continue;
             }
             for p in pts.iter_mut().filter(|p| !p.2) {
                 p.1 = self.guard_at(guard, self.mode, t0 + p.0 * h, &st.dense(t0 + p.0 * h))?;
             }
-            let bracket = first_crossing(&pts);
+            let bracket = first_crossing(pts);
             if let Some((sl, vl, sh, vh)) = bracket {
                 if best.is_some_and(|(_, tb)| t0 + sl * h >= tb) {
                     continue;
@@ -710,37 +714,35 @@ fn hermite(g0: f64, d0: f64, g1: f64, d1: f64, s: f64) -> f64 {
     (2.0 * s3 - 3.0 * s2 + 1.0) * g0 + (s3 - 2.0 * s2 + s) * d0 + (-2.0 * s3 + 3.0 * s2) * g1 + (s3 - s2) * d1
 }
 
-/// The stationary points of [`hermite`] inside (0, 1), in increasing order.
-fn hermite_extrema(g0: f64, d0: f64, g1: f64, d1: f64) -> Vec<f64> {
+/// The stationary points of [`hermite`] inside (0, 1), in increasing order, and their count.
+fn hermite_extrema(g0: f64, d0: f64, g1: f64, d1: f64) -> ([f64; 2], usize) {
     // p'(s) = 3a s² + 2b s + c with p = a s³ + b s² + c s + g0.
     let a = 2.0 * g0 + d0 - 2.0 * g1 + d1;
     let b = -3.0 * g0 - 2.0 * d0 + 3.0 * g1 - d1;
     let c = d0;
     let (qa, qb, qc) = (3.0 * a, 2.0 * b, c);
-    let mut roots = Vec::with_capacity(2);
     let scale = qa.abs().max(qb.abs()).max(qc.abs());
-    if scale == 0.0 {
-        return roots;
-    }
-    if qa.abs() <= 1e-12 * scale {
-        if qb != 0.0 {
-            roots.push(-qc / qb);
-        }
+    let cand = if scale == 0.0 {
+        [f64::NAN; 2]
+    } else if qa.abs() <= 1e-12 * scale {
+        [if qb != 0.0 { -qc / qb } else { f64::NAN }, f64::NAN]
     } else {
         let disc = qb * qb - 4.0 * qa * qc;
-        if disc >= 0.0 {
-            let q = -0.5 * (qb + qb.signum() * disc.sqrt());
-            if q != 0.0 {
-                roots.push(q / qa);
-                roots.push(qc / q);
-            } else {
-                roots.push(0.0);
-            }
+        let q = -0.5 * (qb + qb.signum() * disc.sqrt());
+        if disc < 0.0 || q == 0.0 { [f64::NAN; 2] } else { [q / qa, qc / q] }
+    };
+    let mut out = [0.0; 2];
+    let mut n = 0;
+    for s in cand {
+        if s > 0.0 && s < 1.0 {
+            out[n] = s;
+            n += 1;
         }
     }
-    roots.retain(|s| *s > 0.0 && *s < 1.0);
-    roots.sort_by(f64::total_cmp);
-    roots
+    if n == 2 && out[0] > out[1] {
+        out.swap(0, 1);
+    }
+    (out, n)
 }
 
 #[cfg(test)]
@@ -757,8 +759,8 @@ mod tests {
         for s in [0.1, 0.45, 0.9] {
             assert!((hermite(g0, d0, g1, d1, s) - g(s)).abs() < 1e-14);
         }
-        let ext = hermite_extrema(g0, d0, g1, d1);
-        assert_eq!(ext.len(), 1);
+        let (ext, n) = hermite_extrema(g0, d0, g1, d1);
+        assert_eq!(n, 1);
         assert!((ext[0] - 0.45).abs() < 1e-14 && hermite(g0, d0, g1, d1, ext[0]) > 0.0);
     }
 }

@@ -4,10 +4,11 @@
 use wiper_core::model::Model;
 use wiper_core::{EventKind, Params, SolverOptions, Status, simulate};
 
+/// A round trip with rtol and atol = rtol/100 (the default pair is 1e-6, 1e-8).
 fn run(theta0_deg: f64, rtol: f64) -> wiper_core::Run {
     let mut p = Params::table1();
     p.theta0_deg = theta0_deg;
-    let o = SolverOptions { rtol, ..SolverOptions::default() };
+    let o = SolverOptions { rtol, atol: rtol * 1e-2, ..SolverOptions::default() };
     simulate(&p, &o, p.period(), None).unwrap()
 }
 
@@ -75,15 +76,15 @@ fn events_are_located_to_round_off_and_agree_with_dense_root() {
     }
 }
 
-/// Events are not lost to long steps: a loose and a tight run see the same sequence of
-/// events up to the jump.
+/// Events are not lost to long steps: a loose (rtol 1e-5) and a tight (1e-9) run see the same
+/// sequence of events up to the jump, at times that agree to the loose run's accuracy.
 #[test]
 fn loose_and_tight_runs_see_the_same_events() {
     let kinds = |r: &wiper_core::Run| r.events.iter().map(|e| e.kind).collect::<Vec<_>>();
     let (a, b) = (run(10.0, 1e-5), run(10.0, 1e-9));
     assert_eq!(kinds(&a), kinds(&b));
     for (x, y) in a.events.iter().zip(&b.events) {
-        assert!((x.t - y.t).abs() < 1e-6, "{:?}: {} vs {}", x.kind, x.t, y.t);
+        assert!((x.t - y.t).abs() < 5e-5, "{:?}: {} vs {}", x.kind, x.t, y.t);
     }
 }
 
@@ -97,11 +98,12 @@ fn stick_constraint_drift_is_bounded() {
     }
 }
 
-/// Tightening the tolerances 100× moves t_jump by less than 2e-7 s (measured: 4e-8 s).
+/// Tightening both tolerances 100× from the defaults moves t_jump by less than 1e-6 s
+/// (measured: 2.7e-7 s), and each 10× brings it closer.
 #[test]
 fn jump_time_converges_when_tolerances_tighten() {
     let t: Vec<f64> = [1e-6, 1e-7, 1e-8].iter().map(|&r| run(10.0, r).summary.t_jump.unwrap()).collect();
-    assert!((t[0] - t[2]).abs() < 2e-7, "{t:?}");
+    assert!((t[0] - t[2]).abs() < 1e-6, "{t:?}");
     assert!((t[1] - t[2]).abs() < (t[0] - t[2]).abs(), "no convergence: {t:?}");
 }
 

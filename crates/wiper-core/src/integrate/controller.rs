@@ -1,5 +1,7 @@
-//! Step-size control for the 5(4) pair: weighted RMS error norm and the classic update
-//! h_new = h · clamp(SAFETY · err^(−1/5), FAC_MIN, FAC_MAX) (Hairer, Nørsett & Wanner I, II.4).
+//! Step-size control for the 5(4) pair: weighted RMS error norm and the PI controller of
+//! Gustafsson, h_new = h · clamp(SAFETY · err^(−α) · err_prev^β, FAC_MIN, FAC_MAX), as in Hairer's
+//! `dopri5.f` (Hairer, Nørsett & Wanner I, II.4; Hairer & Wanner II, IV.2). The integral term
+//! damps the step-size oscillations of stability-limited stretches, where most rejections occur.
 
 use super::dopri5::State;
 
@@ -9,8 +11,10 @@ pub const SAFETY: f64 = 0.9;
 pub const FAC_MIN: f64 = 0.2;
 /// Largest increase of the step in one update.
 pub const FAC_MAX: f64 = 5.0;
-/// Exponent 1/(q+1) with q = 4, the order of the embedded error estimate.
-pub const EXPONENT: f64 = 0.2;
+/// Proportional exponent α = 1/(q+1) − 0.75 β with q = 4, the order of the error estimate.
+pub const ALPHA: f64 = 0.2 - 0.75 * BETA;
+/// Integral exponent β of the PI controller (Hairer's default for DOPRI5 is 0.04).
+pub const BETA: f64 = 0.04;
 
 /// Weighted RMS norm of the error estimate: `sqrt(mean((err_i / (atol_i + rtol max|y_i|))²))`.
 pub fn error_norm(err: &State, y0: &State, y1: &State, rtol: f64, atol: &State) -> f64 {
@@ -23,9 +27,32 @@ pub fn error_norm(err: &State, y0: &State, y1: &State, rtol: f64, atol: &State) 
     (s / err.len() as f64).sqrt()
 }
 
-/// The next step size after an attempt with error norm `err`.
-pub fn next_step(h: f64, err: f64, rejected: bool) -> f64 {
-    let fac = if err == 0.0 { FAC_MAX } else { SAFETY * err.powf(-EXPONENT) };
-    let fac = fac.clamp(FAC_MIN, if rejected { 1.0 } else { FAC_MAX });
-    h * fac
+/// Step-size controller state: the error norm of the last accepted step.
+#[derive(Clone, Copy, Debug)]
+pub struct Controller {
+    err_prev: f64,
+}
+
+impl Default for Controller {
+    fn default() -> Self {
+        Controller { err_prev: 1e-4 }
+    }
+}
+
+impl Controller {
+    /// The next step size after an accepted step of size `h` with error norm `err` (≤ 1).
+    pub fn accept(&mut self, h: f64, err: f64) -> f64 {
+        let err = err.max(1e-10);
+        let fac = SAFETY * err.powf(-ALPHA) * self.err_prev.powf(BETA);
+        self.err_prev = err;
+        h * fac.clamp(FAC_MIN, FAC_MAX)
+    }
+
+    /// The step size to retry with after a rejected step (`err` > 1, or not finite).
+    pub fn reject(&self, h: f64, err: f64) -> f64 {
+        if !err.is_finite() {
+            return h * FAC_MIN;
+        }
+        h * (SAFETY * err.powf(-ALPHA)).clamp(FAC_MIN, 1.0)
+    }
 }
