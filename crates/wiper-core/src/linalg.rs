@@ -63,7 +63,7 @@ pub fn solve3<T: Real>(a: [[T; 3]; 3], b: [T; 3]) -> Option<[T; 3]> {
     let c2 = a[1][0] * a[2][1] - a[1][1] * a[2][0];
     let det = a[0][0] * c0 + a[0][1] * c1 + a[0][2] * c2;
     let scaled_det = det.re().abs() * inv_r[0] * inv_r[1] * inv_r[2];
-    if !(scaled_det >= 1e-13 * col_max(0) * col_max(1) * col_max(2)) {
+    if scaled_det.is_nan() || scaled_det < 1e-13 * col_max(0) * col_max(1) * col_max(2) {
         return None;
     }
     let inv = T::c(1.0) / det;

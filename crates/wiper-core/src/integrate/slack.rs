@@ -68,7 +68,7 @@ mod tests {
         let flow = |t: f64, x: &[f64; 4]| -> Result<_, ()> { Ok(([x[1], -x[0], 0.0, 0.0], x[0], x[1] + 0.0 * t)) };
         // Started near the root, as the solver does (from the dense-output estimate), the landing
         // is exact to round-off; from far away it is as accurate as one step of that size.
-        for (t0, t_tol) in [(1.5707, 1e-15), (1.55, 1e-13), (1.3, 1e-6)] {
+        for (t0, t_tol) in [(1.5706, 1e-15), (1.55, 1e-13), (1.3, 1e-6)] {
             let l = land(&flow, t0, &[t0.cos(), -t0.sin(), 0.0, 0.0], 1e-16, 4).unwrap().unwrap();
             let dt = (l.t - std::f64::consts::FRAC_PI_2).abs();
             assert!(dt < t_tol, "from {t0}: t error {dt:e}");
