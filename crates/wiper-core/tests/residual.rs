@@ -100,10 +100,8 @@ fn imbalance(p: &Params, mode: Mode, alpha: f64, t: f64, x: [f64; 4]) -> f64 {
     // v3 (Eq. 6) and its derivatives from the same kinematics.
     let c = (p.l0 + p.l1 + p.l2 - p.h_d) * c0;
     let v3 = y - (c - p.l1 * th.cos() - p.l2 * ph.cos()) * s0 / c0 + p.l1 * th.sin() + p.l2 * ph.sin();
-    let v3d = yd
-        + (p.l1 * th.sin() * thd + p.l2 * ph.sin() * phd) * s0 / c0 * -1.0
-        + p.l1 * th.cos() * thd
-        + p.l2 * ph.cos() * phd;
+    let v3d =
+        yd - (p.l1 * th.sin() * thd + p.l2 * ph.sin() * phd) * s0 / c0 + p.l1 * th.cos() * thd + p.l2 * ph.cos() * phd;
     let v3dd = vdd + dd_sin(p.l1, th, thd, thdd) + dd_sin(p.l2, ph, phd, phdd);
     match mode.friction {
         Friction::Slip { dir } => {
