@@ -1,1 +1,42 @@
-fn main() {}
+//! One Table 1 round trip (2.5 s) at θ0 = 5° (no jump) and 10° (jump at 1.708 s), at the default
+//! tolerances and 100× tighter. Run: `cargo bench -p wiper-core`. Work counts are printed first.
+use wiper_core::{Params, SolverOptions, simulate};
+
+fn setup(theta0: f64, tight: bool) -> (Params, SolverOptions) {
+    let mut p = Params::table1();
+    p.theta0_deg = theta0;
+    let d = SolverOptions::default();
+    let o = if tight { SolverOptions { rtol: d.rtol * 1e-2, atol: d.atol * 1e-2, ..d } } else { d };
+    (p, o)
+}
+
+fn main() {
+    for (th, tight) in [(5.0, false), (10.0, false), (5.0, true), (10.0, true)] {
+        let (p, o) = setup(th, tight);
+        let s = simulate(&p, &o, p.period(), None).unwrap().summary;
+        println!(
+            "theta0 = {th:>4}°, rtol = {:e}: {} (t_jump {:?}), {} steps accepted, {} rejected, {} RHS + {} dual evaluations, {} events",
+            o.rtol,
+            s.status.as_str(),
+            s.t_jump,
+            s.steps_accepted,
+            s.steps_rejected,
+            s.rhs_evals,
+            s.dual_evals,
+            s.slip_to_stick + s.stick_to_slip + s.contact_on + s.contact_off + s.slip_reversals
+        );
+    }
+    divan::main();
+}
+
+#[divan::bench(args = [5.0, 10.0], sample_count = 20)]
+fn round_trip_default(theta0: f64) -> wiper_core::Summary {
+    let (p, o) = setup(theta0, false);
+    simulate(&p, &o, p.period(), None).unwrap().summary
+}
+
+#[divan::bench(args = [5.0, 10.0], sample_count = 10)]
+fn round_trip_tight_100x(theta0: f64) -> wiper_core::Summary {
+    let (p, o) = setup(theta0, true);
+    simulate(&p, &o, p.period(), None).unwrap().summary
+}
