@@ -157,15 +157,5 @@ fn nan_null(v: f64) -> Value {
 
 /// The row as a JSON object, keys in column order.
 pub fn to_json(row: &RunRow) -> serde_json::Value {
-    let mut m = serde_json::Map::new();
-    for c in columns() {
-        let v = match c.value(row) {
-            Value::F64(v) => v.map_or(serde_json::Value::Null, |x| serde_json::json!(x)),
-            Value::I64(v) => v.map_or(serde_json::Value::Null, |x| serde_json::json!(x)),
-            Value::Bool(v) => v.map_or(serde_json::Value::Null, |x| serde_json::json!(x)),
-            Value::Str(v) => v.map_or(serde_json::Value::Null, serde_json::Value::String),
-        };
-        m.insert(c.name.to_string(), v);
-    }
-    serde_json::Value::Object(m)
+    crate::output::record_to_json(&crate::output::record(row))
 }

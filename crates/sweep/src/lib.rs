@@ -3,9 +3,16 @@
 //! boundaries. The binary `sweep` (src/main.rs) is a thin command line over this library.
 
 pub mod columns;
+pub mod commands;
+pub mod dataset;
 pub mod error;
 pub mod output;
 pub mod overrides;
+pub mod plan;
+pub mod progress;
+pub mod runner;
+pub mod spec;
+pub mod sweep;
 pub mod trace;
 
 pub use error::SweepError;

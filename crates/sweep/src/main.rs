@@ -1,12 +1,13 @@
-//! The `sweep` command line: parses arguments, dispatches, maps errors to exit codes.
+//! The `sweep` command line: parses arguments, dispatches, maps errors to exit codes
+//! (0 done, 1 interrupted, 2 bad input or the sweep could not be done).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand};
-use sweep::SweepError;
-use sweep::columns::{RunRow, to_json};
-use wiper_core::{PARAMS, Params, SolverOptions};
+use sweep::{SweepError, commands};
+use wiper_core::SolverOptions;
 
 #[derive(Parser)]
 #[command(
@@ -41,13 +42,47 @@ enum Cmd {
         /// Relative tolerance of the integrator.
         #[arg(long, default_value_t = SolverOptions::default().rtol)]
         rtol: f64,
-        /// Absolute tolerance on the angles (rad).
+        /// Absolute tolerance on the angles (rad); the rates use atol/T.
         #[arg(long, default_value_t = SolverOptions::default().atol)]
         atol: f64,
     },
     /// List every parameter with its unit, default and allowed range.
     Params,
+    /// Show what a sweep spec would run: count, axes, first runs, time estimate.
+    Plan {
+        spec: PathBuf,
+        /// Allow plans above the run cap.
+        #[arg(long)]
+        force: bool,
+        /// Threads assumed for the estimate (default: all cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+    },
+    /// Run a sweep spec into a Parquet dataset (OUT/runs/part-*.parquet).
+    Run {
+        spec: PathBuf,
+        /// Output directory (default: results/<name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Skip runs already in the dataset and finish an interrupted sweep.
+        #[arg(long)]
+        resume: bool,
+        /// Run shard K of N (1 ≤ K ≤ N): every N-th run starting at the K-th.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
+        /// No progress output.
+        #[arg(long)]
+        quiet: bool,
+        /// Allow plans above the run cap.
+        #[arg(long)]
+        force: bool,
+    },
 }
+
+static STOP: AtomicBool = AtomicBool::new(false);
 
 fn main() -> ExitCode {
     match run(Cli::parse()) {
@@ -61,37 +96,19 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<ExitCode, SweepError> {
     match cli.cmd {
-        Cmd::Params => {
-            let mut s = format!("{:<12} {:<10} {:>13}  {:<12} meaning\n", "name", "unit", "default", "range");
-            for p in PARAMS {
-                let d = format!("{:.6e}", p.default);
-                s += &format!("{:<12} {:<10} {:>13}  {:<12} {}\n", p.name, p.unit, d, p.range.to_string(), p.doc);
-            }
-            print_out(&s)
-        }
+        Cmd::Params => print_out(&commands::params()),
         Cmd::Simulate { set, t_end, cycles, trace, dt, rtol, atol } => {
-            let mut p = Params::table1();
-            sweep::overrides::apply(&mut p, &set)?;
-            p.validate()?;
             let opts = SolverOptions { rtol, atol, ..SolverOptions::default() };
-            let t_end = match (t_end, cycles) {
-                (Some(t), _) => t,
-                (None, Some(c)) => c * p.period(),
-                (None, None) => p.period(),
-            };
-            let run = wiper_core::simulate(&p, &opts, t_end, trace.as_ref().map(|_| dt))?;
-            let row = RunRow {
-                run_id: sweep::output::run_id(&p, &opts, t_end),
-                index: 0,
-                params: p,
-                options: opts,
-                summary: run.summary.clone(),
-            };
-            let json = to_json(&row);
-            if let Some(path) = &trace {
-                sweep::trace::write_trace(&run, path, json.to_string())?;
-            }
-            print_out(&(serde_json::to_string_pretty(&json).expect("JSON of plain values") + "\n"))
+            print_out(&commands::simulate(&set, t_end, cycles, trace.as_deref(), dt, opts)?)
+        }
+        Cmd::Plan { spec, force, jobs } => print_out(&commands::plan(&spec, force, jobs)?),
+        Cmd::Run { spec, out, jobs, resume, shard, quiet, force } => {
+            // Ctrl-C or SIGTERM: finish the runs in flight, write the last part, exit 1.
+            ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst))
+                .map_err(|e| SweepError::Usage(format!("cannot install the signal handler: {e}")))?;
+            let r = commands::run(&spec, out, jobs, resume, shard.as_deref(), quiet, force, &STOP)?;
+            eprintln!("{}", commands::report_text(&r));
+            Ok(if r.interrupted { ExitCode::from(1) } else { ExitCode::SUCCESS })
         }
     }
 }

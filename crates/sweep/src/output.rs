@@ -14,6 +14,7 @@ use parquet::file::properties::WriterProperties;
 
 use crate::columns::{Kind, RunRow, Value, columns};
 use crate::error::SweepError;
+use serde_json::Value as Json;
 
 /// The Arrow type of a column kind.
 pub fn data_type(kind: Kind) -> DataType {
@@ -32,12 +33,21 @@ pub fn runs_schema() -> Arc<Schema> {
     ))
 }
 
-/// Rows to one record batch.
-pub fn runs_batch(rows: &[RunRow]) -> Result<RecordBatch, SweepError> {
+/// A row as cell values in column order.
+pub type Record = Vec<Value>;
+
+/// A run's record.
+pub fn record(row: &RunRow) -> Record {
+    columns().iter().map(|c| c.value(row)).collect()
+}
+
+/// Records to one record batch.
+pub fn runs_batch(rows: &[Record]) -> Result<RecordBatch, SweepError> {
     let arrays: Vec<ArrayRef> = columns()
         .iter()
-        .map(|c| {
-            let vals = rows.iter().map(|r| c.value(r));
+        .enumerate()
+        .map(|(j, c)| {
+            let vals = rows.iter().map(|r| r[j].clone());
             let a: ArrayRef = match c.kind {
                 Kind::F64 => {
                     Arc::new(vals.map(|v| if let Value::F64(x) = v { x } else { None }).collect::<Float64Array>())
@@ -103,4 +113,43 @@ pub fn run_id(p: &wiper_core::Params, o: &wiper_core::SolverOptions, t_end: f64)
         t_end.to_bits()
     ));
     format!("{:016x}", fnv1a(s.as_bytes()))
+}
+
+/// A record as one JSON object (a journal line), keys in column order.
+pub fn record_to_json(r: &Record) -> Json {
+    let mut m = serde_json::Map::new();
+    for (c, v) in columns().iter().zip(r) {
+        let j = match v {
+            Value::F64(x) => x.map_or(Json::Null, |x| serde_json::json!(x)),
+            Value::I64(x) => x.map_or(Json::Null, |x| serde_json::json!(x)),
+            Value::Bool(x) => x.map_or(Json::Null, Json::Bool),
+            Value::Str(x) => x.clone().map_or(Json::Null, Json::String),
+        };
+        m.insert(c.name.to_string(), j);
+    }
+    Json::Object(m)
+}
+
+/// The record of a journal line; `None` if the line is not a complete record (a torn write).
+pub fn record_from_json(j: &Json) -> Option<Record> {
+    let m = j.as_object()?;
+    columns()
+        .iter()
+        .map(|c| {
+            let v = m.get(c.name)?;
+            let cell = match (c.kind, v) {
+                (_, Json::Null) if c.nullable => match c.kind {
+                    Kind::F64 => Value::F64(None),
+                    Kind::I64 => Value::I64(None),
+                    Kind::Bool => Value::Bool(None),
+                    Kind::Str => Value::Str(None),
+                },
+                (Kind::F64, x) => Value::F64(Some(x.as_f64()?)),
+                (Kind::I64, x) => Value::I64(Some(x.as_i64()?)),
+                (Kind::Bool, x) => Value::Bool(Some(x.as_bool()?)),
+                (Kind::Str, x) => Value::Str(Some(x.as_str()?.to_string())),
+            };
+            Some(cell)
+        })
+        .collect()
 }

@@ -1,0 +1,159 @@
+//! The bodies of the subcommands; `main.rs` only parses arguments and maps errors to exit codes.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+use wiper_core::{PARAMS, Params, SolverOptions};
+
+use crate::columns::{RunRow, to_json};
+use crate::error::SweepError;
+use crate::plan::{Plan, describe};
+use crate::runner::execute;
+use crate::spec::Spec;
+use crate::sweep::{Report, RunArgs, run_sweep};
+
+/// `sweep params`: every parameter with unit, default and range.
+pub fn params() -> String {
+    let mut s = format!("{:<12} {:<10} {:>13}  {:<12} meaning\n", "name", "unit", "default", "range");
+    for p in PARAMS {
+        let d = format!("{:.6e}", p.default);
+        let doc = p.doc.split(" (").next().unwrap_or(p.doc);
+        let _ = writeln!(s, "{:<12} {:<10} {:>13}  {:<12} {}", p.name, p.unit, d, p.range.to_string(), doc);
+    }
+    s
+}
+
+/// Span of `simulate`: seconds, round trips, or one round trip.
+pub fn span(p: &Params, t_end: Option<f64>, cycles: Option<f64>) -> f64 {
+    match (t_end, cycles) {
+        (Some(t), _) => t,
+        (None, Some(c)) => c * p.period(),
+        (None, None) => p.period(),
+    }
+}
+
+/// `sweep simulate`: one run; the summary as pretty JSON, and the trace if asked.
+pub fn simulate(
+    sets: &[String],
+    t_end: Option<f64>,
+    cycles: Option<f64>,
+    trace: Option<&Path>,
+    dt: f64,
+    opts: SolverOptions,
+) -> Result<String, SweepError> {
+    let mut p = Params::table1();
+    crate::overrides::apply(&mut p, sets)?;
+    p.validate()?;
+    let t_end = span(&p, t_end, cycles);
+    let run = wiper_core::simulate(&p, &opts, t_end, trace.map(|_| dt))?;
+    let row = RunRow {
+        run_id: crate::output::run_id(&p, &opts, t_end),
+        index: 0,
+        params: p,
+        options: opts,
+        summary: run.summary.clone(),
+    };
+    let json = to_json(&row);
+    if let Some(path) = trace {
+        crate::trace::write_trace(&run, path, json.to_string())?;
+    }
+    Ok(serde_json::to_string_pretty(&json).expect("JSON of plain values") + "\n")
+}
+
+/// `sweep plan`: run count, axes, first runs and a time estimate from a few sample runs.
+pub fn plan(spec_path: &Path, force: bool, jobs: Option<usize>) -> Result<String, SweepError> {
+    let spec = Spec::load(spec_path)?;
+    let plan = Plan::build(spec, force)?;
+    let mut s = String::new();
+    let _ = writeln!(s, "sweep `{}`: {} runs", plan.spec.name, plan.runs.len());
+    if !plan.spec.description.is_empty() {
+        let _ = writeln!(s, "  {}", plan.spec.description);
+    }
+    for d in &plan.dims {
+        for (n, v) in d.names.iter().zip(&d.values) {
+            let shown: Vec<String> = v.iter().take(8).map(|x| format!("{x}")).collect();
+            let more = if v.len() > 8 { format!(", … ({} values)", v.len()) } else { String::new() };
+            let zipped =
+                if d.names.len() > 1 { format!(" (zipped with {})", d.names.join(", ")) } else { String::new() };
+            let _ = writeln!(s, "  axis {n}: [{}{more}]{zipped}", shown.join(", "));
+        }
+    }
+    for r in plan.runs.iter().take(5) {
+        let _ = writeln!(
+            s,
+            "  run {:>5} {}  t_end = {:.4} s  id {}",
+            r.index,
+            describe(&r.params, &plan.dims),
+            r.t_end,
+            r.run_id
+        );
+    }
+    if plan.runs.len() > 5 {
+        let _ = writeln!(s, "  …");
+    }
+    // Estimate from up to 3 runs spread over the plan.
+    let n = plan.runs.len();
+    let samples: Vec<usize> =
+        [0, n / 2, n.saturating_sub(1)].into_iter().collect::<std::collections::BTreeSet<_>>().into_iter().collect();
+    let t0 = Instant::now();
+    for &i in &samples {
+        execute(&plan.runs[i], &plan.spec.solver);
+    }
+    let per_run = t0.elapsed().as_secs_f64() / samples.len() as f64;
+    let threads = jobs.unwrap_or_else(rayon::current_num_threads);
+    let _ = writeln!(
+        s,
+        "estimate: {:.1} s on {threads} thread(s) ({:.1} ms per run, timed on {} sample run(s))",
+        per_run * n as f64 / threads as f64,
+        per_run * 1e3,
+        samples.len()
+    );
+    Ok(s)
+}
+
+/// Default output directory of a spec: `results/<name>`.
+pub fn default_out(spec: &Spec) -> PathBuf {
+    PathBuf::from("results").join(&spec.name)
+}
+
+/// `sweep run`.
+pub fn run(
+    spec_path: &Path,
+    out: Option<PathBuf>,
+    jobs: Option<usize>,
+    resume: bool,
+    shard: Option<&str>,
+    quiet: bool,
+    force: bool,
+    stop: &AtomicBool,
+) -> Result<Report, SweepError> {
+    let spec = Spec::load(spec_path)?;
+    let shard = shard.map(crate::sweep::parse_shard).transpose()?.unwrap_or((0, 1));
+    if jobs == Some(0) {
+        return Err(SweepError::Usage("--jobs must be ≥ 1".into()));
+    }
+    let out = out.unwrap_or_else(|| default_out(&spec));
+    let plan = Plan::build(spec, force)?;
+    run_sweep(&plan, &RunArgs { out, jobs, resume, shard, quiet }, stop)
+}
+
+/// The one-paragraph report of a sweep.
+pub fn report_text(r: &Report) -> String {
+    let mut s = format!(
+        "{}: {} runs in this shard; {} already done, {} recovered from journals, {} run now ({} jumped, {} failed); {} part file(s) written",
+        r.dataset.display(),
+        r.planned,
+        r.already_done,
+        r.recovered,
+        r.ran,
+        r.jumped,
+        r.failed,
+        r.parts
+    );
+    if r.interrupted {
+        s += "\ninterrupted: the runs above are stored; run the same command with --resume to finish";
+    }
+    s
+}

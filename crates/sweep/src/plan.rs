@@ -1,0 +1,113 @@
+//! A plan: the spec's axes expanded into runs (cartesian product, zipped groups varying
+//! together, last axis fastest), each run validated and given its stable id before anything runs.
+
+use wiper_core::Params;
+
+use crate::error::SweepError;
+use crate::output::run_id;
+use crate::spec::Spec;
+
+/// Largest plan run without `--force`.
+pub const MAX_RUNS: usize = 100_000;
+
+/// One dimension of the product: a single axis, or a zip group.
+#[derive(Clone, Debug)]
+pub struct Dim {
+    pub names: Vec<&'static str>,
+    /// `values[k]` are the values of `names[k]`, all of the same length.
+    pub values: Vec<Vec<f64>>,
+}
+
+impl Dim {
+    pub fn len(&self) -> usize {
+        self.values[0].len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// One run of the plan.
+#[derive(Clone, Debug)]
+pub struct PlannedRun {
+    pub index: u64,
+    pub params: Params,
+    pub t_end: f64,
+    pub run_id: String,
+}
+
+/// A validated plan.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    pub spec: Spec,
+    pub dims: Vec<Dim>,
+    pub runs: Vec<PlannedRun>,
+}
+
+/// The dimensions of the product, in the order of the spec's axes.
+pub fn dims(spec: &Spec) -> Vec<Dim> {
+    let mut out: Vec<Dim> = Vec::new();
+    for ax in &spec.axes {
+        match spec.zip.iter().find(|g| g.contains(&ax.name)) {
+            Some(g) if g[0] != ax.name => {} // added with the first member of its group
+            Some(g) => out.push(Dim {
+                names: g.clone(),
+                values: g.iter().map(|n| spec.axes.iter().find(|a| a.name == *n).unwrap().values.expand()).collect(),
+            }),
+            None => out.push(Dim { names: vec![ax.name], values: vec![ax.values.expand()] }),
+        }
+    }
+    out
+}
+
+/// The parameters of point `idx` of the product over `dims`, starting from `base`.
+pub fn point(base: &Params, dims: &[Dim], mut idx: usize) -> Params {
+    let mut p = base.clone();
+    for d in dims.iter().rev() {
+        let k = idx % d.len();
+        idx /= d.len();
+        for (name, vals) in d.names.iter().zip(&d.values) {
+            p.set(name, vals[k]).expect("axis names are checked");
+        }
+    }
+    p
+}
+
+/// A short description of a run's swept values, for messages.
+pub fn describe(p: &Params, dims: &[Dim]) -> String {
+    dims.iter()
+        .flat_map(|d| d.names.iter())
+        .map(|n| format!("{n}={}", p.get(n).unwrap()))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+impl Plan {
+    /// Expands and validates the spec. More than [`MAX_RUNS`] runs need `force`.
+    pub fn build(spec: Spec, force: bool) -> Result<Plan, SweepError> {
+        let dims = dims(&spec);
+        let total = dims.iter().try_fold(1usize, |acc, d| acc.checked_mul(d.len())).unwrap_or(usize::MAX);
+        if total > MAX_RUNS && !force {
+            return Err(SweepError::spec(
+                "axes",
+                format!("the plan has {total} runs, more than the cap of {MAX_RUNS}; pass --force to run it anyway"),
+            ));
+        }
+        let mut runs = Vec::with_capacity(total);
+        for i in 0..total {
+            let p = point(&spec.base, &dims, i);
+            p.validate()
+                .map_err(|e| SweepError::spec("axes", format!("run {i} ({}) is invalid: {e}", describe(&p, &dims))))?;
+            let t_end = spec.span.t_end(&p);
+            let run_id = run_id(&p, &spec.solver, t_end);
+            runs.push(PlannedRun { index: i as u64, params: p, t_end, run_id });
+        }
+        Ok(Plan { spec, dims, runs })
+    }
+
+    /// The runs of shard `k` of `n` (0-based): every n-th run starting at k, so that shards are
+    /// balanced along every axis. The union over k = 0..n is the whole plan.
+    pub fn shard(&self, k: usize, n: usize) -> impl Iterator<Item = &PlannedRun> {
+        self.runs.iter().filter(move |r| r.index as usize % n == k)
+    }
+}

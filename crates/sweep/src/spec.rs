@@ -1,0 +1,420 @@
+//! Sweep specs (JSON): name, base overrides of Table 1, axes, zipped groups, span, solver options
+//! and an optional boundary search. Parsed by hand from `serde_json::Value` so that every error
+//! names its JSON path (`axes.h_d.linspace.num must be ≥ 1`).
+
+use serde_json::{Map, Value};
+use wiper_core::{Params, SolverOptions, closest_name, param_info};
+
+use crate::error::SweepError;
+
+/// Largest number of values one axis may have.
+pub const MAX_AXIS_VALUES: usize = 100_000;
+
+/// How the values of one axis are given.
+#[derive(Clone, Debug, PartialEq)]
+pub enum AxisValues {
+    /// An explicit list.
+    Values(Vec<f64>),
+    /// `num` values from `start` to `stop` inclusive, evenly spaced.
+    Linspace { start: f64, stop: f64, num: usize },
+    /// `num` values from `start` to `stop` inclusive, evenly spaced on a log scale (both > 0;
+    /// they are values, not exponents: numpy's `geomspace`).
+    Logspace { start: f64, stop: f64, num: usize },
+    /// start + i·step for i = 0, 1, … while within `stop` (inclusive, to 1e-9 of a step).
+    Range { start: f64, stop: f64, step: f64 },
+}
+
+impl AxisValues {
+    /// The values, each computed from its index (never accumulated).
+    pub fn expand(&self) -> Vec<f64> {
+        match *self {
+            AxisValues::Values(ref v) => v.clone(),
+            AxisValues::Linspace { start, stop, num } => {
+                if num == 1 {
+                    return vec![start];
+                }
+                (0..num)
+                    .map(|i| if i == num - 1 { stop } else { start + (stop - start) * i as f64 / (num - 1) as f64 })
+                    .collect()
+            }
+            AxisValues::Logspace { start, stop, num } => {
+                if num == 1 {
+                    return vec![start];
+                }
+                let (a, b) = (start.ln(), stop.ln());
+                (0..num)
+                    .map(|i| if i == num - 1 { stop } else { (a + (b - a) * i as f64 / (num - 1) as f64).exp() })
+                    .collect()
+            }
+            AxisValues::Range { start, stop, step } => {
+                let n = range_len(start, stop, step);
+                (0..n).map(|i| start + i as f64 * step).collect()
+            }
+        }
+    }
+}
+
+fn range_len(start: f64, stop: f64, step: f64) -> usize {
+    ((stop - start) / step + 1e-9).floor() as usize + 1
+}
+
+/// One swept parameter.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Axis {
+    pub name: &'static str,
+    pub values: AxisValues,
+}
+
+/// Time span of each run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Span {
+    /// Round trips of the holder, 2π/ω each (ω may be swept).
+    Cycles(f64),
+    Seconds(f64),
+}
+
+impl Span {
+    pub fn t_end(&self, p: &Params) -> f64 {
+        match *self {
+            Span::Cycles(c) => c * p.period(),
+            Span::Seconds(s) => s,
+        }
+    }
+}
+
+/// The boundary-search section (see `boundary.rs`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BoundarySpec {
+    /// The parameter searched along (default `theta0_deg`).
+    pub axis: &'static str,
+    pub min: f64,
+    pub max: f64,
+    /// Points of the coarse scan, ends included.
+    pub coarse: usize,
+    /// Bisection stops when a bracket is narrower than this.
+    pub tol: f64,
+}
+
+/// A parsed, validated sweep spec.
+#[derive(Clone, Debug)]
+pub struct Spec {
+    pub name: String,
+    pub description: String,
+    pub base: Params,
+    pub axes: Vec<Axis>,
+    /// Groups of axis names that vary together (equal lengths).
+    pub zip: Vec<Vec<&'static str>>,
+    pub span: Span,
+    pub solver: SolverOptions,
+    pub boundary: Option<BoundarySpec>,
+    /// The spec as given, stored in the metadata of every output file.
+    pub source: Value,
+}
+
+type R<T> = Result<T, SweepError>;
+
+fn err<T>(path: &str, msg: impl Into<String>) -> R<T> {
+    Err(SweepError::spec(path, msg))
+}
+
+fn num(v: &Value, path: &str) -> R<f64> {
+    match v.as_f64() {
+        Some(x) if x.is_finite() => Ok(x),
+        _ => err(path, format!("must be a finite number, got {v}")),
+    }
+}
+
+fn count(v: &Value, path: &str) -> R<usize> {
+    match v.as_u64() {
+        Some(n) if n >= 1 => Ok(n as usize),
+        _ => err(path, format!("must be ≥ 1 (a whole number), got {v}")),
+    }
+}
+
+fn object<'a>(v: &'a Value, path: &str) -> R<&'a Map<String, Value>> {
+    v.as_object().ok_or_else(|| SweepError::spec(path, format!("must be an object, got {v}")))
+}
+
+fn check_keys(m: &Map<String, Value>, path: &str, allowed: &[&str]) -> R<()> {
+    for k in m.keys() {
+        if !allowed.contains(&k.as_str()) {
+            let near = allowed.iter().min_by_key(|a| wiper_core::params::edit_distance(k, a)).copied();
+            return err(
+                &format!("{path}.{k}"),
+                format!(
+                    "unknown key (allowed: {}){}",
+                    allowed.join(", "),
+                    near.map(|n| format!("; did you mean `{n}`?")).unwrap_or_default()
+                ),
+            );
+        }
+    }
+    Ok(())
+}
+
+fn param_name(name: &str, path: &str) -> R<&'static str> {
+    match param_info(name) {
+        Some(i) => Ok(i.name),
+        None => err(
+            path,
+            format!(
+                "unknown parameter `{name}`{}; `sweep params` lists them",
+                closest_name(name).map(|s| format!(" (did you mean `{s}`?)")).unwrap_or_default()
+            ),
+        ),
+    }
+}
+
+fn check_value(name: &'static str, v: f64, path: &str) -> R<()> {
+    let info = param_info(name).expect("checked name");
+    if !info.range.contains(v) {
+        return err(path, format!("{name} = {v} is outside its allowed range {} {}", info.range, info.unit));
+    }
+    Ok(())
+}
+
+fn parse_axis(name: &'static str, v: &Value, path: &str) -> R<AxisValues> {
+    let m = object(v, path)?;
+    if m.len() != 1 {
+        return err(path, "must have exactly one of `values`, `linspace`, `logspace`, `range`");
+    }
+    let (kind, body) = m.iter().next().expect("one key");
+    let p = format!("{path}.{kind}");
+    let field = |o: &Map<String, Value>, key: &str| -> R<Value> {
+        o.get(key).cloned().ok_or_else(|| SweepError::spec(format!("{p}.{key}"), "is required"))
+    };
+    let values = match kind.as_str() {
+        "values" => {
+            let arr = body.as_array().ok_or_else(|| SweepError::spec(&p, "must be a list of numbers"))?;
+            if arr.is_empty() {
+                return err(&p, "must not be empty");
+            }
+            let v = arr.iter().enumerate().map(|(i, x)| num(x, &format!("{p}[{i}]"))).collect::<R<Vec<_>>>()?;
+            AxisValues::Values(v)
+        }
+        "linspace" | "logspace" => {
+            let o = object(body, &p)?;
+            check_keys(o, &p, &["start", "stop", "num"])?;
+            let start = num(&field(o, "start")?, &format!("{p}.start"))?;
+            let stop = num(&field(o, "stop")?, &format!("{p}.stop"))?;
+            let n = count(&field(o, "num")?, &format!("{p}.num"))?;
+            if n > MAX_AXIS_VALUES {
+                return err(&format!("{p}.num"), format!("must be ≤ {MAX_AXIS_VALUES}, got {n}"));
+            }
+            if kind == "linspace" {
+                AxisValues::Linspace { start, stop, num: n }
+            } else {
+                if start <= 0.0 || stop <= 0.0 {
+                    return err(&p, "start and stop must be > 0 (they are values, not exponents)");
+                }
+                AxisValues::Logspace { start, stop, num: n }
+            }
+        }
+        "range" => {
+            let o = object(body, &p)?;
+            check_keys(o, &p, &["start", "stop", "step"])?;
+            let start = num(&field(o, "start")?, &format!("{p}.start"))?;
+            let stop = num(&field(o, "stop")?, &format!("{p}.stop"))?;
+            let step = num(&field(o, "step")?, &format!("{p}.step"))?;
+            if step == 0.0 {
+                return err(&format!("{p}.step"), "must not be 0");
+            }
+            if (stop - start) * step < 0.0 {
+                return err(
+                    &format!("{p}.step"),
+                    format!("goes away from stop: from {start} to {stop} needs a step of the other sign"),
+                );
+            }
+            if (stop - start) / step + 1.0 > MAX_AXIS_VALUES as f64 {
+                return err(&p, format!("gives more than {MAX_AXIS_VALUES} values"));
+            }
+            AxisValues::Range { start, stop, step }
+        }
+        other => {
+            return err(&p, format!("unknown axis kind `{other}` (allowed: values, linspace, logspace, range)"));
+        }
+    };
+    for (i, v) in values.expand().iter().enumerate() {
+        check_value(name, *v, &format!("{path} value {i}"))?;
+    }
+    Ok(values)
+}
+
+fn parse_solver(v: &Value, path: &str) -> R<SolverOptions> {
+    let m = object(v, path)?;
+    check_keys(m, path, &["rtol", "atol", "h_max", "max_steps", "max_events"])?;
+    let mut o = SolverOptions::default();
+    if let Some(x) = m.get("rtol") {
+        o.rtol = num(x, &format!("{path}.rtol"))?;
+    }
+    if let Some(x) = m.get("atol") {
+        o.atol = num(x, &format!("{path}.atol"))?;
+    }
+    if let Some(x) = m.get("h_max") {
+        o.h_max = if x.is_null() { None } else { Some(num(x, &format!("{path}.h_max"))?) };
+    }
+    if let Some(x) = m.get("max_steps") {
+        o.max_steps = count(x, &format!("{path}.max_steps"))? as u64;
+    }
+    if let Some(x) = m.get("max_events") {
+        o.max_events = count(x, &format!("{path}.max_events"))? as u64;
+    }
+    o.validate().map_err(|e| SweepError::spec(path, e.to_string()))?;
+    Ok(o)
+}
+
+fn parse_span(v: &Value, path: &str) -> R<Span> {
+    let m = object(v, path)?;
+    check_keys(m, path, &["cycles", "seconds"])?;
+    match (m.get("cycles"), m.get("seconds")) {
+        (Some(c), None) => {
+            let c = num(c, &format!("{path}.cycles"))?;
+            if c <= 0.0 {
+                return err(&format!("{path}.cycles"), format!("must be > 0, got {c}"));
+            }
+            Ok(Span::Cycles(c))
+        }
+        (None, Some(s)) => {
+            let s = num(s, &format!("{path}.seconds"))?;
+            if s <= 0.0 {
+                return err(&format!("{path}.seconds"), format!("must be > 0, got {s}"));
+            }
+            Ok(Span::Seconds(s))
+        }
+        _ => err(path, "must have exactly one of `cycles`, `seconds`"),
+    }
+}
+
+fn parse_boundary(v: &Value, path: &str) -> R<BoundarySpec> {
+    let m = object(v, path)?;
+    check_keys(m, path, &["axis", "min", "max", "coarse", "tol"])?;
+    let axis = match m.get("axis") {
+        None => "theta0_deg",
+        Some(Value::String(s)) => param_name(s, &format!("{path}.axis"))?,
+        Some(x) => return err(&format!("{path}.axis"), format!("must be a parameter name, got {x}")),
+    };
+    let need = |k: &str| m.get(k).ok_or_else(|| SweepError::spec(format!("{path}.{k}"), "is required"));
+    let min = num(need("min")?, &format!("{path}.min"))?;
+    let max = num(need("max")?, &format!("{path}.max"))?;
+    if min >= max {
+        return err(&format!("{path}.max"), format!("must be > min = {min}, got {max}"));
+    }
+    check_value(axis, min, &format!("{path}.min"))?;
+    check_value(axis, max, &format!("{path}.max"))?;
+    let coarse = match m.get("coarse") {
+        None => 11,
+        Some(x) => count(x, &format!("{path}.coarse"))?,
+    };
+    if coarse < 2 {
+        return err(&format!("{path}.coarse"), format!("must be ≥ 2, got {coarse}"));
+    }
+    let tol = num(need("tol")?, &format!("{path}.tol"))?;
+    if tol <= 0.0 || tol >= max - min {
+        return err(&format!("{path}.tol"), format!("must be in (0, max - min = {}), got {tol}", max - min));
+    }
+    Ok(BoundarySpec { axis, min, max, coarse, tol })
+}
+
+impl Spec {
+    /// Reads and validates a spec file.
+    pub fn load(path: &std::path::Path) -> R<Spec> {
+        let text =
+            std::fs::read_to_string(path).map_err(|e| SweepError::Read { path: path.to_path_buf(), source: e })?;
+        let v: Value = serde_json::from_str(&text)
+            .map_err(|e| SweepError::spec(path.display().to_string(), format!("not valid JSON: {e}")))?;
+        let mut spec = Spec::from_value(v)?;
+        if spec.name.is_empty() {
+            spec.name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("sweep").to_string();
+        }
+        Ok(spec)
+    }
+
+    /// Validates a spec given as JSON.
+    pub fn from_value(v: Value) -> R<Spec> {
+        let m = object(&v, "spec")?;
+        check_keys(m, "spec", &["name", "description", "base", "axes", "zip", "span", "solver", "boundary"])?;
+        let name = match m.get("name") {
+            None => String::new(),
+            Some(Value::String(s))
+                if !s.is_empty() && s.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c)) =>
+            {
+                s.clone()
+            }
+            Some(x) => {
+                return err("name", format!("must be a non-empty string of letters, digits, '-', '_', '.'; got {x}"));
+            }
+        };
+        let description = m.get("description").and_then(Value::as_str).unwrap_or_default().to_string();
+        let mut base = Params::table1();
+        if let Some(b) = m.get("base") {
+            for (k, x) in object(b, "base")? {
+                let path = format!("base.{k}");
+                let name = param_name(k, &path)?;
+                let x = num(x, &path)?;
+                check_value(name, x, &path)?;
+                base.set(name, x)?;
+            }
+        }
+        let mut axes = Vec::new();
+        if let Some(a) = m.get("axes") {
+            for (k, x) in object(a, "axes")? {
+                let path = format!("axes.{k}");
+                let name = param_name(k, &path)?;
+                axes.push(Axis { name, values: parse_axis(name, x, &path)? });
+            }
+        }
+        let mut zip = Vec::new();
+        if let Some(z) = m.get("zip") {
+            let groups =
+                z.as_array().ok_or_else(|| SweepError::spec("zip", "must be a list of lists of axis names"))?;
+            for (gi, g) in groups.iter().enumerate() {
+                let path = format!("zip[{gi}]");
+                let names = g.as_array().ok_or_else(|| SweepError::spec(&path, "must be a list of axis names"))?;
+                if names.len() < 2 {
+                    return err(&path, "must name at least two axes");
+                }
+                let mut group = Vec::new();
+                for (ni, n) in names.iter().enumerate() {
+                    let p = format!("{path}[{ni}]");
+                    let s = n.as_str().ok_or_else(|| SweepError::spec(&p, "must be an axis name"))?;
+                    let ax = axes
+                        .iter()
+                        .find(|a| a.name == s)
+                        .ok_or_else(|| SweepError::spec(&p, format!("`{s}` is not an axis of this spec")))?;
+                    if zip.iter().chain(std::iter::once(&group)).any(|g: &Vec<&str>| g.contains(&ax.name)) {
+                        return err(&p, format!("`{s}` is already in a zip group"));
+                    }
+                    group.push(ax.name);
+                }
+                let lens: Vec<usize> =
+                    group.iter().map(|n| axes.iter().find(|a| a.name == *n).unwrap().values.expand().len()).collect();
+                if lens.iter().any(|&l| l != lens[0]) {
+                    return err(&path, format!("zipped axes must have equal lengths, got {lens:?}"));
+                }
+                zip.push(group);
+            }
+        }
+        let span = match m.get("span") {
+            None => Span::Cycles(1.0),
+            Some(s) => parse_span(s, "span")?,
+        };
+        let solver = match m.get("solver") {
+            None => SolverOptions::default(),
+            Some(s) => parse_solver(s, "solver")?,
+        };
+        let boundary = match m.get("boundary") {
+            None => None,
+            Some(b) => {
+                let b = parse_boundary(b, "boundary")?;
+                if axes.iter().any(|a| a.name == b.axis) {
+                    return err(
+                        "boundary.axis",
+                        format!("`{}` is also an axis; the outer grid must not contain the search axis", b.axis),
+                    );
+                }
+                Some(b)
+            }
+        };
+        Ok(Spec { name, description, base, axes, zip, span, solver, boundary, source: v })
+    }
+}

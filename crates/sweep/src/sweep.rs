@@ -1,0 +1,116 @@
+//! `sweep run`: one shard of a plan into a runs dataset, resumable.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+use crate::dataset::{existing_ids, journals, recover_journals};
+use crate::error::SweepError;
+use crate::plan::{Plan, PlannedRun};
+use crate::progress::Progress;
+use crate::runner::{DatasetWriter, metadata, run_many, runs_dir, session_tag};
+
+/// How to run a plan.
+#[derive(Clone, Debug)]
+pub struct RunArgs {
+    /// Output directory; the runs dataset is `out/runs/`.
+    pub out: PathBuf,
+    pub jobs: Option<usize>,
+    pub resume: bool,
+    /// Shard (k, n), 0-based k.
+    pub shard: (usize, usize),
+    pub quiet: bool,
+}
+
+/// What a sweep did.
+#[derive(Clone, Debug, Default)]
+pub struct Report {
+    pub dataset: PathBuf,
+    /// Runs of this shard in the plan.
+    pub planned: usize,
+    /// Of those, already in the dataset before this invocation.
+    pub already_done: usize,
+    /// Runs recovered from the journals of an interrupted sweep.
+    pub recovered: usize,
+    pub ran: usize,
+    pub jumped: usize,
+    pub failed: usize,
+    pub parts: usize,
+    pub interrupted: bool,
+}
+
+/// Parses `K/N` (1-based K) into a 0-based shard.
+pub fn parse_shard(s: &str) -> Result<(usize, usize), SweepError> {
+    let bad = || SweepError::Usage(format!("--shard expects K/N with 1 ≤ K ≤ N (e.g. 2/8), got `{s}`"));
+    let (k, n) = s.split_once('/').ok_or_else(bad)?;
+    let (k, n): (usize, usize) = (k.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+    if n == 0 || k == 0 || k > n {
+        return Err(bad());
+    }
+    Ok((k - 1, n))
+}
+
+/// Prepares the dataset directory: refuses to mix with earlier results unless resuming, and on
+/// resume turns leftover journals into a part. Returns the ids already present.
+pub fn prepare(
+    dir: &Path,
+    mine: &[&PlannedRun],
+    resume: bool,
+    meta: Vec<parquet::file::metadata::KeyValue>,
+    tag: &str,
+) -> Result<(std::collections::HashSet<String>, usize), SweepError> {
+    std::fs::create_dir_all(dir).map_err(|e| SweepError::Io { path: dir.to_path_buf(), source: e })?;
+    let mut ids = existing_ids(dir)?;
+    let leftover = journals(dir)?;
+    if !resume {
+        if !leftover.is_empty() {
+            return Err(SweepError::Usage(format!(
+                "{} holds an interrupted sweep ({} journal file(s)); run again with --resume to finish it, or choose another --out",
+                dir.display(),
+                leftover.len()
+            )));
+        }
+        let done = mine.iter().filter(|r| ids.contains(&r.run_id)).count();
+        if done > 0 {
+            return Err(SweepError::Usage(format!(
+                "{} already holds {done} of the {} runs of this plan; use --resume to complete it, or choose another --out",
+                dir.display(),
+                mine.len()
+            )));
+        }
+        return Ok((ids, 0));
+    }
+    let recovered = recover_journals(dir, &mut ids, &format!("part-{tag}-recovered.parquet"), meta)?;
+    Ok((ids, recovered))
+}
+
+/// Runs shard `args.shard` of `plan` into `args.out/runs/`.
+pub fn run_sweep(plan: &Plan, args: &RunArgs, stop: &AtomicBool) -> Result<Report, SweepError> {
+    let dir = runs_dir(&args.out);
+    let (k, n) = args.shard;
+    let mine: Vec<&PlannedRun> = plan.shard(k, n).collect();
+    let tag = session_tag(args.shard);
+    let meta = metadata(&plan.spec, args.shard);
+    let (ids, recovered) = prepare(&dir, &mine, args.resume, meta.clone(), &tag)?;
+    let already_done = mine.iter().filter(|r| ids.contains(&r.run_id)).count() - recovered.min(mine.len());
+    let todo: Vec<&PlannedRun> = mine.iter().copied().filter(|r| !ids.contains(&r.run_id)).collect();
+    let label = if n > 1 { format!("{} shard {}/{}", plan.spec.name, k + 1, n) } else { plan.spec.name.clone() };
+    let progress = Progress::new(todo.len() as u64, &label, args.quiet);
+    let writer = DatasetWriter::start(&dir, tag, meta);
+    let rows = run_many(&todo, &plan.spec.solver, args.jobs, &writer.sender(), &progress, stop);
+    let parts = writer.finish();
+    progress.finish(args.quiet);
+    let rows = rows?;
+    let parts = parts?;
+    let done: Vec<_> = rows.iter().flatten().collect();
+    Ok(Report {
+        dataset: dir,
+        planned: mine.len(),
+        already_done,
+        recovered,
+        ran: done.len(),
+        jumped: done.iter().filter(|r| r.summary.jumped()).count(),
+        failed: done.iter().filter(|r| r.summary.status == wiper_core::Status::Failed).count(),
+        parts,
+        interrupted: done.len() < todo.len(),
+    })
+}
