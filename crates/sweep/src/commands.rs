@@ -118,25 +118,37 @@ pub fn default_out(spec: &Spec) -> PathBuf {
     PathBuf::from("results").join(&spec.name)
 }
 
-/// `sweep run`.
-pub fn run(
-    spec_path: &Path,
-    out: Option<PathBuf>,
-    jobs: Option<usize>,
-    resume: bool,
-    shard: Option<&str>,
-    quiet: bool,
-    force: bool,
-    stop: &AtomicBool,
-) -> Result<Report, SweepError> {
-    let spec = Spec::load(spec_path)?;
-    let shard = shard.map(crate::sweep::parse_shard).transpose()?.unwrap_or((0, 1));
-    if jobs == Some(0) {
-        return Err(SweepError::Usage("--jobs must be ≥ 1".into()));
+/// Options shared by `sweep run` and `sweep boundary`, as given on the command line.
+#[derive(Clone, Debug, Default)]
+pub struct Request {
+    /// Output directory (default: results/<name>).
+    pub out: Option<PathBuf>,
+    pub jobs: Option<usize>,
+    pub resume: bool,
+    /// `K/N`, 1-based.
+    pub shard: Option<String>,
+    pub quiet: bool,
+    pub force: bool,
+}
+
+impl Request {
+    /// Checks the options and resolves them against the spec.
+    pub fn resolve(&self, spec: &Spec) -> Result<RunArgs, SweepError> {
+        let shard = self.shard.as_deref().map(crate::sweep::parse_shard).transpose()?.unwrap_or((0, 1));
+        if self.jobs == Some(0) {
+            return Err(SweepError::Usage("--jobs must be ≥ 1".into()));
+        }
+        let out = self.out.clone().unwrap_or_else(|| default_out(spec));
+        Ok(RunArgs { out, jobs: self.jobs, resume: self.resume, shard, quiet: self.quiet })
     }
-    let out = out.unwrap_or_else(|| default_out(&spec));
-    let plan = Plan::build(spec, force)?;
-    run_sweep(&plan, &RunArgs { out, jobs, resume, shard, quiet }, stop)
+}
+
+/// `sweep run`.
+pub fn run(spec_path: &Path, req: &Request, stop: &AtomicBool) -> Result<Report, SweepError> {
+    let spec = Spec::load(spec_path)?;
+    let args = req.resolve(&spec)?;
+    let plan = Plan::build(spec, req.force)?;
+    run_sweep(&plan, &args, stop)
 }
 
 /// The one-paragraph report of a sweep.

@@ -139,3 +139,52 @@ pub fn sort_by_index(recs: &mut [Record]) {
         _ => i64::MAX,
     });
 }
+
+/// Reads every record of the dataset's part files (any order).
+pub fn read_records(dir: &Path) -> Result<Vec<Record>, SweepError> {
+    use crate::columns::{Kind, Value, columns};
+    use arrow_array::{BooleanArray, Float64Array, Int64Array};
+    let cols = columns();
+    let mut out = Vec::new();
+    for path in part_files(dir)? {
+        let file = File::open(&path).map_err(io(&path))?;
+        for batch in ParquetRecordBatchReaderBuilder::try_new(file)?.build()? {
+            let batch = batch?;
+            let mut recs: Vec<Record> = vec![Vec::with_capacity(cols.len()); batch.num_rows()];
+            for c in &cols {
+                let a = batch
+                    .column_by_name(c.name)
+                    .ok_or_else(|| SweepError::Usage(format!("{}: no column {}", path.display(), c.name)))?;
+                let bad = || SweepError::Usage(format!("{}: column {} has the wrong type", path.display(), c.name));
+                for (i, rec) in recs.iter_mut().enumerate() {
+                    let valid = a.is_valid(i);
+                    rec.push(match c.kind {
+                        Kind::F64 => Value::F64(
+                            valid.then(|| a.as_any().downcast_ref::<Float64Array>().map(|x| x.value(i))).flatten(),
+                        ),
+                        Kind::I64 => Value::I64(
+                            valid.then(|| a.as_any().downcast_ref::<Int64Array>().map(|x| x.value(i))).flatten(),
+                        ),
+                        Kind::Bool => Value::Bool(
+                            valid.then(|| a.as_any().downcast_ref::<BooleanArray>().map(|x| x.value(i))).flatten(),
+                        ),
+                        Kind::Str => Value::Str(
+                            valid
+                                .then(|| a.as_any().downcast_ref::<StringArray>().map(|x| x.value(i).to_string()))
+                                .flatten(),
+                        ),
+                    });
+                    if valid
+                        && rec.last().is_some_and(|v| {
+                            matches!(v, Value::F64(None) | Value::I64(None) | Value::Bool(None) | Value::Str(None))
+                        })
+                    {
+                        return Err(bad());
+                    }
+                }
+            }
+            out.extend(recs);
+        }
+    }
+    Ok(out)
+}

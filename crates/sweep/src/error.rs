@@ -7,7 +7,7 @@ use thiserror::Error;
 pub enum SweepError {
     #[error("{0}")]
     Param(#[from] wiper_core::ParamError),
-    #[error("sweep spec: {path}: {msg}")]
+    #[error("sweep spec: {path} {msg}")]
     Spec { path: String, msg: String },
     #[error("cannot read {path}: {source}")]
     Read { path: PathBuf, source: std::io::Error },

@@ -106,7 +106,8 @@ fn run(cli: Cli) -> Result<ExitCode, SweepError> {
             // Ctrl-C or SIGTERM: finish the runs in flight, write the last part, exit 1.
             ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst))
                 .map_err(|e| SweepError::Usage(format!("cannot install the signal handler: {e}")))?;
-            let r = commands::run(&spec, out, jobs, resume, shard.as_deref(), quiet, force, &STOP)?;
+            let req = commands::Request { out, jobs, resume, shard, quiet, force };
+            let r = commands::run(&spec, &req, &STOP)?;
             eprintln!("{}", commands::report_text(&r));
             Ok(if r.interrupted { ExitCode::from(1) } else { ExitCode::SUCCESS })
         }

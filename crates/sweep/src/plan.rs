@@ -90,14 +90,15 @@ impl Plan {
         if total > MAX_RUNS && !force {
             return Err(SweepError::spec(
                 "axes",
-                format!("the plan has {total} runs, more than the cap of {MAX_RUNS}; pass --force to run it anyway"),
+                format!("give a plan of {total} runs, more than the cap of {MAX_RUNS}; pass --force to run it anyway"),
             ));
         }
         let mut runs = Vec::with_capacity(total);
         for i in 0..total {
             let p = point(&spec.base, &dims, i);
-            p.validate()
-                .map_err(|e| SweepError::spec("axes", format!("run {i} ({}) is invalid: {e}", describe(&p, &dims))))?;
+            p.validate().map_err(|e| {
+                SweepError::spec("axes", format!("give an invalid run {i} ({}): {e}", describe(&p, &dims)))
+            })?;
             let t_end = spec.span.t_end(&p);
             let run_id = run_id(&p, &spec.solver, t_end);
             runs.push(PlannedRun { index: i as u64, params: p, t_end, run_id });

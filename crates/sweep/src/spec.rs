@@ -142,7 +142,7 @@ fn check_keys(m: &Map<String, Value>, path: &str, allowed: &[&str]) -> R<()> {
             return err(
                 &format!("{path}.{k}"),
                 format!(
-                    "unknown key (allowed: {}){}",
+                    "is not a known key (allowed: {}){}",
                     allowed.join(", "),
                     near.map(|n| format!("; did you mean `{n}`?")).unwrap_or_default()
                 ),
@@ -158,7 +158,7 @@ fn param_name(name: &str, path: &str) -> R<&'static str> {
         None => err(
             path,
             format!(
-                "unknown parameter `{name}`{}; `sweep params` lists them",
+                "names an unknown parameter `{name}`{}; `sweep params` lists them",
                 closest_name(name).map(|s| format!(" (did you mean `{s}`?)")).unwrap_or_default()
             ),
         ),
@@ -168,7 +168,7 @@ fn param_name(name: &str, path: &str) -> R<&'static str> {
 fn check_value(name: &'static str, v: f64, path: &str) -> R<()> {
     let info = param_info(name).expect("checked name");
     if !info.range.contains(v) {
-        return err(path, format!("{name} = {v} is outside its allowed range {} {}", info.range, info.unit));
+        return err(path, format!("= {v} is outside the allowed range {} {} of {name}", info.range, info.unit));
     }
     Ok(())
 }
@@ -222,7 +222,7 @@ fn parse_axis(name: &'static str, v: &Value, path: &str) -> R<AxisValues> {
             if (stop - start) * step < 0.0 {
                 return err(
                     &format!("{p}.step"),
-                    format!("goes away from stop: from {start} to {stop} needs a step of the other sign"),
+                    format!("has the wrong sign: from {start} to {stop} needs a step of the other sign"),
                 );
             }
             if (stop - start) / step + 1.0 > MAX_AXIS_VALUES as f64 {
@@ -231,11 +231,14 @@ fn parse_axis(name: &'static str, v: &Value, path: &str) -> R<AxisValues> {
             AxisValues::Range { start, stop, step }
         }
         other => {
-            return err(&p, format!("unknown axis kind `{other}` (allowed: values, linspace, logspace, range)"));
+            return err(
+                &p,
+                format!("names `{other}`, which is not an axis kind (allowed: values, linspace, logspace, range)"),
+            );
         }
     };
     for (i, v) in values.expand().iter().enumerate() {
-        check_value(name, *v, &format!("{path} value {i}"))?;
+        check_value(name, *v, &format!("{path} (value {i})"))?;
     }
     Ok(values)
 }
@@ -321,7 +324,7 @@ impl Spec {
         let text =
             std::fs::read_to_string(path).map_err(|e| SweepError::Read { path: path.to_path_buf(), source: e })?;
         let v: Value = serde_json::from_str(&text)
-            .map_err(|e| SweepError::spec(path.display().to_string(), format!("not valid JSON: {e}")))?;
+            .map_err(|e| SweepError::spec(path.display().to_string(), format!("is not valid JSON: {e}")))?;
         let mut spec = Spec::from_value(v)?;
         if spec.name.is_empty() {
             spec.name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("sweep").to_string();
@@ -377,19 +380,18 @@ impl Spec {
                 for (ni, n) in names.iter().enumerate() {
                     let p = format!("{path}[{ni}]");
                     let s = n.as_str().ok_or_else(|| SweepError::spec(&p, "must be an axis name"))?;
-                    let ax = axes
-                        .iter()
-                        .find(|a| a.name == s)
-                        .ok_or_else(|| SweepError::spec(&p, format!("`{s}` is not an axis of this spec")))?;
+                    let ax = axes.iter().find(|a| a.name == s).ok_or_else(|| {
+                        SweepError::spec(&p, format!("names `{s}`, which is not an axis of this spec"))
+                    })?;
                     if zip.iter().chain(std::iter::once(&group)).any(|g: &Vec<&str>| g.contains(&ax.name)) {
-                        return err(&p, format!("`{s}` is already in a zip group"));
+                        return err(&p, format!("names `{s}`, which is already in a zip group"));
                     }
                     group.push(ax.name);
                 }
                 let lens: Vec<usize> =
                     group.iter().map(|n| axes.iter().find(|a| a.name == *n).unwrap().values.expand().len()).collect();
                 if lens.iter().any(|&l| l != lens[0]) {
-                    return err(&path, format!("zipped axes must have equal lengths, got {lens:?}"));
+                    return err(&path, format!("must zip axes of equal lengths, got lengths {lens:?}"));
                 }
                 zip.push(group);
             }
@@ -409,7 +411,10 @@ impl Spec {
                 if axes.iter().any(|a| a.name == b.axis) {
                     return err(
                         "boundary.axis",
-                        format!("`{}` is also an axis; the outer grid must not contain the search axis", b.axis),
+                        format!(
+                            "names `{}`, which is also an axis; the outer grid must not contain the search axis",
+                            b.axis
+                        ),
                     );
                 }
                 Some(b)

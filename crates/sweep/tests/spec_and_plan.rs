@@ -1,0 +1,107 @@
+//! Grid expansion (counts and exact values) and every kind of spec error.
+
+use serde_json::json;
+use sweep::plan::Plan;
+use sweep::spec::{AxisValues, Spec};
+
+fn plan(v: serde_json::Value) -> Plan {
+    Plan::build(Spec::from_value(v).unwrap(), false).unwrap()
+}
+
+#[test]
+fn axis_values_are_computed_from_their_index() {
+    let r = AxisValues::Range { start: 0.0, stop: 1.0, step: 0.1 }.expand();
+    assert_eq!(r.len(), 11);
+    for (i, v) in r.iter().enumerate() {
+        assert_eq!(*v, 0.0 + i as f64 * 0.1, "value {i} must be start + i*step exactly");
+    }
+    let l = AxisValues::Linspace { start: 2.0, stop: 3.0, num: 5 }.expand();
+    assert_eq!(l, vec![2.0, 2.25, 2.5, 2.75, 3.0]);
+    let g = AxisValues::Logspace { start: 1.0, stop: 100.0, num: 3 }.expand();
+    assert!((g[1] - 10.0).abs() < 1e-12 && g[0] == 1.0 && g[2] == 100.0, "{g:?}");
+    assert_eq!(AxisValues::Range { start: 5.0, stop: 1.0, step: -2.0 }.expand(), vec![5.0, 3.0, 1.0]);
+}
+
+#[test]
+fn cartesian_product_with_a_zipped_group() {
+    let p = plan(json!({
+        "name": "t",
+        "axes": {
+            "theta0_deg": {"values": [0, 5, 10]},
+            "A": {"values": [0.3, 0.4]},
+            "E": {"values": [0.1, 0.2]},
+            "h_d": {"linspace": {"start": 0.004, "stop": 0.005, "num": 2}}
+        },
+        "zip": [["A", "E"]]
+    }));
+    assert_eq!(p.runs.len(), 3 * 2 * 2);
+    // Last axis fastest; A and E vary together.
+    let r5 = &p.runs[5].params;
+    assert_eq!((r5.theta0_deg, r5.mu_a, r5.mu_e, r5.h_d), (5.0, 0.3, 0.1, 0.005));
+    let r11 = &p.runs[11].params;
+    assert_eq!((r11.theta0_deg, r11.mu_a, r11.mu_e, r11.h_d), (10.0, 0.4, 0.2, 0.005));
+    // Ids are unique and stable.
+    let mut ids: Vec<_> = p.runs.iter().map(|r| r.run_id.clone()).collect();
+    ids.sort();
+    ids.dedup();
+    assert_eq!(ids.len(), 12);
+    let again = plan(p.spec.source.clone());
+    assert_eq!(again.runs[7].run_id, p.runs[7].run_id);
+    // Shards partition the plan.
+    let mut all: Vec<u64> = (0..3).flat_map(|k| p.shard(k, 3).map(|r| r.index).collect::<Vec<_>>()).collect();
+    all.sort();
+    assert_eq!(all, (0..12).collect::<Vec<_>>());
+}
+
+#[test]
+fn base_overrides_and_spans() {
+    let p = plan(json!({"base": {"h_d": 0.004, "omega": 3.14}, "span": {"cycles": 2}}));
+    assert_eq!(p.runs.len(), 1);
+    assert_eq!(p.runs[0].params.h_d, 0.004);
+    assert!((p.runs[0].t_end - 2.0 * 2.0 * std::f64::consts::PI / 3.14).abs() < 1e-12);
+}
+
+#[test]
+fn every_spec_error_names_its_path() {
+    let cases = [
+        (json!({"axes": {"h_d": {"linspace": {"start": 0.004, "stop": 0.005, "num": 0}}}}), "axes.h_d.linspace.num"),
+        (json!({"axes": {"theta0": {"values": [1]}}}), "did you mean `theta0_deg`"),
+        (json!({"axes": {"h_d": {"values": []}}}), "axes.h_d.values"),
+        (json!({"axes": {"h_d": {"range": {"start": 0.004, "stop": 0.005, "step": 0}}}}), "axes.h_d.range.step"),
+        (json!({"axes": {"h_d": {"range": {"start": 0.005, "stop": 0.004, "step": 0.001}}}}), "other sign"),
+        (json!({"axes": {"theta0_deg": {"values": [0, 95]}}}), "outside the allowed range"),
+        (json!({"axes": {"h_d": {"values": [0.03]}}}), "must lie in"),
+        (json!({"axes": {"B": {"logspace": {"start": 0, "stop": 10, "num": 3}}}}), "not exponents"),
+        (json!({"axes": {"B": {"lnspace": {"start": 1, "stop": 10, "num": 3}}}}), "not an axis kind"),
+        (json!({"axes": {"A": {"values": [0.3, 0.4]}, "E": {"values": [0.1]}}, "zip": [["A", "E"]]}), "equal lengths"),
+        (json!({"axes": {"A": {"values": [0.3]}}, "zip": [["A", "B"]]}), "not an axis"),
+        (json!({"span": {"cycles": 0}}), "span.cycles"),
+        (json!({"span": {"cycles": 1, "seconds": 2}}), "exactly one"),
+        (json!({"solver": {"rtol": 1.0}}), "rtol"),
+        (json!({"solver": {"rtl": 1e-6}}), "did you mean `rtol`"),
+        (json!({"base": {"k0": -1}}), "base.k0"),
+        (json!({"axs": {}}), "did you mean `axes`"),
+        (json!({"name": "a b"}), "name"),
+        (json!({"boundary": {"min": 0, "max": 20}}), "boundary.tol"),
+        (json!({"boundary": {"min": 10, "max": 5, "tol": 0.1}}), "boundary.max"),
+        (
+            json!({"axes": {"theta0_deg": {"values": [1]}}, "boundary": {"min": 0, "max": 5, "tol": 0.1}}),
+            "boundary.axis",
+        ),
+    ];
+    for (spec, needle) in cases {
+        let e = match Spec::from_value(spec.clone()).and_then(|s| Plan::build(s, false)) {
+            Ok(_) => panic!("accepted a bad spec: {spec}"),
+            Err(e) => e.to_string(),
+        };
+        assert!(e.contains(needle), "{spec}: error `{e}` does not mention `{needle}`");
+    }
+}
+
+#[test]
+fn plans_over_the_cap_need_force() {
+    let v = json!({"axes": {"theta0_deg": {"linspace": {"start": 0, "stop": 10, "num": 400}}, "h_d": {"linspace": {"start": 0.001, "stop": 0.005, "num": 400}}}});
+    let e = Plan::build(Spec::from_value(v.clone()).unwrap(), false).unwrap_err().to_string();
+    assert!(e.contains("--force") && e.contains("160000"), "{e}");
+    assert_eq!(Plan::build(Spec::from_value(v).unwrap(), true).unwrap().runs.len(), 160_000);
+}
