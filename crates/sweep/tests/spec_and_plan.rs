@@ -55,10 +55,10 @@ fn cartesian_product_with_a_zipped_group() {
 
 #[test]
 fn base_overrides_and_spans() {
-    let p = plan(json!({"base": {"h_d": 0.004, "omega": 3.14}, "span": {"cycles": 2}}));
+    let p = plan(json!({"base": {"h_d": 0.004, "omega": 3.0}, "span": {"cycles": 2}}));
     assert_eq!(p.runs.len(), 1);
     assert_eq!(p.runs[0].params.h_d, 0.004);
-    assert!((p.runs[0].t_end - 2.0 * 2.0 * std::f64::consts::PI / 3.14).abs() < 1e-12);
+    assert!((p.runs[0].t_end - 2.0 * 2.0 * std::f64::consts::PI / 3.0).abs() < 1e-12);
 }
 
 #[test]
