@@ -151,6 +151,42 @@ pub fn run(spec_path: &Path, req: &Request, stop: &AtomicBool) -> Result<Report,
     run_sweep(&plan, &args, stop)
 }
 
+/// `sweep boundary`.
+pub fn boundary(
+    spec_path: &Path,
+    req: &Request,
+    stop: &AtomicBool,
+) -> Result<crate::boundary::BoundaryReport, SweepError> {
+    let spec = Spec::load(spec_path)?;
+    if req.shard.is_some() {
+        return Err(SweepError::Usage(
+            "sweep boundary does not take --shard; shard the outer grid with separate specs".into(),
+        ));
+    }
+    let args = req.resolve(&spec)?;
+    crate::boundary::run_boundary(&spec, &args, stop)
+}
+
+/// The report of a boundary search.
+pub fn boundary_text(r: &crate::boundary::BoundaryReport) -> String {
+    let mut s = format!(
+        "{}: {} transition(s) over {} outer point(s), {} unresolved; {} runs used ({} reused from {}); a dense grid at the same resolution needs {} runs ({:.1}x more)",
+        r.boundary_file.display(),
+        r.transitions,
+        r.outer_points,
+        r.unresolved,
+        r.runs_used,
+        r.runs_reused,
+        r.dataset.display(),
+        r.dense_equivalent,
+        r.dense_equivalent as f64 / r.runs_used.max(1) as f64
+    );
+    if r.interrupted {
+        s += "\ninterrupted: the runs so far are stored; run the same command with --resume to finish";
+    }
+    s
+}
+
 /// The one-paragraph report of a sweep.
 pub fn report_text(r: &Report) -> String {
     let mut s = format!(

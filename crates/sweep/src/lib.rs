@@ -2,6 +2,8 @@
 //! parallel, reduces each to jump-onset metrics and writes a Parquet dataset; finds jump
 //! boundaries. The binary `sweep` (src/main.rs) is a thin command line over this library.
 
+pub mod bisect;
+pub mod boundary;
 pub mod columns;
 pub mod commands;
 pub mod dataset;

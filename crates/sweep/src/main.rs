@@ -80,6 +80,23 @@ enum Cmd {
         #[arg(long)]
         force: bool,
     },
+    /// Find the jump boundary along the spec's `boundary.axis` for every point of its other axes
+    /// (OUT/boundary.parquet; the runs go to OUT/runs/).
+    Boundary {
+        spec: PathBuf,
+        /// Output directory (default: results/<name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Finish an interrupted search (runs already in the dataset are always reused).
+        #[arg(long)]
+        resume: bool,
+        /// No progress output.
+        #[arg(long)]
+        quiet: bool,
+    },
 }
 
 static STOP: AtomicBool = AtomicBool::new(false);
@@ -109,6 +126,14 @@ fn run(cli: Cli) -> Result<ExitCode, SweepError> {
             let req = commands::Request { out, jobs, resume, shard, quiet, force };
             let r = commands::run(&spec, &req, &STOP)?;
             eprintln!("{}", commands::report_text(&r));
+            Ok(if r.interrupted { ExitCode::from(1) } else { ExitCode::SUCCESS })
+        }
+        Cmd::Boundary { spec, out, jobs, resume, quiet } => {
+            ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst))
+                .map_err(|e| SweepError::Usage(format!("cannot install the signal handler: {e}")))?;
+            let req = commands::Request { out, jobs, resume, quiet, ..Default::default() };
+            let r = commands::boundary(&spec, &req, &STOP)?;
+            eprintln!("{}", commands::boundary_text(&r));
             Ok(if r.interrupted { ExitCode::from(1) } else { ExitCode::SUCCESS })
         }
     }

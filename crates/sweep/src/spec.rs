@@ -82,15 +82,15 @@ impl Span {
     }
 }
 
-/// The boundary-search section (see `boundary.rs`).
+/// The boundary-search section (see `boundary.rs`). When the search axis is also an axis of the
+/// spec, the coarse scan is that axis's values (the runs of `sweep run` are reused) unless
+/// `min`, `max` are given; otherwise it is `coarse` points from `min` to `max`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BoundarySpec {
     /// The parameter searched along (default `theta0_deg`).
     pub axis: &'static str,
-    pub min: f64,
-    pub max: f64,
-    /// Points of the coarse scan, ends included.
-    pub coarse: usize,
+    /// The coarse scan.
+    pub coarse: Vec<f64>,
     /// Bisection stops when a bracket is narrower than this.
     pub tol: f64,
 }
@@ -288,7 +288,7 @@ fn parse_span(v: &Value, path: &str) -> R<Span> {
     }
 }
 
-fn parse_boundary(v: &Value, path: &str) -> R<BoundarySpec> {
+fn parse_boundary(v: &Value, path: &str, axes: &[Axis], zip: &[Vec<&'static str>]) -> R<BoundarySpec> {
     let m = object(v, path)?;
     check_keys(m, path, &["axis", "min", "max", "coarse", "tol"])?;
     let axis = match m.get("axis") {
@@ -296,26 +296,55 @@ fn parse_boundary(v: &Value, path: &str) -> R<BoundarySpec> {
         Some(Value::String(s)) => param_name(s, &format!("{path}.axis"))?,
         Some(x) => return err(&format!("{path}.axis"), format!("must be a parameter name, got {x}")),
     };
-    let need = |k: &str| m.get(k).ok_or_else(|| SweepError::spec(format!("{path}.{k}"), "is required"));
-    let min = num(need("min")?, &format!("{path}.min"))?;
-    let max = num(need("max")?, &format!("{path}.max"))?;
-    if min >= max {
-        return err(&format!("{path}.max"), format!("must be > min = {min}, got {max}"));
+    if zip.iter().any(|g| g.contains(&axis)) {
+        return err(
+            &format!("{path}.axis"),
+            format!("names `{axis}`, which is zipped with other axes; search along an axis of its own"),
+        );
     }
-    check_value(axis, min, &format!("{path}.min"))?;
-    check_value(axis, max, &format!("{path}.max"))?;
-    let coarse = match m.get("coarse") {
-        None => 11,
-        Some(x) => count(x, &format!("{path}.coarse"))?,
+    let grid = axes.iter().find(|a| a.name == axis);
+    let get = |k: &str| m.get(k).map(|x| num(x, &format!("{path}.{k}"))).transpose();
+    let coarse = match (get("min")?, get("max")?, grid) {
+        (None, None, Some(a)) => {
+            if m.contains_key("coarse") {
+                return err(
+                    &format!("{path}.coarse"),
+                    "must not be given when the scan is the axis's own values; give min and max too",
+                );
+            }
+            a.values.expand()
+        }
+        (Some(min), Some(max), _) => {
+            if min >= max {
+                return err(&format!("{path}.max"), format!("must be > min = {min}, got {max}"));
+            }
+            check_value(axis, min, &format!("{path}.min"))?;
+            check_value(axis, max, &format!("{path}.max"))?;
+            let n = match m.get("coarse") {
+                None => 11,
+                Some(x) => count(x, &format!("{path}.coarse"))?,
+            };
+            if n < 2 {
+                return err(&format!("{path}.coarse"), format!("must be ≥ 2, got {n}"));
+            }
+            AxisValues::Linspace { start: min, stop: max, num: n }.expand()
+        }
+        (None, None, None) => return err(path, format!("needs min and max (`{axis}` is not an axis of the spec)")),
+        _ => return err(path, "needs both min and max, or neither"),
     };
-    if coarse < 2 {
-        return err(&format!("{path}.coarse"), format!("must be ≥ 2, got {coarse}"));
+    if coarse.len() < 2 {
+        return err(path, "needs a coarse scan of at least two points");
     }
-    let tol = num(need("tol")?, &format!("{path}.tol"))?;
-    if tol <= 0.0 || tol >= max - min {
-        return err(&format!("{path}.tol"), format!("must be in (0, max - min = {}), got {tol}", max - min));
+    let span =
+        coarse.iter().copied().fold(f64::NEG_INFINITY, f64::max) - coarse.iter().copied().fold(f64::INFINITY, f64::min);
+    let tol = num(
+        m.get("tol").ok_or_else(|| SweepError::spec(format!("{path}.tol"), "is required"))?,
+        &format!("{path}.tol"),
+    )?;
+    if tol <= 0.0 || tol >= span {
+        return err(&format!("{path}.tol"), format!("must be in (0, {span}) (the width of the scan), got {tol}"));
     }
-    Ok(BoundarySpec { axis, min, max, coarse, tol })
+    Ok(BoundarySpec { axis, coarse, tol })
 }
 
 impl Spec {
@@ -404,22 +433,7 @@ impl Spec {
             None => SolverOptions::default(),
             Some(s) => parse_solver(s, "solver")?,
         };
-        let boundary = match m.get("boundary") {
-            None => None,
-            Some(b) => {
-                let b = parse_boundary(b, "boundary")?;
-                if axes.iter().any(|a| a.name == b.axis) {
-                    return err(
-                        "boundary.axis",
-                        format!(
-                            "names `{}`, which is also an axis; the outer grid must not contain the search axis",
-                            b.axis
-                        ),
-                    );
-                }
-                Some(b)
-            }
-        };
+        let boundary = m.get("boundary").map(|b| parse_boundary(b, "boundary", &axes, &zip)).transpose()?;
         Ok(Spec { name, description, base, axes, zip, span, solver, boundary, source: v })
     }
 }

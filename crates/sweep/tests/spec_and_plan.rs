@@ -85,9 +85,11 @@ fn every_spec_error_names_its_path() {
         (json!({"boundary": {"min": 0, "max": 20}}), "boundary.tol"),
         (json!({"boundary": {"min": 10, "max": 5, "tol": 0.1}}), "boundary.max"),
         (
-            json!({"axes": {"theta0_deg": {"values": [1]}}, "boundary": {"min": 0, "max": 5, "tol": 0.1}}),
+            json!({"axes": {"A": {"values": [0.3, 0.4]}, "theta0_deg": {"values": [1, 2]}}, "zip": [["A", "theta0_deg"]], "boundary": {"tol": 0.1}}),
             "boundary.axis",
         ),
+        (json!({"boundary": {"tol": 0.1}}), "needs min and max"),
+        (json!({"axes": {"theta0_deg": {"values": [0, 10]}}, "boundary": {"tol": 20}}), "boundary.tol"),
     ];
     for (spec, needle) in cases {
         let e = match Spec::from_value(spec.clone()).and_then(|s| Plan::build(s, false)) {

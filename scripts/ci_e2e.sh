@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# End-to-end check for CI: the smoke sweep and its boundary search through the real binary (the
+# test profile is optimised), the results read by pandas and polars, both plots drawn headless.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PY=.venv/bin/python
+cargo build -p sweep
+sweep=target/debug/sweep
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+"$sweep" params > /dev/null
+"$sweep" plan sweeps/smoke.json
+"$sweep" run sweeps/smoke.json --out "$out/smoke" --jobs 2
+"$PY" scripts/check_results.py "$out/smoke" --expect 6
+"$sweep" boundary sweeps/smoke.json --out "$out/smoke"
+"$PY" scripts/check_results.py "$out/smoke"
+"$PY" -c "
+import polars as pl, sys
+b = pl.read_parquet('$out/smoke/boundary.parquet')
+assert len(b) == 2 and (b['status'] == 'resolved').all() and (b['width'] <= 0.05).all(), b
+print('boundary ok:', b.select(['h_d', 'critical', 'direction']).to_dicts())"
+"$PY" scripts/plot_map.py "$out/smoke" -o "$out/map.png"
+"$sweep" simulate --set theta0_deg=10 --trace "$out/trace.parquet" --dt 1e-4 > "$out/summary.json"
+"$PY" scripts/plot_trace.py "$out/trace.parquet" -o "$out/trace.png"
+for png in "$out/map.png" "$out/trace.png"; do
+  size=$(stat -c %s "$png")
+  "$PY" -c "
+import matplotlib.image as m, sys
+img = m.imread('$png'); h, w = img.shape[:2]
+distinct = len({tuple(p) for p in img.reshape(-1, img.shape[2])[::97].tolist()})
+assert w >= 600 and h >= 400 and distinct > 20, ('$png', w, h, distinct)
+print('$png', w, 'x', h, 'px,', $size, 'bytes,', distinct, 'distinct sampled colours')"
+done
+echo "e2e ok"
