@@ -111,17 +111,15 @@ impl Search {
                 }
                 continue;
             }
-            if let Some((px, po, failed_between)) = prev {
-                if po != o {
-                    let state = if failed_between {
-                        State::Stopped
-                    } else if x - px <= self.tol {
-                        State::Resolved
-                    } else {
-                        State::Open
-                    };
-                    self.transitions.push(Transition { lo: px, hi: x, lo_outcome: po, hi_outcome: o, state, evals: 0 });
-                }
+            if let Some((px, po, failed_between)) = prev.filter(|p| p.1 != o) {
+                let state = if failed_between {
+                    State::Stopped
+                } else if x - px <= self.tol {
+                    State::Resolved
+                } else {
+                    State::Open
+                };
+                self.transitions.push(Transition { lo: px, hi: x, lo_outcome: po, hi_outcome: o, state, evals: 0 });
             }
             prev = Some((x, o, false));
         }
