@@ -1,0 +1,108 @@
+//! The boundary search on the real model: its critical values lie inside the brackets of a
+//! dense grid, and a second invocation reuses every run and gives the same table.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::process::Command;
+
+use arrow_array::{Array, Float64Array, StringArray};
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+
+fn sweep(args: &[&str]) -> String {
+    let o = Command::new(env!("CARGO_BIN_EXE_sweep")).args(args).output().unwrap();
+    assert!(o.status.success(), "sweep {args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// The numbers of "N runs used (M reused …" in a boundary report.
+fn used_and_reused(report: &str) -> (usize, usize) {
+    let num_before = |s: &str| s.trim_end().rsplit(' ').next().unwrap().parse::<usize>().unwrap();
+    let (head, tail) = report.split_once(" runs used (").expect("a boundary report");
+    (num_before(head), tail.split(' ').next().unwrap().parse().unwrap())
+}
+
+fn read(path: &Path) -> arrow_array::RecordBatch {
+    let f = std::fs::File::open(path).unwrap();
+    let batches: Vec<_> =
+        ParquetRecordBatchReaderBuilder::try_new(f).unwrap().build().unwrap().map(Result::unwrap).collect();
+    assert_eq!(batches.len(), 1, "small files are one batch");
+    batches[0].clone()
+}
+
+fn f64s(b: &arrow_array::RecordBatch, name: &str) -> Vec<f64> {
+    let a = b.column_by_name(name).unwrap().as_any().downcast_ref::<Float64Array>().unwrap().clone();
+    (0..a.len()).map(|i| a.value(i)).collect()
+}
+
+fn strs(b: &arrow_array::RecordBatch, name: &str) -> Vec<String> {
+    let a = b.column_by_name(name).unwrap().as_any().downcast_ref::<StringArray>().unwrap().clone();
+    (0..a.len()).map(|i| a.value(i).to_string()).collect()
+}
+
+#[test]
+fn boundary_lies_inside_the_dense_grid_bracket_and_resumes() {
+    let t = tempfile::tempdir().unwrap();
+    let spec = t.path().join("b.json");
+    std::fs::write(
+        &spec,
+        serde_json::json!({
+            "name": "b",
+            "axes": {"h_d": {"values": [0.004, 0.005]}},
+            "boundary": {"axis": "theta0_deg", "min": 6.0, "max": 10.0, "coarse": 5, "tol": 0.01}
+        })
+        .to_string(),
+    )
+    .unwrap();
+    let out = t.path().join("out");
+    let report = sweep(&["boundary", spec.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    let b = read(&out.join("boundary.parquet"));
+    let (hd, crit, width) = (f64s(&b, "h_d"), f64s(&b, "critical"), f64s(&b, "width"));
+    assert!(strs(&b, "status").iter().all(|s| s == "resolved"), "{report}");
+    assert!(width.iter().all(|&w| w <= 0.01));
+
+    // Dense grid over the same range, 0.1° apart.
+    let dense = t.path().join("dense.json");
+    std::fs::write(
+        &dense,
+        serde_json::json!({
+            "name": "d",
+            "axes": {"h_d": {"values": [0.004, 0.005]}, "theta0_deg": {"range": {"start": 6.0, "stop": 10.0, "step": 0.1}}}
+        })
+        .to_string(),
+    )
+    .unwrap();
+    let dout = t.path().join("dense");
+    sweep(&["run", dense.to_str().unwrap(), "--out", dout.to_str().unwrap(), "--quiet"]);
+    let recs = sweep::dataset::read_records(&dout.join("runs")).unwrap();
+    let cols = sweep::columns::columns();
+    let ix = |n: &str| cols.iter().position(|c| c.name == n).unwrap();
+    let mut lines: BTreeMap<u64, Vec<(f64, bool)>> = BTreeMap::new();
+    for r in &recs {
+        let (
+            sweep::columns::Value::F64(Some(h)),
+            sweep::columns::Value::F64(Some(th)),
+            sweep::columns::Value::Bool(Some(j)),
+        ) = (&r[ix("h_d")], &r[ix("theta0_deg")], &r[ix("jumped")])
+        else {
+            panic!("bad record")
+        };
+        lines.entry(h.to_bits()).or_default().push((*th, *j));
+    }
+    for (h, mut pts) in lines {
+        let h = f64::from_bits(h);
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let dense_brackets: Vec<(f64, f64)> =
+            pts.windows(2).filter(|w| w[0].1 != w[1].1).map(|w| (w[0].0, w[1].0)).collect();
+        let found: Vec<f64> = hd.iter().zip(&crit).filter(|(x, _)| **x == h).map(|(_, c)| *c).collect();
+        assert_eq!(dense_brackets.len(), found.len(), "h_d = {h}: dense {dense_brackets:?} vs boundary {found:?}");
+        for ((lo, hi), c) in dense_brackets.iter().zip(&found) {
+            assert!(*lo <= *c && *c <= *hi, "h_d = {h}: boundary {c} outside the dense bracket [{lo}, {hi}]");
+        }
+    }
+
+    // A second invocation reuses every run and writes the same table.
+    let again = sweep(&["boundary", spec.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    let (used, reused) = used_and_reused(&again);
+    assert!(used > 0 && used == reused, "{again}");
+    assert_eq!(read(&out.join("boundary.parquet")), b);
+}
