@@ -21,7 +21,10 @@ use crate::plan::{Dim, PlannedRun, dims, point};
 use crate::progress::Progress;
 use crate::runner::{DatasetWriter, metadata, run_many, runs_dir, session_tag};
 use crate::spec::Spec;
-use crate::sweep::{RunArgs, prepare};
+use rayon::prelude::*;
+
+use crate::dataset::{journals, recover_journals};
+use crate::sweep::RunArgs;
 
 /// Index offset of runs that are not grid points of the spec (bisection runs).
 const EXTRA_INDEX: u64 = 1 << 40;
@@ -42,6 +45,30 @@ pub struct BoundaryReport {
     /// Runs a dense grid at the same resolution (spacing = tol) would take.
     pub dense_equivalent: usize,
     pub interrupted: bool,
+}
+
+/// Like `sweep::prepare`, for a search: runs already in the dataset are always reused, and only
+/// the journals of an interrupted invocation need `--resume`.
+fn prepare_boundary(
+    dir: &std::path::Path,
+    resume: bool,
+    meta: Vec<parquet::file::metadata::KeyValue>,
+    tag: &str,
+) -> Result<(), SweepError> {
+    std::fs::create_dir_all(dir).map_err(|e| SweepError::Io { path: dir.to_path_buf(), source: e })?;
+    let leftover = journals(dir)?;
+    if !leftover.is_empty() {
+        if !resume {
+            return Err(SweepError::Usage(format!(
+                "{} holds an interrupted run ({} journal file(s)); run again with --resume to finish it",
+                dir.display(),
+                leftover.len()
+            )));
+        }
+        let mut ids = crate::dataset::existing_ids(dir)?;
+        recover_journals(dir, &mut ids, &format!("part-{tag}-recovered.parquet"), meta)?;
+    }
+    Ok(())
 }
 
 fn col(name: &str) -> usize {
@@ -117,7 +144,7 @@ pub fn run_boundary(spec: &Spec, args: &RunArgs, stop: &AtomicBool) -> Result<Bo
     let dir = runs_dir(&args.out);
     let tag = session_tag((0, 1));
     let meta = metadata(spec, (0, 1));
-    prepare(&dir, &[], args.resume, meta.clone(), &tag)?;
+    prepare_boundary(&dir, args.resume, meta.clone(), &tag)?;
     let mut cache: HashMap<String, Record> = HashMap::new();
     for r in read_records(&dir)? {
         if let Value::Str(Some(id)) = &r[0] {
@@ -151,16 +178,21 @@ pub fn run_boundary(spec: &Spec, args: &RunArgs, stop: &AtomicBool) -> Result<Bo
         if asks.is_empty() {
             break;
         }
-        let todo: Vec<&PlannedRun> = asks.iter().map(|a| &a.2).filter(|r| !cache.contains_key(&r.run_id)).collect();
+        let todo: Vec<PlannedRun> =
+            asks.iter().map(|a| a.2.clone()).filter(|r| !cache.contains_key(&r.run_id)).collect();
         used += asks.len();
         reused += asks.len() - todo.len();
         if !args.quiet {
             eprintln!("{} boundary: round {round}: {} points ({} new)", spec.name, asks.len(), todo.len());
         }
         // Invalid parameter combinations (e.g. h_d ≥ l0) become failed rows, like any failure.
-        let rows = run_many(&todo, &spec.solver, args.jobs, &writer.sender(), &progress, stop)?;
-        for row in rows.into_iter().flatten() {
-            cache.insert(row.run_id.clone(), record(&row));
+        let keep = |r: &crate::columns::RunRow| (r.run_id.clone(), record(r));
+        for (id, rec) in
+            run_many(todo.into_par_iter(), &spec.solver, args.jobs, &writer.sender(), &progress, stop, keep)?
+                .into_iter()
+                .flatten()
+        {
+            cache.insert(id, rec);
         }
         if stop.load(Ordering::Relaxed) {
             interrupted = true;

@@ -77,7 +77,14 @@ pub fn columns() -> Vec<Column> {
         col!("run_id", Str, "", false, "stable hash of parameters, solver options and span", |r| Value::Str(Some(
             r.run_id.clone()
         ))),
-        col!("run_index", I64, "", false, "position of the run in its plan", |r| i(r.index)),
+        col!(
+            "run_index",
+            I64,
+            "",
+            false,
+            "position of the run in its plan; bisection runs of sweep boundary count from 2^40",
+            |r| i(r.index)
+        ),
     ];
     c.extend(PARAMS.iter().map(|p| Column {
         name: p.name,

@@ -67,7 +67,7 @@ pub fn plan(spec_path: &Path, force: bool, jobs: Option<usize>) -> Result<String
     let spec = Spec::load(spec_path)?;
     let plan = Plan::build(spec, force)?;
     let mut s = String::new();
-    let _ = writeln!(s, "sweep `{}`: {} runs", plan.spec.name, plan.runs.len());
+    let _ = writeln!(s, "sweep `{}`: {} runs", plan.spec.name, plan.len);
     if !plan.spec.description.is_empty() {
         let _ = writeln!(s, "  {}", plan.spec.description);
     }
@@ -80,7 +80,7 @@ pub fn plan(spec_path: &Path, force: bool, jobs: Option<usize>) -> Result<String
             let _ = writeln!(s, "  axis {n}: [{}{more}]{zipped}", shown.join(", "));
         }
     }
-    for r in plan.runs.iter().take(5) {
+    for r in (0..plan.len.min(5)).map(|i| plan.run(i)) {
         let _ = writeln!(
             s,
             "  run {:>5} {}  t_end = {:.4} s  id {}",
@@ -90,16 +90,16 @@ pub fn plan(spec_path: &Path, force: bool, jobs: Option<usize>) -> Result<String
             r.run_id
         );
     }
-    if plan.runs.len() > 5 {
+    if plan.len > 5 {
         let _ = writeln!(s, "  …");
     }
     // Estimate from up to 3 runs spread over the plan.
-    let n = plan.runs.len();
+    let n = plan.len;
     let samples: Vec<usize> =
         [0, n / 2, n.saturating_sub(1)].into_iter().collect::<std::collections::BTreeSet<_>>().into_iter().collect();
     let t0 = Instant::now();
     for &i in &samples {
-        execute(&plan.runs[i], &plan.spec.solver);
+        execute(&plan.run(i), &plan.spec.solver);
     }
     let per_run = t0.elapsed().as_secs_f64() / samples.len() as f64;
     let threads = jobs.unwrap_or_else(rayon::current_num_threads);

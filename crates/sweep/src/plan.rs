@@ -36,12 +36,14 @@ pub struct PlannedRun {
     pub run_id: String,
 }
 
-/// A validated plan.
+/// A validated plan. Runs are built from their index on demand, so a plan of any size takes
+/// no memory beyond its spec.
 #[derive(Clone, Debug)]
 pub struct Plan {
     pub spec: Spec,
     pub dims: Vec<Dim>,
-    pub runs: Vec<PlannedRun>,
+    /// Number of runs.
+    pub len: usize,
 }
 
 /// The dimensions of the product, in the order of the spec's axes.
@@ -83,32 +85,36 @@ pub fn describe(p: &Params, dims: &[Dim]) -> String {
 }
 
 impl Plan {
-    /// Expands and validates the spec. More than [`MAX_RUNS`] runs need `force`.
+    /// Expands and validates the spec (every run, streamed). More than [`MAX_RUNS`] runs need `force`.
     pub fn build(spec: Spec, force: bool) -> Result<Plan, SweepError> {
         let dims = dims(&spec);
-        let total = dims.iter().try_fold(1usize, |acc, d| acc.checked_mul(d.len())).unwrap_or(usize::MAX);
-        if total > MAX_RUNS && !force {
+        let len = dims.iter().try_fold(1usize, |acc, d| acc.checked_mul(d.len())).unwrap_or(usize::MAX);
+        if len > MAX_RUNS && !force {
             return Err(SweepError::spec(
                 "axes",
-                format!("give a plan of {total} runs, more than the cap of {MAX_RUNS}; pass --force to run it anyway"),
+                format!("give a plan of {len} runs, more than the cap of {MAX_RUNS}; pass --force to run it anyway"),
             ));
         }
-        let mut runs = Vec::with_capacity(total);
-        for i in 0..total {
+        for i in 0..len {
             let p = point(&spec.base, &dims, i);
             p.validate().map_err(|e| {
                 SweepError::spec("axes", format!("give an invalid run {i} ({}): {e}", describe(&p, &dims)))
             })?;
-            let t_end = spec.span.t_end(&p);
-            let run_id = run_id(&p, &spec.solver, t_end);
-            runs.push(PlannedRun { index: i as u64, params: p, t_end, run_id });
         }
-        Ok(Plan { spec, dims, runs })
+        Ok(Plan { spec, dims, len })
     }
 
-    /// The runs of shard `k` of `n` (0-based): every n-th run starting at k, so that shards are
-    /// balanced along every axis. The union over k = 0..n is the whole plan.
-    pub fn shard(&self, k: usize, n: usize) -> impl Iterator<Item = &PlannedRun> {
-        self.runs.iter().filter(move |r| r.index as usize % n == k)
+    /// Run `i` of the plan.
+    pub fn run(&self, i: usize) -> PlannedRun {
+        let p = point(&self.spec.base, &self.dims, i);
+        let t_end = self.spec.span.t_end(&p);
+        let run_id = run_id(&p, &self.spec.solver, t_end);
+        PlannedRun { index: i as u64, params: p, t_end, run_id }
+    }
+
+    /// The run indices of shard `k` of `n` (0-based): every n-th run starting at k, so that
+    /// shards are balanced along every axis. The union over k = 0..n is the whole plan.
+    pub fn shard(&self, k: usize, n: usize) -> impl Iterator<Item = usize> + '_ {
+        (k..self.len).step_by(n)
     }
 }

@@ -153,33 +153,34 @@ fn write_loop(
 }
 
 /// Runs `runs` on a pool of `jobs` threads (all cores when `None`), sending each finished run to
-/// `tx` and returning them in the order of `runs`. Runs not started when `stop` is set are skipped.
-pub fn run_many(
-    runs: &[&PlannedRun],
+/// `tx` and returning `keep` of each, in the order of `runs` (`None` for runs not started because
+/// `stop` was set). Keep little, so that memory stays flat in long sweeps.
+pub fn run_many<T: Send>(
+    runs: impl IndexedParallelIterator<Item = PlannedRun>,
     solver: &SolverOptions,
     jobs: Option<usize>,
     tx: &Sender<Record>,
     progress: &Progress,
     stop: &AtomicBool,
-) -> Result<Vec<Option<RunRow>>, SweepError> {
+    keep: impl Fn(&RunRow) -> T + Sync,
+) -> Result<Vec<Option<T>>, SweepError> {
     let mut b = rayon::ThreadPoolBuilder::new();
     if let Some(j) = jobs {
         b = b.num_threads(j);
     }
     let pool = b.build().map_err(|e| SweepError::Usage(format!("cannot start {jobs:?} threads: {e}")))?;
     let rows = pool.install(|| {
-        runs.par_iter()
-            .map_with(tx.clone(), |tx, run| {
-                if stop.load(Ordering::Relaxed) {
-                    return None;
-                }
-                let row = execute(run, solver);
-                progress.inc(row.summary.jumped(), row.summary.status == Status::Failed);
-                // A closed channel means the writer failed; its error is reported by finish().
-                let _ = tx.send(record(&row));
-                Some(row)
-            })
-            .collect()
+        runs.map_with(tx.clone(), |tx, run| {
+            if stop.load(Ordering::Relaxed) {
+                return None;
+            }
+            let row = execute(&run, solver);
+            progress.inc(row.summary.jumped(), row.summary.status == Status::Failed);
+            // A closed channel means the writer failed; its error is reported by finish().
+            let _ = tx.send(record(&row));
+            Some(keep(&row))
+        })
+        .collect()
     });
     Ok(rows)
 }

@@ -5,7 +5,9 @@ use std::sync::atomic::AtomicBool;
 
 use crate::dataset::{existing_ids, journals, recover_journals};
 use crate::error::SweepError;
-use crate::plan::{Plan, PlannedRun};
+use rayon::prelude::*;
+
+use crate::plan::Plan;
 use crate::progress::Progress;
 use crate::runner::{DatasetWriter, metadata, run_many, runs_dir, session_tag};
 
@@ -49,11 +51,13 @@ pub fn parse_shard(s: &str) -> Result<(usize, usize), SweepError> {
     Ok((k - 1, n))
 }
 
-/// Prepares the dataset directory: refuses to mix with earlier results unless resuming, and on
-/// resume turns leftover journals into a part. Returns the ids already present.
+/// Prepares the dataset directory: refuses to mix with earlier results unless resuming (a shard
+/// of `plan` already partly there, or journals of an interrupted sweep), and on resume turns
+/// leftover journals into a part. Returns the ids already present and how many were recovered.
 pub fn prepare(
     dir: &Path,
-    mine: &[&PlannedRun],
+    plan: &Plan,
+    shard: (usize, usize),
     resume: bool,
     meta: Vec<parquet::file::metadata::KeyValue>,
     tag: &str,
@@ -69,12 +73,16 @@ pub fn prepare(
                 leftover.len()
             )));
         }
-        let done = mine.iter().filter(|r| ids.contains(&r.run_id)).count();
+        let done = if ids.is_empty() {
+            0
+        } else {
+            plan.shard(shard.0, shard.1).filter(|&i| ids.contains(&plan.run(i).run_id)).count()
+        };
         if done > 0 {
             return Err(SweepError::Usage(format!(
                 "{} already holds {done} of the {} runs of this plan; use --resume to complete it, or choose another --out",
                 dir.display(),
-                mine.len()
+                plan.shard(shard.0, shard.1).count()
             )));
         }
         return Ok((ids, 0));
@@ -87,16 +95,19 @@ pub fn prepare(
 pub fn run_sweep(plan: &Plan, args: &RunArgs, stop: &AtomicBool) -> Result<Report, SweepError> {
     let dir = runs_dir(&args.out);
     let (k, n) = args.shard;
-    let mine: Vec<&PlannedRun> = plan.shard(k, n).collect();
     let tag = session_tag(args.shard);
     let meta = metadata(&plan.spec, args.shard);
-    let (ids, recovered) = prepare(&dir, &mine, args.resume, meta.clone(), &tag)?;
-    let already_done = mine.iter().filter(|r| ids.contains(&r.run_id)).count() - recovered.min(mine.len());
-    let todo: Vec<&PlannedRun> = mine.iter().copied().filter(|r| !ids.contains(&r.run_id)).collect();
+    let (ids, recovered) = prepare(&dir, plan, (k, n), args.resume, meta.clone(), &tag)?;
+    let planned = plan.shard(k, n).count();
+    // Only the indices still to do are kept (8 bytes a run); runs are rebuilt from them.
+    let todo: Vec<usize> = plan.shard(k, n).filter(|&i| !ids.contains(&plan.run(i).run_id)).collect();
+    let already_done = planned - todo.len() - recovered.min(planned - todo.len());
     let label = if n > 1 { format!("{} shard {}/{}", plan.spec.name, k + 1, n) } else { plan.spec.name.clone() };
     let progress = Progress::new(todo.len() as u64, &label, args.quiet);
     let writer = DatasetWriter::start(&dir, tag, meta);
-    let rows = run_many(&todo, &plan.spec.solver, args.jobs, &writer.sender(), &progress, stop);
+    let keep = |r: &crate::columns::RunRow| (r.summary.jumped(), r.summary.status == wiper_core::Status::Failed);
+    let runs = todo.par_iter().map(|&i| plan.run(i));
+    let rows = run_many(runs, &plan.spec.solver, args.jobs, &writer.sender(), &progress, stop, keep);
     let parts = writer.finish();
     progress.finish(args.quiet);
     let rows = rows?;
@@ -104,12 +115,12 @@ pub fn run_sweep(plan: &Plan, args: &RunArgs, stop: &AtomicBool) -> Result<Repor
     let done: Vec<_> = rows.iter().flatten().collect();
     Ok(Report {
         dataset: dir,
-        planned: mine.len(),
+        planned,
         already_done,
         recovered,
         ran: done.len(),
-        jumped: done.iter().filter(|r| r.summary.jumped()).count(),
-        failed: done.iter().filter(|r| r.summary.status == wiper_core::Status::Failed).count(),
+        jumped: done.iter().filter(|r| r.0).count(),
+        failed: done.iter().filter(|r| r.1).count(),
         parts,
         interrupted: done.len() < todo.len(),
     })

@@ -34,21 +34,21 @@ fn cartesian_product_with_a_zipped_group() {
         },
         "zip": [["A", "E"]]
     }));
-    assert_eq!(p.runs.len(), 3 * 2 * 2);
+    assert_eq!(p.len, 3 * 2 * 2);
     // Last axis fastest; A and E vary together.
-    let r5 = &p.runs[5].params;
+    let r5 = &p.run(5).params;
     assert_eq!((r5.theta0_deg, r5.mu_a, r5.mu_e, r5.h_d), (5.0, 0.3, 0.1, 0.005));
-    let r11 = &p.runs[11].params;
+    let r11 = &p.run(11).params;
     assert_eq!((r11.theta0_deg, r11.mu_a, r11.mu_e, r11.h_d), (10.0, 0.4, 0.2, 0.005));
     // Ids are unique and stable.
-    let mut ids: Vec<_> = p.runs.iter().map(|r| r.run_id.clone()).collect();
+    let mut ids: Vec<_> = (0..p.len).map(|i| p.run(i).run_id).collect();
     ids.sort();
     ids.dedup();
     assert_eq!(ids.len(), 12);
     let again = plan(p.spec.source.clone());
-    assert_eq!(again.runs[7].run_id, p.runs[7].run_id);
+    assert_eq!(again.run(7).run_id, p.run(7).run_id);
     // Shards partition the plan.
-    let mut all: Vec<u64> = (0..3).flat_map(|k| p.shard(k, 3).map(|r| r.index).collect::<Vec<_>>()).collect();
+    let mut all: Vec<usize> = (0..3).flat_map(|k| p.shard(k, 3).collect::<Vec<_>>()).collect();
     all.sort();
     assert_eq!(all, (0..12).collect::<Vec<_>>());
 }
@@ -56,9 +56,9 @@ fn cartesian_product_with_a_zipped_group() {
 #[test]
 fn base_overrides_and_spans() {
     let p = plan(json!({"base": {"h_d": 0.004, "omega": 3.0}, "span": {"cycles": 2}}));
-    assert_eq!(p.runs.len(), 1);
-    assert_eq!(p.runs[0].params.h_d, 0.004);
-    assert!((p.runs[0].t_end - 2.0 * 2.0 * std::f64::consts::PI / 3.0).abs() < 1e-12);
+    assert_eq!(p.len, 1);
+    assert_eq!(p.run(0).params.h_d, 0.004);
+    assert!((p.run(0).t_end - 2.0 * 2.0 * std::f64::consts::PI / 3.0).abs() < 1e-12);
 }
 
 #[test]
@@ -105,5 +105,5 @@ fn plans_over_the_cap_need_force() {
     let v = json!({"axes": {"theta0_deg": {"linspace": {"start": 0, "stop": 10, "num": 400}}, "h_d": {"linspace": {"start": 0.001, "stop": 0.005, "num": 400}}}});
     let e = Plan::build(Spec::from_value(v.clone()).unwrap(), false).unwrap_err().to_string();
     assert!(e.contains("--force") && e.contains("160000"), "{e}");
-    assert_eq!(Plan::build(Spec::from_value(v).unwrap(), true).unwrap().runs.len(), 160_000);
+    assert_eq!(Plan::build(Spec::from_value(v).unwrap(), true).unwrap().len, 160_000);
 }
