@@ -107,6 +107,36 @@ fn a_killed_sweep_resumes_to_the_same_rows_without_duplicates() {
 }
 
 #[test]
+fn ctrl_c_writes_the_last_part_cleanly_and_resume_finishes() {
+    let t = tempfile::tempdir().unwrap();
+    let s = write_spec(t.path(), spec(40, &[]));
+    let (full, cut) = (t.path().join("full"), t.path().join("cut"));
+    run_ok(&["run", s.to_str().unwrap(), "--out", full.to_str().unwrap(), "--quiet"]);
+    let mut child = bin()
+        .args(["run", s.to_str().unwrap(), "--out", cut.to_str().unwrap(), "--jobs", "1", "--quiet"])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let dir = cut.join("runs");
+    let start = Instant::now();
+    while journals(&dir).unwrap_or_default().is_empty() && start.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    std::thread::sleep(Duration::from_millis(50));
+    let kill = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(kill.success());
+    let out = child.wait_with_output().unwrap();
+    let msg = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "an interrupted sweep exits 1: {msg}");
+    assert!(msg.contains("interrupted") && msg.contains("--resume"), "{msg}");
+    assert!(journals(&dir).unwrap().is_empty(), "the last part must be written, not left in a journal");
+    let partial = sorted(&cut).len();
+    assert!(partial > 0 && partial < 40, "{partial} runs before the interrupt");
+    run_ok(&["run", s.to_str().unwrap(), "--out", cut.to_str().unwrap(), "--resume", "--quiet"]);
+    assert_same(&sorted(&full), &sorted(&cut), "interrupted and resumed vs uninterrupted");
+}
+
+#[test]
 fn the_union_of_shards_is_the_unsharded_result() {
     let t = tempfile::tempdir().unwrap();
     let s = write_spec(t.path(), spec(7, &[]));
