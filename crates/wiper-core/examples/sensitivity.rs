@@ -35,6 +35,15 @@ fn main() {
         p.theta0_deg = 10.0;
         line(&format!("rtol, atol = {r:e}, {a:e}"), &p, &SolverOptions { rtol: r, atol: a, ..o.clone() });
     }
+    // The initial state: the equilibrium angles perturbed by δ (rad), still stuck at rest.
+    let mut p = Params::table1();
+    p.theta0_deg = 10.0;
+    let eq = wiper_core::equilibrium::press(&p).unwrap();
+    for d in [0.0, 1e-9, 1e-6, 1e-3, 1e-2] {
+        let start = Start::Stuck { theta: eq.theta + d, phi: eq.phi + d };
+        let s = simulate_from(&p, &o, p.period(), None, start).unwrap().summary;
+        println!("initial angles + {d:e} rad      θ0=  10°  {:<8} t_jump={:?}", s.status.as_str(), s.t_jump);
+    }
     for th in [6.0, 7.0, 8.0, 9.0] {
         let mut p = Params::table1();
         p.theta0_deg = th;

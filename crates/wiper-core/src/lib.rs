@@ -22,5 +22,5 @@ pub use error::{ParamError, SolveError};
 pub use mode::{Contact, Friction, Mode};
 pub use options::SolverOptions;
 pub use params::{PARAMS, ParamInfo, Params, Range, closest_name, param_info};
-pub use simulate::{Event, EventKind, Run, TracePoint, simulate};
+pub use simulate::{Event, EventKind, Run, Start, TracePoint, simulate, simulate_from};
 pub use summary::{Status, Summary};

@@ -97,9 +97,30 @@ const ON_SURFACE: f64 = 1e-10;
 /// Iterations of the Illinois root finder on the dense output.
 const ROOT_ITER: usize = 80;
 
-/// Runs one simulation over [0, t_end]. Invalid input is an error; a numerical failure is a
-/// run with `status = Failed` and its reason.
+/// The state at t = 0.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum Start {
+    /// In stick, in the static equilibrium of the blade pressed onto the glass (MODEL.md).
+    #[default]
+    Equilibrium,
+    /// In stick at these angles (rad), at rest, with the tip held where it is.
+    Stuck { theta: f64, phi: f64 },
+}
+
+/// Runs one simulation over [0, t_end] from the static equilibrium. Invalid input is an error; a
+/// numerical failure is a run with `status = Failed` and its reason.
 pub fn simulate(p: &Params, opts: &SolverOptions, t_end: f64, trace_dt: Option<f64>) -> Result<Run, ParamError> {
+    simulate_from(p, opts, t_end, trace_dt, Start::Equilibrium)
+}
+
+/// [`simulate`] from a given start.
+pub fn simulate_from(
+    p: &Params,
+    opts: &SolverOptions,
+    t_end: f64,
+    trace_dt: Option<f64>,
+    start: Start,
+) -> Result<Run, ParamError> {
     p.validate()?;
     opts.validate()?;
     if !(t_end > 0.0 && t_end.is_finite()) {
@@ -108,8 +129,13 @@ pub fn simulate(p: &Params, opts: &SolverOptions, t_end: f64, trace_dt: Option<f
     if let Some(dt) = trace_dt.filter(|dt| !(*dt > 0.0 && dt.is_finite())) {
         return Err(ParamError::Option { name: "dt", value: dt, range: "(0, inf) s" });
     }
+    if let Start::Stuck { theta, phi } = start {
+        if !(theta.is_finite() && phi.is_finite()) {
+            return Err(ParamError::Option { name: "start", value: theta + phi, range: "finite angles" });
+        }
+    }
     let mut sim = Sim::new(p, opts, t_end, trace_dt);
-    let outcome = sim.run();
+    let outcome = sim.run(start);
     Ok(sim.finish(outcome))
 }
 
@@ -255,8 +281,8 @@ impl Sim {
         Ok(guard.value(&self.model, mode, x, &ev))
     }
 
-    fn run(&mut self) -> Result<End, SolveError> {
-        self.start()?;
+    fn run(&mut self, start: Start) -> Result<End, SolveError> {
+        self.start(start)?;
         while self.t < self.t_end {
             if self.s.steps_accepted + self.s.steps_rejected >= self.opts.max_steps {
                 return Err(SolveError::TooManySteps { t: self.t, max: self.opts.max_steps });
@@ -319,13 +345,19 @@ impl Sim {
         Ok(End::Reached)
     }
 
-    /// Initial static equilibrium in stick, then a consistency check of the initial state.
-    fn start(&mut self) -> Result<(), SolveError> {
-        let eq = equilibrium::press(&self.model.p)?;
-        self.x = [eq.theta, 0.0, eq.phi, 0.0];
-        self.alpha = eq.v3;
-        self.mode = Mode { friction: Friction::Stick, contact: eq.contact };
-        self.s.n_initial = eq.n;
+    /// The initial state in stick (by default the static equilibrium), then a consistency check.
+    fn start(&mut self, start: Start) -> Result<(), SolveError> {
+        let (theta, phi, contact) = match start {
+            Start::Equilibrium => {
+                let eq = equilibrium::press(&self.model.p)?;
+                (eq.theta, eq.phi, eq.contact)
+            }
+            Start::Stuck { theta, phi } => (theta, phi, Contact::of(theta + self.model.p.theta0(), self.model.theta_c)),
+        };
+        self.x = [theta, 0.0, phi, 0.0];
+        self.alpha = self.model.rows(contact, 0.0, &self.x).2[0];
+        self.mode = Mode { friction: Friction::Stick, contact };
+        self.s.n_initial = self.eval(self.mode, 0.0, &self.x)?.n;
         self.next_trace = 0.0;
         let obs = self.observe(self.mode, 0.0, &self.x)?;
         self.k1 = obs.ev.xdot;

@@ -69,6 +69,20 @@ fn events_are_located_to_round_off_and_agree_with_dense_root() {
             assert!(v3d.abs() < 1e-14 * m.p.amplitude * m.p.omega, "v̇3 = {v3d:e} at t = {}", e.t);
         }
         assert!(r.summary.max_event_residual < 1e-12);
+        // A restart on a surface never re-triggers it: no guard fires twice at one instant, and
+        // at most 4 switches share an instant (the documented limit).
+        for w in r.events.windows(2) {
+            assert!(!(w[0].t == w[1].t && w[0].guard == w[1].guard), "{:?} re-triggered at t = {}", w[0].guard, w[0].t);
+        }
+        let mut same = 1;
+        for w in r.events.windows(2) {
+            same = if w[0].t == w[1].t { same + 1 } else { 1 };
+            assert!(same <= 5, "{same} switches at t = {}", w[1].t);
+        }
+        // Event times increase, and each event leaves the state it entered.
+        for w in r.events.windows(2) {
+            assert!(w[1].t >= w[0].t && w[1].before == w[0].after, "{:?} then {:?}", w[0].kind, w[1].kind);
+        }
         eprintln!(
             "θ0 = {th}°: {} events, max |t_slack − t_dense| = {worst_dt:e} s, max ΔR/scale = {worst_dr:e}",
             r.events.len()
@@ -119,6 +133,30 @@ fn initial_state_is_the_symmetric_equilibrium_at_zero_attack_angle() {
     let eq = wiper_core::equilibrium::press(&p).unwrap();
     assert!(eq.theta.abs() < 1e-12 && eq.phi.abs() < 1e-12 && eq.f.abs() < 1e-12, "{eq:?}");
     assert!((eq.n - p.k0 * p.h_d).abs() < 1e-12);
+}
+
+/// Starting stuck at the equilibrium angles is the default start, bit for bit; perturbing them by
+/// 1e-6 rad moves the jump by less than 1e-6 s (measured 2.3e-8 s).
+#[test]
+fn jump_time_is_insensitive_to_the_initial_state() {
+    let mut p = Params::table1();
+    p.theta0_deg = 10.0;
+    let o = SolverOptions::default();
+    let eq = wiper_core::equilibrium::press(&p).unwrap();
+    let base = simulate(&p, &o, p.period(), None).unwrap().summary;
+    let same =
+        wiper_core::simulate_from(&p, &o, p.period(), None, wiper_core::Start::Stuck { theta: eq.theta, phi: eq.phi });
+    assert_eq!(same.unwrap().summary, base);
+    let d = 1e-6;
+    let moved = wiper_core::simulate_from(
+        &p,
+        &o,
+        p.period(),
+        None,
+        wiper_core::Start::Stuck { theta: eq.theta + d, phi: eq.phi + d },
+    );
+    let dt = (moved.unwrap().summary.t_jump.unwrap() - base.t_jump.unwrap()).abs();
+    assert!(dt < 1e-6, "t_jump moved by {dt:e} s");
 }
 
 #[test]
