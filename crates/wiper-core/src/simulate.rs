@@ -129,10 +129,10 @@ pub fn simulate_from(
     if let Some(dt) = trace_dt.filter(|dt| !(*dt > 0.0 && dt.is_finite())) {
         return Err(ParamError::Option { name: "dt", value: dt, range: "(0, inf) s" });
     }
-    if let Start::Stuck { theta, phi } = start {
-        if !(theta.is_finite() && phi.is_finite()) {
-            return Err(ParamError::Option { name: "start", value: theta + phi, range: "finite angles" });
-        }
+    if let Start::Stuck { theta, phi } = start
+        && !(theta.is_finite() && phi.is_finite())
+    {
+        return Err(ParamError::Option { name: "start", value: theta + phi, range: "finite angles" });
     }
     let mut sim = Sim::new(p, opts, t_end, trace_dt);
     let outcome = sim.run(start);
