@@ -112,7 +112,7 @@ fn ctrl_c_writes_the_last_part_cleanly_and_resume_finishes() {
     let s = write_spec(t.path(), spec(40, &[]));
     let (full, cut) = (t.path().join("full"), t.path().join("cut"));
     run_ok(&["run", s.to_str().unwrap(), "--out", full.to_str().unwrap(), "--quiet"]);
-    let mut child = bin()
+    let child = bin()
         .args(["run", s.to_str().unwrap(), "--out", cut.to_str().unwrap(), "--jobs", "1", "--quiet"])
         .stderr(Stdio::piped())
         .spawn()
