@@ -172,6 +172,16 @@ impl Model {
         (rows, [b41, b42], [v3, v3d, v3dd_rest])
     }
 
+    /// Tip velocity v̇3 of Eq. 7 alone (no solve).
+    pub fn tip_velocity(&self, t: f64, x: &[f64; 4]) -> f64 {
+        let (st, ct) = x[0].sin_cos();
+        let (sp, cp) = x[2].sin_cos();
+        let c_t = ct * self.c0 - st * self.s0;
+        let c_p = cp * self.c0 - sp * self.s0;
+        let yd = self.p.amplitude * self.p.omega * (self.p.omega * t).sin();
+        yd + (x[1] * self.p.l1 * c_t + x[3] * self.p.l2 * c_p) / self.c0
+    }
+
     /// Evaluates the right-hand side, forces and tip kinematics in the given state.
     /// `alpha` is the stuck tip position α of Eq. 46 (used in stick only).
     pub fn eval<T: Real>(&self, mode: Mode, alpha: f64, t: T, x: &[T; 4]) -> Result<Eval<T>, SolveError> {

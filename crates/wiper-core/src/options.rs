@@ -7,7 +7,7 @@ use crate::error::ParamError;
 pub struct SolverOptions {
     /// Relative tolerance of the local error (default 1e-6, allowed [1e-14, 1e-2]).
     pub rtol: f64,
-    /// Absolute tolerance on the angles θ, φ in rad (default 1e-8, allowed (0, 1e-2]); the rates
+    /// Absolute tolerance on the angles θ, φ in rad (default 1e-7, allowed (0, 1e-2]); the rates
     /// θ̇, φ̇ use atol/T with T the time scale of Eq. 17.
     pub atol: f64,
     /// Largest step (s); `None` for period/200.
@@ -20,7 +20,7 @@ pub struct SolverOptions {
 
 impl Default for SolverOptions {
     fn default() -> Self {
-        SolverOptions { rtol: 1e-6, atol: 1e-8, h_max: None, max_steps: 5_000_000, max_events: 1_000_000 }
+        SolverOptions { rtol: 1e-6, atol: 1e-7, h_max: None, max_steps: 5_000_000, max_events: 1_000_000 }
     }
 }
 

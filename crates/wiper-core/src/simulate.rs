@@ -276,9 +276,24 @@ impl Sim {
         self.observe_with(mode, t, x, &ev.xdot)
     }
 
+    /// The guard's value at a point; kinematic guards (contact, tip velocity) skip the solve.
     fn guard_at(&self, guard: Guard, mode: Mode, t: f64, x: &State) -> Result<f64, SolveError> {
-        let ev = self.eval(mode, t, x)?;
-        Ok(guard.value(&self.model, mode, x, &ev))
+        let rel = x[0] + self.model.p.theta0();
+        let tc = self.model.theta_c;
+        Ok(match guard {
+            Guard::ContactOnPlus => rel - tc,
+            Guard::ContactOnMinus => -rel - tc,
+            Guard::ContactOffPlus => tc - rel,
+            Guard::ContactOffMinus => rel + tc,
+            Guard::SlipToStick => match mode.friction {
+                Friction::Slip { dir } => -f64::from(dir) * self.model.tip_velocity(t, x),
+                Friction::Stick => unreachable!("slip-to-stick guard in stick"),
+            },
+            _ => {
+                let ev = self.eval(mode, t, x)?;
+                guard.value(&self.model, mode, x, &ev)
+            }
+        })
     }
 
     fn run(&mut self, start: Start) -> Result<End, SolveError> {

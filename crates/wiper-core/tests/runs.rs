@@ -112,13 +112,21 @@ fn stick_constraint_drift_is_bounded() {
     }
 }
 
-/// Tightening both tolerances 100× from the defaults moves t_jump by less than 1e-6 s
-/// (measured: 2.7e-7 s), and each 10× brings it closer.
+/// Tightening both tolerances 100× from the defaults (rtol 1e-6, atol 1e-7) moves t_jump by less
+/// than 1e-6 s (measured 7.1e-7 s), and each further 10× brings it closer to the converged value.
 #[test]
 fn jump_time_converges_when_tolerances_tighten() {
-    let t: Vec<f64> = [1e-6, 1e-7, 1e-8].iter().map(|&r| run(10.0, r).summary.t_jump.unwrap()).collect();
-    assert!((t[0] - t[2]).abs() < 1e-6, "{t:?}");
-    assert!((t[1] - t[2]).abs() < (t[0] - t[2]).abs(), "no convergence: {t:?}");
+    let mut p = Params::table1();
+    p.theta0_deg = 10.0;
+    let d = SolverOptions::default();
+    let t_jump = |k: f64| {
+        let o = SolverOptions { rtol: d.rtol * k, atol: d.atol * k, ..d.clone() };
+        simulate(&p, &o, p.period(), None).unwrap().summary.t_jump.unwrap()
+    };
+    let t: Vec<f64> = [1.0, 1e-1, 1e-2, 1e-4].iter().map(|&k| t_jump(k)).collect();
+    assert!((t[0] - t[2]).abs() < 1e-6, "default vs 100× tighter: {t:?}");
+    let err: Vec<f64> = t[..3].iter().map(|x| (x - t[3]).abs()).collect();
+    assert!(err[0] > err[1] && err[1] > err[2], "no monotone convergence: {t:?}");
 }
 
 #[test]
@@ -136,7 +144,7 @@ fn initial_state_is_the_symmetric_equilibrium_at_zero_attack_angle() {
 }
 
 /// Starting stuck at the equilibrium angles is the default start, bit for bit; perturbing them by
-/// 1e-6 rad moves the jump by less than 1e-6 s (measured 2.3e-8 s).
+/// 1e-6 rad moves the jump by less than 1e-6 s (measured 2.6e-8 s).
 #[test]
 fn jump_time_is_insensitive_to_the_initial_state() {
     let mut p = Params::table1();
