@@ -125,9 +125,14 @@ pub fn columns() -> Vec<Column> {
         )),
         col!("theta_jump_deg", F64, "deg", true, "θ at the jump", |r| Value::F64(r.summary.theta_jump_deg)),
         col!("phi_jump_deg", F64, "deg", true, "φ at the jump", |r| Value::F64(r.summary.phi_jump_deg)),
-        col!("n_initial", F64, "N", true, "normal force of the initial static equilibrium", |r| nan_null(
-            r.summary.n_initial
-        )),
+        col!(
+            "n_initial",
+            F64,
+            "N",
+            true,
+            "normal force at t = 0, stuck at rest, with the holder's starting acceleration",
+            |r| nan_null(r.summary.n_initial)
+        ),
         col!("n_min", F64, "N", true, "smallest N over step ends and events", |r| nan_null(r.summary.n_min)),
         col!("n_max", F64, "N", true, "largest N over step ends and events", |r| nan_null(r.summary.n_max)),
         col!("max_abs_theta_deg", F64, "deg", false, "largest |θ|", |r| f(r.summary.max_abs_theta_deg)),

@@ -38,7 +38,7 @@ pub struct Summary {
     /// θ and φ at the jump (deg).
     pub theta_jump_deg: Option<f64>,
     pub phi_jump_deg: Option<f64>,
-    /// Normal force of the initial static equilibrium (N).
+    /// Normal force at t = 0, stuck at rest, with the holder's starting acceleration aω² (N).
     pub n_initial: f64,
     /// Extremes of N over step ends and event points (N).
     pub n_min: f64,
