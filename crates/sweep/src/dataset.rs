@@ -152,35 +152,23 @@ pub fn read_records(dir: &Path) -> Result<Vec<Record>, SweepError> {
             let batch = batch?;
             let mut recs: Vec<Record> = vec![Vec::with_capacity(cols.len()); batch.num_rows()];
             for c in &cols {
-                let a = batch
-                    .column_by_name(c.name)
-                    .ok_or_else(|| SweepError::Usage(format!("{}: no column {}", path.display(), c.name)))?;
-                let bad = || SweepError::Usage(format!("{}: column {} has the wrong type", path.display(), c.name));
-                for (i, rec) in recs.iter_mut().enumerate() {
-                    let valid = a.is_valid(i);
-                    rec.push(match c.kind {
-                        Kind::F64 => Value::F64(
-                            valid.then(|| a.as_any().downcast_ref::<Float64Array>().map(|x| x.value(i))).flatten(),
-                        ),
-                        Kind::I64 => Value::I64(
-                            valid.then(|| a.as_any().downcast_ref::<Int64Array>().map(|x| x.value(i))).flatten(),
-                        ),
-                        Kind::Bool => Value::Bool(
-                            valid.then(|| a.as_any().downcast_ref::<BooleanArray>().map(|x| x.value(i))).flatten(),
-                        ),
-                        Kind::Str => Value::Str(
-                            valid
-                                .then(|| a.as_any().downcast_ref::<StringArray>().map(|x| x.value(i).to_string()))
-                                .flatten(),
-                        ),
-                    });
-                    if valid
-                        && rec.last().is_some_and(|v| {
-                            matches!(v, Value::F64(None) | Value::I64(None) | Value::Bool(None) | Value::Str(None))
-                        })
-                    {
-                        return Err(bad());
-                    }
+                let bad = || {
+                    SweepError::Usage(format!("{}: column {} is missing or of the wrong type", path.display(), c.name))
+                };
+                let a = batch.column_by_name(c.name).ok_or_else(bad)?.as_any();
+                let cells: Vec<Value> = match c.kind {
+                    Kind::F64 => a.downcast_ref::<Float64Array>().ok_or_else(bad)?.iter().map(Value::F64).collect(),
+                    Kind::I64 => a.downcast_ref::<Int64Array>().ok_or_else(bad)?.iter().map(Value::I64).collect(),
+                    Kind::Bool => a.downcast_ref::<BooleanArray>().ok_or_else(bad)?.iter().map(Value::Bool).collect(),
+                    Kind::Str => a
+                        .downcast_ref::<StringArray>()
+                        .ok_or_else(bad)?
+                        .iter()
+                        .map(|v| Value::Str(v.map(str::to_string)))
+                        .collect(),
+                };
+                for (rec, cell) in recs.iter_mut().zip(cells) {
+                    rec.push(cell);
                 }
             }
             out.extend(recs);

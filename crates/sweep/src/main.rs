@@ -50,6 +50,7 @@ enum Cmd {
     Params,
     /// Show what a sweep spec would run: count, axes, first runs, time estimate.
     Plan {
+        /// Sweep spec (JSON), e.g. sweeps/default.json.
         spec: PathBuf,
         /// Allow plans above the run cap.
         #[arg(long)]
@@ -60,22 +61,13 @@ enum Cmd {
     },
     /// Run a sweep spec into a Parquet dataset (OUT/runs/part-*.parquet).
     Run {
+        /// Sweep spec (JSON), e.g. sweeps/default.json.
         spec: PathBuf,
-        /// Output directory (default: results/<name>).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        jobs: Option<usize>,
-        /// Skip runs already in the dataset and finish an interrupted sweep.
-        #[arg(long)]
-        resume: bool,
+        #[command(flatten)]
+        data: DatasetArgs,
         /// Run shard K of N (1 ≤ K ≤ N): every N-th run starting at the K-th.
         #[arg(long, value_name = "K/N")]
         shard: Option<String>,
-        /// No progress output.
-        #[arg(long)]
-        quiet: bool,
         /// Allow plans above the run cap.
         #[arg(long)]
         force: bool,
@@ -83,20 +75,40 @@ enum Cmd {
     /// Find the jump boundary along the spec's `boundary.axis` for every point of its other axes
     /// (OUT/boundary.parquet; the runs go to OUT/runs/).
     Boundary {
+        /// Sweep spec (JSON), e.g. sweeps/default.json.
         spec: PathBuf,
-        /// Output directory (default: results/<name>).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        jobs: Option<usize>,
-        /// Finish an interrupted search (runs already in the dataset are always reused).
-        #[arg(long)]
-        resume: bool,
-        /// No progress output.
-        #[arg(long)]
-        quiet: bool,
+        #[command(flatten)]
+        data: DatasetArgs,
     },
+}
+
+/// Options of the commands that write a runs dataset.
+#[derive(clap::Args)]
+struct DatasetArgs {
+    /// Output directory (default: results/<name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Finish an interrupted sweep: skip the runs already in the dataset (`boundary` always reuses them).
+    #[arg(long)]
+    resume: bool,
+    /// No progress output.
+    #[arg(long)]
+    quiet: bool,
+}
+
+impl DatasetArgs {
+    fn request(self, shard: Option<String>, force: bool) -> commands::Request {
+        commands::Request { out: self.out, jobs: self.jobs, resume: self.resume, shard, quiet: self.quiet, force }
+    }
+}
+
+/// Ctrl-C or SIGTERM: finish the runs in flight, write the last part, exit 1.
+fn stop_on_signal() -> Result<(), SweepError> {
+    ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst))
+        .map_err(|e| SweepError::Usage(format!("cannot install the signal handler: {e}")))
 }
 
 static STOP: AtomicBool = AtomicBool::new(false);
@@ -119,20 +131,15 @@ fn run(cli: Cli) -> Result<ExitCode, SweepError> {
             print_out(&commands::simulate(&set, t_end, cycles, trace.as_deref(), dt, opts)?)
         }
         Cmd::Plan { spec, force, jobs } => print_out(&commands::plan(&spec, force, jobs)?),
-        Cmd::Run { spec, out, jobs, resume, shard, quiet, force } => {
-            // Ctrl-C or SIGTERM: finish the runs in flight, write the last part, exit 1.
-            ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst))
-                .map_err(|e| SweepError::Usage(format!("cannot install the signal handler: {e}")))?;
-            let req = commands::Request { out, jobs, resume, shard, quiet, force };
-            let r = commands::run(&spec, &req, &STOP)?;
+        Cmd::Run { spec, data, shard, force } => {
+            stop_on_signal()?;
+            let r = commands::run(&spec, &data.request(shard, force), &STOP)?;
             eprintln!("{}", commands::report_text(&r));
             Ok(if r.interrupted { ExitCode::from(1) } else { ExitCode::SUCCESS })
         }
-        Cmd::Boundary { spec, out, jobs, resume, quiet } => {
-            ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst))
-                .map_err(|e| SweepError::Usage(format!("cannot install the signal handler: {e}")))?;
-            let req = commands::Request { out, jobs, resume, quiet, ..Default::default() };
-            let r = commands::boundary(&spec, &req, &STOP)?;
+        Cmd::Boundary { spec, data } => {
+            stop_on_signal()?;
+            let r = commands::boundary(&spec, &data.request(None, false), &STOP)?;
             eprintln!("{}", commands::boundary_text(&r));
             Ok(if r.interrupted { ExitCode::from(1) } else { ExitCode::SUCCESS })
         }

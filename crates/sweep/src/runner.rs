@@ -28,49 +28,17 @@ pub fn execute(run: &PlannedRun, opts: &SolverOptions) -> RunRow {
     let outcome = catch_unwind(AssertUnwindSafe(|| simulate(&run.params, opts, run.t_end, None)));
     let summary = match outcome {
         Ok(Ok(r)) => r.summary,
-        Ok(Err(e)) => failed(run.t_end, "invalid_input", e.to_string()),
+        Ok(Err(e)) => Summary::failed(run.t_end, "invalid_input", e.to_string()),
         Err(panic) => {
             let msg = panic
                 .downcast_ref::<&str>()
                 .map(|s| s.to_string())
                 .or_else(|| panic.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown panic".into());
-            failed(run.t_end, "panic", format!("solver panicked: {msg}"))
+            Summary::failed(run.t_end, "panic", format!("solver panicked: {msg}"))
         }
     };
     RunRow { run_id: run.run_id.clone(), index: run.index, params: run.params.clone(), options: opts.clone(), summary }
-}
-
-fn failed(t_end: f64, kind: &'static str, msg: String) -> Summary {
-    Summary {
-        status: Status::Failed,
-        t_end,
-        t_reached: 0.0,
-        t_jump: None,
-        y_jump: None,
-        dir_jump: None,
-        theta_jump_deg: None,
-        phi_jump_deg: None,
-        n_initial: f64::NAN,
-        n_min: f64::NAN,
-        n_max: f64::NAN,
-        max_abs_theta_deg: 0.0,
-        max_abs_phi_deg: 0.0,
-        slip_to_stick: 0,
-        stick_to_slip: 0,
-        slip_reversals: 0,
-        contact_on: 0,
-        contact_off: 0,
-        stick_fraction: 0.0,
-        max_stick_drift: 0.0,
-        max_event_residual: 0.0,
-        steps_accepted: 0,
-        steps_rejected: 0,
-        rhs_evals: 0,
-        dual_evals: 0,
-        error: Some(msg),
-        error_kind: Some(kind),
-    }
 }
 
 /// The writer thread of one dataset directory: journals every record at once, cuts parts.

@@ -63,7 +63,8 @@ impl Guard {
         match self {
             Guard::SlipToStick => match mode.friction {
                 Friction::Slip { dir } => -(T::c(f64::from(dir)) * ev.v3d),
-                Friction::Stick => -ev.v3d * ev.v3d,
+                // Not a guard of stick (see `active`); a constant keeps it inert there.
+                Friction::Stick => T::c(-1.0),
             },
             Guard::StickToSlipNeg => ev.f - mu * ev.n,
             Guard::StickToSlipPos => -ev.f - mu * ev.n,

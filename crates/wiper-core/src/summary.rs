@@ -68,6 +68,44 @@ pub struct Summary {
 }
 
 impl Summary {
+    /// A summary before anything happened: status `NoJump`, counters at zero, extremes empty.
+    pub fn new(t_end: f64) -> Summary {
+        Summary {
+            status: Status::NoJump,
+            t_end,
+            t_reached: 0.0,
+            t_jump: None,
+            y_jump: None,
+            dir_jump: None,
+            theta_jump_deg: None,
+            phi_jump_deg: None,
+            n_initial: f64::NAN,
+            n_min: f64::NAN,
+            n_max: f64::NAN,
+            max_abs_theta_deg: 0.0,
+            max_abs_phi_deg: 0.0,
+            slip_to_stick: 0,
+            stick_to_slip: 0,
+            slip_reversals: 0,
+            contact_on: 0,
+            contact_off: 0,
+            stick_fraction: 0.0,
+            max_stick_drift: 0.0,
+            max_event_residual: 0.0,
+            steps_accepted: 0,
+            steps_rejected: 0,
+            rhs_evals: 0,
+            dual_evals: 0,
+            error: None,
+            error_kind: None,
+        }
+    }
+
+    /// The summary of a run that failed before it could start, with its reason.
+    pub fn failed(t_end: f64, kind: &'static str, error: String) -> Summary {
+        Summary { status: Status::Failed, error: Some(error), error_kind: Some(kind), ..Summary::new(t_end) }
+    }
+
     pub fn jumped(&self) -> bool {
         self.status == Status::Jumped
     }
