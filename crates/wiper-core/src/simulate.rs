@@ -464,14 +464,22 @@ impl Sim {
         }
     }
 
-    /// Applies the transition of `guard` at the current point, then settles the state.
+    /// Applies the transition of a located event at the current point, then settles the state.
     fn switch(&mut self, guard: Guard, t_dense: f64, iters: u32) -> Result<End, SolveError> {
-        let before = self.mode;
-        let obs = self.observe(before, self.t, &self.x)?;
+        let obs = self.observe(self.mode, self.t, &self.x)?;
         let residual = obs.g[gi(guard)].abs() / guard.scale(&self.model);
-        let rate = obs.gd[gi(guard)] / guard.scale(&self.model);
         self.s.max_event_residual = self.s.max_event_residual.max(residual);
-        let kind = self.transition(guard, &obs)?;
+        if let End::Jumped = self.apply(guard, &obs, t_dense, iters)? {
+            return Ok(End::Jumped);
+        }
+        self.settle(1)
+    }
+
+    /// Switches state for `guard` at the current point and records the event.
+    fn apply(&mut self, guard: Guard, obs: &Obs, t_dense: f64, iters: u32) -> Result<End, SolveError> {
+        let before = self.mode;
+        let scale = guard.scale(&self.model);
+        let kind = self.transition(guard, obs)?;
         self.events.push(Event {
             kind,
             guard,
@@ -479,8 +487,8 @@ impl Sim {
             x: self.x,
             before,
             after: self.mode,
-            residual,
-            rate,
+            residual: obs.g[gi(guard)].abs() / scale,
+            rate: obs.gd[gi(guard)] / scale,
             t_dense,
             slack_iterations: iters,
         });
@@ -494,7 +502,7 @@ impl Sim {
             }
             return Ok(End::Jumped);
         }
-        self.settle(1)
+        Ok(End::Reached)
     }
 
     /// Switches while a guard of the current state is violated at the current point, at most
@@ -512,7 +520,8 @@ impl Sim {
                     return Err(SolveError::Chattering { t: self.t, count, mode: self.mode });
                 }
                 let (before, recorded) = (self.mode, self.events.len());
-                if let End::Jumped = self.switch_now(g, &obs)? {
+                // A switch at an instant where the guard is already on (or past) its surface.
+                if let End::Jumped = self.apply(g, &obs, self.t, 0)? {
                     return Ok(End::Jumped);
                 }
                 if self.mode != before {
@@ -542,34 +551,6 @@ impl Sim {
             let d_tol = ON_SURFACE * sc / self.model.p.time_scale();
             v > ON_SURFACE * sc || (v > -ON_SURFACE * sc && d > d_tol)
         })
-    }
-
-    /// A switch at an instant where the guard is already on (or past) its surface.
-    fn switch_now(&mut self, guard: Guard, obs: &Obs) -> Result<End, SolveError> {
-        let before = self.mode;
-        let residual = obs.g[gi(guard)].abs() / guard.scale(&self.model);
-        let rate = obs.gd[gi(guard)] / guard.scale(&self.model);
-        let kind = self.transition(guard, obs)?;
-        self.events.push(Event {
-            kind,
-            guard,
-            t: self.t,
-            x: self.x,
-            before,
-            after: self.mode,
-            residual,
-            rate,
-            t_dense: self.t,
-            slack_iterations: 0,
-        });
-        if kind == EventKind::Jump {
-            self.track(&obs.ev);
-            if self.trace_dt.is_some() {
-                self.push_trace(self.t, self.x, &obs.ev, true);
-            }
-            return Ok(End::Jumped);
-        }
-        Ok(End::Reached)
     }
 
     /// The new discrete state after `guard` fires (Section 4.2), counted in the summary.
