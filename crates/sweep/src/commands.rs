@@ -121,7 +121,7 @@ pub fn default_out(spec: &Spec) -> PathBuf {
 /// Options shared by `sweep run` and `sweep boundary`, as given on the command line.
 #[derive(Clone, Debug, Default)]
 pub struct Request {
-    /// Output directory (default: results/<name>).
+    /// Output directory (default: `results/<name>`).
     pub out: Option<PathBuf>,
     pub jobs: Option<usize>,
     pub resume: bool,
