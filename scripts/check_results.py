@@ -2,7 +2,8 @@
 """Checks a runs dataset (OUT/runs/) from both pandas and polars: the schema has every column
 with the documented type, the row count is as expected, run ids are unique, and the nulls are
 where they belong (t_jump null exactly when there is no jump, error null exactly when the run
-did not fail). Exits non-zero on the first failure.
+did not fail), and every part file carries the spec, solver options, tool version and commit in
+its metadata. Exits non-zero on the first failure.
 
 Dependencies: pandas, pyarrow, polars (bash scripts/venv.sh).
 """
@@ -12,6 +13,7 @@ from pathlib import Path
 
 import pandas as pd
 import polars as pl
+import pyarrow.parquet as pq
 
 TYPES = {"run_id": pl.String, "run_index": pl.Int64, "status": pl.String, "jumped": pl.Boolean,
          "error": pl.String, "t_jump": pl.Float64, "dir_jump": pl.Int64, "theta0_deg": pl.Float64,
@@ -60,6 +62,11 @@ def main():
         fail("an event was located with |R|/scale > 1e-10")
     if pdf["t_jump"].dtype != "Float64" or pdf["dir_jump"].dtype != "Int64":
         fail(f"pandas nullable types lost: t_jump {pdf['t_jump'].dtype}, dir_jump {pdf['dir_jump'].dtype}")
+    for part in sorted(runs.glob("part-*.parquet")):
+        meta = pq.ParquetFile(part).metadata.metadata or {}
+        for key in (b"wiper_jump.spec", b"wiper_jump.solver", b"wiper_jump.version", b"wiper_jump.git_commit"):
+            if key not in meta:
+                fail(f"{part.name}: metadata {key.decode()} missing")
     counts = df["status"].value_counts().sort("status")
     print(f"check_results: ok: {len(df)} runs, {len(df.columns)} columns, "
           + ", ".join(f"{r['status']} {r['count']}" for r in counts.iter_rows(named=True)))
