@@ -20,9 +20,13 @@ b = pl.read_parquet('$out/smoke/boundary.parquet')
 assert len(b) == 2 and (b['status'] == 'resolved').all() and (b['width'] <= 0.05).all(), b
 print('boundary ok:', b.select(['h_d', 'critical', 'direction']).to_dicts())"
 "$PY" scripts/plot_map.py "$out/smoke" -o "$out/map.png"
+# A boundary search without a grid (coarse scan from min/max): its runs are drawn as points.
+printf '{"name":"bo","axes":{"h_d":{"values":[0.004,0.005]}},"boundary":{"axis":"theta0_deg","min":4,"max":12,"coarse":5,"tol":0.1}}\n' > "$out/bo.json"
+"$sweep" boundary "$out/bo.json" --out "$out/bo" --quiet
+"$PY" scripts/plot_map.py "$out/bo" -o "$out/bo.png"
 "$sweep" simulate --set theta0_deg=10 --trace "$out/trace.parquet" --dt 1e-4 > "$out/summary.json"
 "$PY" scripts/plot_trace.py "$out/trace.parquet" -o "$out/trace.png"
-for png in "$out/map.png" "$out/trace.png"; do
+for png in "$out/map.png" "$out/bo.png" "$out/trace.png"; do
   size=$(stat -c %s "$png")
   "$PY" -c "
 import matplotlib.image as m, sys

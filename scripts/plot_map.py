@@ -7,7 +7,6 @@ Reads OUT/runs/*.parquet and, if present, OUT/boundary.parquet, where OUT is the
 directory (results/<name>). Dependencies: polars, pyarrow, matplotlib (bash scripts/venv.sh).
 """
 import argparse
-import sys
 from pathlib import Path
 
 import matplotlib
@@ -35,6 +34,38 @@ def label(name):
     return SCALE.get(name, (1.0, name))
 
 
+def draw_boundary(ax, a, xs, ys):
+    """Boundary curves from OUT/boundary.parquet, if it exists and matches the axes."""
+    bfile = a.out / "boundary.parquet"
+    if not bfile.exists():
+        return
+    b = pl.read_parquet(bfile)
+    if not len(b) or b["axis"][0] != a.x or a.y not in b.columns:
+        return
+    for (direction, k), part in b.sort(a.y).group_by(["direction", "transition"], maintain_order=True):
+        style = "-" if direction == "onset" else "--"
+        ax.plot(part["critical"] * xs, part[a.y] * ys, style, color="crimson", lw=1.6, marker="o", ms=2.5,
+                label=f"boundary ({direction}{'' if k == 0 else ' ' + str(k + 1)})")
+
+
+def scatter_map(a, runs, xs, xl, ys, yl):
+    """The map as one point per run (when the runs are not on a grid)."""
+    fig, ax = plt.subplots(figsize=(8, 5.5), dpi=110)
+    for status, color in [("no_jump", "#9e9e9e"), ("jumped", "#1b9e77"), ("failed", "#e41a1c")]:
+        part = runs.filter(pl.col("status") == status)
+        if len(part):
+            ax.scatter(part[a.x] * xs, part[a.y] * ys, s=12, c=color, label=f"{status} ({len(part)})")
+    draw_boundary(ax, a, xs, ys)
+    ax.set_xlabel(xl)
+    ax.set_ylabel(yl)
+    ax.set_title(f"{a.out.name}: runs of the boundary search", fontsize=10)
+    ax.legend(loc="upper left", fontsize=8, framealpha=0.9)
+    fig.tight_layout()
+    out = a.output or (a.out / "map.png")
+    fig.savefig(out)
+    print(f"wrote {out}")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("out", type=Path, help="sweep output directory, e.g. results/default")
@@ -46,9 +77,9 @@ def main():
 
     runs = pl.read_parquet(str(a.out / "runs" / "*.parquet"))
     grid = runs.filter(pl.col("run_index") < GRID_INDEX_LIMIT)
-    if grid.is_empty():
-        sys.exit(f"{a.out}: no grid runs to plot")
     (xs, xl), (ys, yl) = label(a.x), label(a.y)
+    if grid.is_empty():  # a boundary search without a grid: draw its runs as points
+        return scatter_map(a, runs, xs, xl, ys, yl)
     xv = sorted(grid[a.x].unique().to_list())
     yv = sorted(grid[a.y].unique().to_list())
     xi = {v: i for i, v in enumerate(xv)}
@@ -76,16 +107,11 @@ def main():
         ax.pcolormesh(ex, ey, np.where(state == 2, 1.0, nan), cmap=ListedColormap(["#e41a1c"]), vmin=0, vmax=1)
         handles.append(Patch(color="#e41a1c", label=f"failed ({int((state == 2).sum())})"))
 
+    draw_boundary(ax, a, xs, ys)
     bfile = a.out / "boundary.parquet"
     if bfile.exists():
-        b = pl.read_parquet(bfile)
-        if len(b) and b["axis"][0] == a.x and a.y in b.columns:
-            for (direction, k), part in b.sort(a.y).group_by(["direction", "transition"], maintain_order=True):
-                style = "-" if direction == "onset" else "--"
-                ax.plot(part["critical"] * xs, part[a.y] * ys, style, color="crimson", lw=1.6, marker="o", ms=2.5,
-                        label=f"boundary ({direction}{'' if k == 0 else ' ' + str(k + 1)})")
-            tol = b["width"].max()
-            ax.set_title(f"{a.out.name}: jump map and boundary (bracket ≤ {tol:.3g} {a.x})", fontsize=10)
+        tol = pl.read_parquet(bfile)["width"].max()
+        ax.set_title(f"{a.out.name}: jump map and boundary (bracket ≤ {tol:.3g} {a.x})", fontsize=10)
     else:
         ax.set_title(f"{a.out.name}: jump map", fontsize=10)
     ax.set_xlabel(xl)
