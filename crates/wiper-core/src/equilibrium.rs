@@ -93,12 +93,21 @@ pub fn press(p: &Params) -> Result<Equilibrium, SolveError> {
         q.h_d = p.h_d * step as f64 / LOAD_STEPS as f64;
         model = Model::new(&q);
         let guess = z;
-        newton(&model, &mut z, alpha, None)?;
+        let at = |e: SolveError| match e {
+            SolveError::InitialState { reason } => SolveError::InitialState {
+                reason: format!(
+                    "{reason} at h_d = {:.4e} m of {:.4e} m (the pressing path folds: the stuck blade has no nearby static state)",
+                    q.h_d, p.h_d
+                ),
+            },
+            e => e,
+        };
+        newton(&model, &mut z, alpha, None).map_err(at)?;
         if z[3].abs() > model.mu_max * z[2] {
             // The tip cannot stay: it slides until the friction is at its bound.
             let s = z[3].signum();
             z = guess;
-            newton(&model, &mut z, alpha, Some(s))?;
+            newton(&model, &mut z, alpha, Some(s)).map_err(at)?;
             alpha = residual_v3(&model, &z);
         }
     }
