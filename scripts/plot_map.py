@@ -1,12 +1,14 @@
 #!/usr/bin/env python3
 """Jump map of a sweep: jump / no jump over two swept parameters, each grid run coloured by its
 jump time (or by where in the stroke it jumps), with the boundary curves of boundary.parquet
-(from `sweep boundary`) drawn on top.
+(from `sweep boundary`) drawn on top. When the sweep varies further parameters, the map has one
+panel per combination of them (or select one with --where NAME=VALUE).
 
 Reads OUT/runs/*.parquet and, if present, OUT/boundary.parquet, where OUT is the sweep's output
 directory (results/<name>). Dependencies: polars, pyarrow, matplotlib (bash scripts/venv.sh).
 """
 import argparse
+import math
 from pathlib import Path
 
 import matplotlib
@@ -19,51 +21,87 @@ from matplotlib.colors import ListedColormap  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
 GRID_INDEX_LIMIT = 1 << 40  # runs at or above this index are bisection runs, not grid points
-SCALE = {"h_d": (1e3, "h_d (mm)"), "theta0_deg": (1.0, "attack angle θ0 (deg)"), "theta_c_deg": (1.0, "θ_c (deg)")}
-
-
-def edges(v):
-    """Cell edges around sorted centres v (midpoints, ends extended by half a spacing)."""
-    if len(v) == 1:
-        return np.array([v[0] - 0.5, v[0] + 0.5])
-    mid = (v[1:] + v[:-1]) / 2
-    return np.concatenate([[v[0] - (mid[0] - v[0])], mid, [v[-1] + (v[-1] - mid[-1])]])
+SCALE = {"h_d": (1e3, "h_d (mm)"), "theta0_deg": (1.0, "attack angle θ0 (deg)"), "theta_c_deg": (1.0, "θ_c (deg)"),
+         "B": (1.0, "B (s/m)")}
+UNITS = {"h_d": " mm", "theta0_deg": "°", "theta_c_deg": "°", "B": " s/m", "omega": " rad/s", "amplitude": " m"}
+MAX_PANELS = 12
 
 
 def label(name):
     return SCALE.get(name, (1.0, name))
 
 
-def draw_boundary(ax, a, xs, ys):
-    """Boundary curves from OUT/boundary.parquet, if it exists and matches the axes."""
-    bfile = a.out / "boundary.parquet"
-    if not bfile.exists():
+def edges(v, log=False):
+    """Cell edges around sorted centres v (midpoints, ends extended by half a spacing)."""
+    if log:
+        return np.exp(edges(np.log(v)))
+    if len(v) == 1:
+        return np.array([v[0] - 0.5, v[0] + 0.5])
+    mid = (v[1:] + v[:-1]) / 2
+    return np.concatenate([[v[0] - (mid[0] - v[0])], mid, [v[-1] + (v[-1] - mid[-1])]])
+
+
+def swept(df):
+    """The parameter columns (between run_index and rtol) that take more than one value."""
+    cols = df.columns
+    params = cols[cols.index("run_index") + 1:cols.index("rtol")]
+    return [c for c in params if df[c].n_unique() > 1]
+
+
+def panel(ax, a, grid, bound, cmap_range):
+    """One map: cells of the grid runs, boundary curves on top. Returns the colour mesh, if any."""
+    (xs, _), (ys, _) = label(a.x), label(a.y)
+    xv = sorted(grid[a.x].unique().to_list())
+    yv = sorted(grid[a.y].unique().to_list())
+    counts = {s: len(grid.filter(pl.col("status") == st)) for s, st in [("no jump", "no_jump"), ("jump", "jumped"), ("failed", "failed")]}
+    if len(grid) < 0.9 * len(xv) * len(yv):  # not a grid (e.g. bisection runs): one point per run
+        mappable = None
+        for st, color in [("no_jump", "#9e9e9e"), ("jumped", None), ("failed", "#e41a1c")]:
+            part = grid.filter(pl.col("status") == st)
+            if not len(part):
+                continue
+            if color is None:
+                kw = {"c": part[a.color], "cmap": "viridis", "vmin": cmap_range[0], "vmax": cmap_range[1]}
+            else:
+                kw = {"c": color}
+            sc = ax.scatter(part[a.x] * xs, part[a.y] * ys, s=14, **kw)
+            mappable = sc if color is None else mappable
+        draw_boundary(ax, a, bound)
+        if a.logy:
+            ax.set_yscale("log")
+        return mappable, counts
+    xi = {v: i for i, v in enumerate(xv)}
+    yi = {v: i for i, v in enumerate(yv)}
+    nan = float("nan")
+    z = np.full((len(yv), len(xv)), nan)  # colour of jumped cells
+    state = np.full((len(yv), len(xv)), -1.0)  # -1 not run, 0 no jump, 1 jump, 2 failed
+    for r in grid.select([a.x, a.y, "status", a.color]).iter_rows(named=True):
+        i, j = yi[r[a.y]], xi[r[a.x]]
+        state[i, j] = {"no_jump": 0, "jumped": 1, "failed": 2}[r["status"]]
+        if r["status"] == "jumped":
+            z[i, j] = r[a.color]
+    ex, ey = edges(np.array(xv) * xs), edges(np.array(yv) * ys, log=a.logy)
+    ax.pcolormesh(ex, ey, np.where(state == 0, 0.0, nan), cmap=ListedColormap(["#dcdcdc"]), vmin=0, vmax=1)
+    mesh = None
+    if (state == 1).any():
+        mesh = ax.pcolormesh(ex, ey, z, cmap="viridis", vmin=cmap_range[0], vmax=cmap_range[1])
+    if (state == 2).any():
+        ax.pcolormesh(ex, ey, np.where(state == 2, 1.0, nan), cmap=ListedColormap(["#e41a1c"]), vmin=0, vmax=1)
+    draw_boundary(ax, a, bound)
+    if a.logy:
+        ax.set_yscale("log")
+    return mesh, counts
+
+
+def draw_boundary(ax, a, bound):
+    """The boundary curves: critical value against the y parameter, one line per transition."""
+    if bound is None or not len(bound):
         return
-    b = pl.read_parquet(bfile)
-    if not len(b) or b["axis"][0] != a.x or a.y not in b.columns:
-        return
-    for (direction, k), part in b.sort(a.y).group_by(["direction", "transition"], maintain_order=True):
+    (xs, _), (ys, _) = label(a.x), label(a.y)
+    for (direction, k), part in bound.sort(a.y).group_by(["direction", "transition"], maintain_order=True):
         style = "-" if direction == "onset" else "--"
         ax.plot(part["critical"] * xs, part[a.y] * ys, style, color="crimson", lw=1.6, marker="o", ms=2.5,
                 label=f"boundary ({direction}{'' if k == 0 else ' ' + str(k + 1)})")
-
-
-def scatter_map(a, runs, xs, xl, ys, yl):
-    """The map as one point per run (when the runs are not on a grid)."""
-    fig, ax = plt.subplots(figsize=(8, 5.5), dpi=110)
-    for status, color in [("no_jump", "#9e9e9e"), ("jumped", "#1b9e77"), ("failed", "#e41a1c")]:
-        part = runs.filter(pl.col("status") == status)
-        if len(part):
-            ax.scatter(part[a.x] * xs, part[a.y] * ys, s=12, c=color, label=f"{status} ({len(part)})")
-    draw_boundary(ax, a, xs, ys)
-    ax.set_xlabel(xl)
-    ax.set_ylabel(yl)
-    ax.set_title(f"{a.out.name}: runs of the boundary search", fontsize=10)
-    ax.legend(loc="upper left", fontsize=8, framealpha=0.9)
-    fig.tight_layout()
-    out = a.output or (a.out / "map.png")
-    fig.savefig(out)
-    print(f"wrote {out}")
 
 
 def main():
@@ -72,57 +110,72 @@ def main():
     ap.add_argument("--x", default="theta0_deg", help="parameter on the x axis (default theta0_deg)")
     ap.add_argument("--y", default="h_d", help="parameter on the y axis (default h_d)")
     ap.add_argument("--color", default="t_jump", choices=["t_jump", "stroke_jump"], help="colour of jumped runs")
+    ap.add_argument("--where", action="append", default=[], metavar="NAME=VALUE",
+                    help="keep only runs with this parameter value (repeatable)")
+    ap.add_argument("--logy", action="store_true", help="log scale on the y axis (for logspace axes)")
     ap.add_argument("-o", "--output", type=Path, help="PNG to write (default OUT/map.png)")
     a = ap.parse_args()
 
     runs = pl.read_parquet(str(a.out / "runs" / "*.parquet"))
-    grid = runs.filter(pl.col("run_index") < GRID_INDEX_LIMIT)
-    (xs, xl), (ys, yl) = label(a.x), label(a.y)
-    if grid.is_empty():  # a boundary search without a grid: draw its runs as points
-        return scatter_map(a, runs, xs, xl, ys, yl)
-    xv = sorted(grid[a.x].unique().to_list())
-    yv = sorted(grid[a.y].unique().to_list())
-    xi = {v: i for i, v in enumerate(xv)}
-    yi = {v: i for i, v in enumerate(yv)}
-    nan = float("nan")
-    z = np.full((len(yv), len(xv)), nan)  # colour of jumped cells
-    state = np.zeros((len(yv), len(xv)))  # 0 no jump, 1 jump, 2 failed
-    for r in grid.select([a.x, a.y, "status", a.color]).iter_rows(named=True):
-        i, j = yi[r[a.y]], xi[r[a.x]]
-        if r["status"] == "jumped":
-            z[i, j], state[i, j] = r[a.color], 1
-        elif r["status"] == "failed":
-            state[i, j] = 2
-
-    fig, ax = plt.subplots(figsize=(8, 5.5), dpi=110)
-    ex, ey = edges(np.array(xv) * xs), edges(np.array(yv) * ys)
-    ax.pcolormesh(ex, ey, np.where(state == 0, 0.0, nan), cmap=ListedColormap(["#dcdcdc"]), vmin=0, vmax=1)
-    handles = [Patch(color="#dcdcdc", label=f"no jump ({int((state == 0).sum())})")]
-    if (state == 1).any():
-        mesh = ax.pcolormesh(ex, ey, z, cmap="viridis")
-        cb = fig.colorbar(mesh, ax=ax)
-        cb.set_label("time of the jump (s)" if a.color == "t_jump" else "stroke position at the jump, y/(2a)")
-        handles.append(Patch(color=plt.get_cmap("viridis")(0.6), label=f"jump ({int((state == 1).sum())})"))
-    if (state == 2).any():
-        ax.pcolormesh(ex, ey, np.where(state == 2, 1.0, nan), cmap=ListedColormap(["#e41a1c"]), vmin=0, vmax=1)
-        handles.append(Patch(color="#e41a1c", label=f"failed ({int((state == 2).sum())})"))
-
-    draw_boundary(ax, a, xs, ys)
     bfile = a.out / "boundary.parquet"
-    if bfile.exists():
-        tol = pl.read_parquet(bfile)["width"].max()
-        ax.set_title(f"{a.out.name}: jump map and boundary (bracket ≤ {tol:.3g} {a.x})", fontsize=10)
-    else:
-        ax.set_title(f"{a.out.name}: jump map", fontsize=10)
-    ax.set_xlabel(xl)
-    ax.set_ylabel(yl)
-    lines, labels = ax.get_legend_handles_labels()
+    bound = pl.read_parquet(bfile) if bfile.exists() else None
+    if bound is not None and (not len(bound) or bound["axis"][0] != a.x or a.y not in bound.columns):
+        bound = None
+    for w in a.where:
+        name, value = w.split("=", 1)
+        keep = (pl.col(name) - float(value)).abs() <= 1e-12 * max(1.0, abs(float(value)))
+        runs = runs.filter(keep)
+        if bound is not None and name in bound.columns:
+            bound = bound.filter(keep)
+    grid = runs.filter(pl.col("run_index") < GRID_INDEX_LIMIT)
+    if grid.is_empty():  # a boundary search without a grid: use all its runs
+        grid = runs
+    if grid.is_empty():
+        raise SystemExit(f"{a.out}: no runs to plot")
+    extra = [c for c in swept(grid) if c not in (a.x, a.y)]
+    combos = grid.select(extra).unique().sort(extra).rows(named=True) if extra else [{}]
+    if len(combos) > MAX_PANELS:
+        raise SystemExit(f"{len(combos)} combinations of {extra}: choose some with --where NAME=VALUE")
+
+    jumped = grid.filter(pl.col("status") == "jumped")[a.color]
+    cmap_range = (jumped.min(), jumped.max()) if len(jumped) else (0, 1)
+    ncol = min(3, len(combos))
+    nrow = math.ceil(len(combos) / ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(8 if ncol == 1 else 5.2 * ncol, 5.5 if nrow == 1 else 4.2 * nrow),
+                             dpi=110, squeeze=False)
+    mesh, totals = None, {"no jump": 0, "jump": 0, "failed": 0}
+    for k, combo in enumerate(combos):
+        ax = axes[k // ncol][k % ncol]
+        sel = pl.all_horizontal([pl.col(c) == v for c, v in combo.items()]) if combo else pl.lit(True)
+        b = bound.filter(sel) if bound is not None and all(c in bound.columns for c in combo) else bound
+        m, counts = panel(ax, a, grid.filter(sel), b, cmap_range)
+        mesh = mesh or m
+        for s, n in counts.items():
+            totals[s] += n
+        if combo:
+            ax.set_title(", ".join(f"{c} = {label(c)[0] * v:g}{UNITS.get(c, '')}" for c, v in combo.items()), fontsize=9)
+        ax.set_xlabel(label(a.x)[1])
+        ax.set_ylabel(label(a.y)[1])
+    for k in range(len(combos), nrow * ncol):
+        axes[k // ncol][k % ncol].set_visible(False)
+    if mesh is not None:
+        cb = fig.colorbar(mesh, ax=axes.ravel().tolist())
+        cb.set_label("time of the jump (s)" if a.color == "t_jump" else "stroke position at the jump, y/(2a)")
+    handles = [Patch(color="#dcdcdc", label=f"no jump ({totals['no jump']})")]
+    if totals["jump"]:
+        handles.append(Patch(color=plt.get_cmap("viridis")(0.6), label=f"jump ({totals['jump']})"))
+    if totals["failed"]:
+        handles.append(Patch(color="#e41a1c", label=f"failed ({totals['failed']})"))
+    lines, labels = axes[0][0].get_legend_handles_labels()
     seen = dict(zip(labels, lines))
-    ax.legend(handles + list(seen.values()), [h.get_label() for h in handles] + list(seen.keys()),
-              loc="upper left", fontsize=8, framealpha=0.9)
-    fig.tight_layout()
+    axes[0][0].legend(handles + list(seen.values()), [h.get_label() for h in handles] + list(seen.keys()),
+                      loc="upper left", fontsize=8, framealpha=0.9)
+    title = f"{a.out.name}: jump map"
+    if bound is not None:
+        title += f" and boundary (bracket ≤ {bound['width'].max():.3g} {a.x})"
+    fig.suptitle(title, fontsize=10)
     out = a.output or (a.out / "map.png")
-    fig.savefig(out)
+    fig.savefig(out, bbox_inches="tight")
     print(f"wrote {out}")
 
 
