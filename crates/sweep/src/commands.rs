@@ -67,7 +67,7 @@ pub fn plan(spec_path: &Path, force: bool, jobs: Option<usize>) -> Result<String
     let spec = Spec::load(spec_path)?;
     let plan = Plan::build(spec, force)?;
     let mut s = String::new();
-    let _ = writeln!(s, "sweep `{}`: {} runs", plan.spec.name, plan.len);
+    let _ = writeln!(s, "sweep `{}`: {} run{}", plan.spec.name, plan.len, if plan.len == 1 { "" } else { "s" });
     if !plan.spec.description.is_empty() {
         let _ = writeln!(s, "  {}", plan.spec.description);
     }
