@@ -4,6 +4,7 @@
 //! transition. Pure and deterministic: no I/O, no threads. See `MODEL.md` for the equations as
 //! implemented and every deviation from the print.
 
+pub mod detect;
 pub mod equilibrium;
 pub mod error;
 pub mod events;
@@ -15,6 +16,7 @@ pub mod model;
 pub mod options;
 pub mod params;
 pub mod real;
+pub mod record;
 pub mod simulate;
 pub mod summary;
 
@@ -22,5 +24,6 @@ pub use error::{ParamError, SolveError};
 pub use mode::{Contact, Friction, Mode};
 pub use options::SolverOptions;
 pub use params::{PARAMS, ParamInfo, Params, Range, closest_name, param_info};
-pub use simulate::{Event, EventKind, Run, Start, TracePoint, simulate, simulate_from};
+pub use record::{Event, EventKind, Run, TracePoint};
+pub use simulate::{Start, simulate, simulate_from};
 pub use summary::{Status, Summary};

@@ -7,6 +7,7 @@
 
 use std::cell::Cell;
 
+use crate::detect::{first_crossing, hermite, hermite_extrema};
 use crate::equilibrium;
 use crate::error::{ParamError, SolveError};
 use crate::events::Guard;
@@ -18,77 +19,8 @@ use crate::model::{Eval, Model};
 use crate::options::SolverOptions;
 use crate::params::Params;
 use crate::real::Dual;
+use crate::record::{Event, EventKind, Run, TracePoint};
 use crate::summary::{Status, Summary};
-
-/// What happened at an event.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum EventKind {
-    SlipToStick,
-    StickToSlip,
-    /// v̇3 = 0 but stick cannot hold: the slip continues in the other direction.
-    SlipReversal,
-    /// v̇3 = 0 but stick cannot hold: the tip rests for an instant and slips on the same way.
-    SlipRest,
-    ContactOn,
-    ContactOff,
-    Jump,
-}
-
-impl EventKind {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            EventKind::SlipToStick => "slip_to_stick",
-            EventKind::StickToSlip => "stick_to_slip",
-            EventKind::SlipReversal => "slip_reversal",
-            EventKind::SlipRest => "slip_rest",
-            EventKind::ContactOn => "contact_on",
-            EventKind::ContactOff => "contact_off",
-            EventKind::Jump => "jump",
-        }
-    }
-}
-
-/// A located event.
-#[derive(Clone, Copy, Debug)]
-pub struct Event {
-    pub kind: EventKind,
-    pub guard: Guard,
-    pub t: f64,
-    pub x: State,
-    pub before: Mode,
-    pub after: Mode,
-    /// |R|/scale of the guard at the located point.
-    pub residual: f64,
-    /// dR/dt / scale at the located point (1/s): how fast the surface is crossed.
-    pub rate: f64,
-    /// The root of the guard on the dense output, before the slack-variable landing (s).
-    pub t_dense: f64,
-    /// Slack steps taken (0 when the event was found at an instant where another happened).
-    pub slack_iterations: u32,
-}
-
-/// A point of the trace.
-#[derive(Clone, Copy, Debug)]
-pub struct TracePoint {
-    pub t: f64,
-    pub x: State,
-    pub n: f64,
-    pub f: f64,
-    pub v3: f64,
-    pub v3d: f64,
-    pub v3dd: f64,
-    pub mode: Mode,
-    /// Whether the point is an event (recorded in the state after the switch).
-    pub event: bool,
-}
-
-/// Everything one run produces.
-#[derive(Clone, Debug)]
-pub struct Run {
-    pub events: Vec<Event>,
-    pub trace: Vec<TracePoint>,
-    pub summary: Summary,
-}
 
 /// Most switches allowed at one instant before the run is declared chattering.
 const MAX_SWITCHES_AT_ONCE: u32 = 4;
@@ -691,76 +623,5 @@ impl Sim {
             self.s.n_max = f64::NAN;
         }
         Run { events: self.events, trace: self.trace, summary: self.s }
-    }
-}
-
-/// The first `(s_lo, g_lo, s_hi, g_hi)` with g_lo < 0 ≤ g_hi among consecutive-in-time samples.
-fn first_crossing(pts: &[(f64, f64, bool)]) -> Option<(f64, f64, f64, f64)> {
-    let mut lo = None;
-    for &(s, v, _) in pts {
-        if v < 0.0 {
-            lo = Some((s, v));
-        } else if let Some((sl, vl)) = lo {
-            return Some((sl, vl, s, v));
-        }
-    }
-    None
-}
-
-/// Cubic Hermite interpolant on [0, 1] with values g0, g1 and (scaled) slopes d0, d1.
-fn hermite(g0: f64, d0: f64, g1: f64, d1: f64, s: f64) -> f64 {
-    let s2 = s * s;
-    let s3 = s2 * s;
-    (2.0 * s3 - 3.0 * s2 + 1.0) * g0 + (s3 - 2.0 * s2 + s) * d0 + (-2.0 * s3 + 3.0 * s2) * g1 + (s3 - s2) * d1
-}
-
-/// The stationary points of [`hermite`] inside (0, 1), in increasing order, and their count.
-fn hermite_extrema(g0: f64, d0: f64, g1: f64, d1: f64) -> ([f64; 2], usize) {
-    // p'(s) = 3a s² + 2b s + c with p = a s³ + b s² + c s + g0.
-    let a = 2.0 * g0 + d0 - 2.0 * g1 + d1;
-    let b = -3.0 * g0 - 2.0 * d0 + 3.0 * g1 - d1;
-    let c = d0;
-    let (qa, qb, qc) = (3.0 * a, 2.0 * b, c);
-    let scale = qa.abs().max(qb.abs()).max(qc.abs());
-    let cand = if scale == 0.0 {
-        [f64::NAN; 2]
-    } else if qa.abs() <= 1e-12 * scale {
-        [if qb != 0.0 { -qc / qb } else { f64::NAN }, f64::NAN]
-    } else {
-        let disc = qb * qb - 4.0 * qa * qc;
-        let q = -0.5 * (qb + qb.signum() * disc.sqrt());
-        if disc < 0.0 || q == 0.0 { [f64::NAN; 2] } else { [q / qa, qc / q] }
-    };
-    let mut out = [0.0; 2];
-    let mut n = 0;
-    for s in cand {
-        if s > 0.0 && s < 1.0 {
-            out[n] = s;
-            n += 1;
-        }
-    }
-    if n == 2 && out[0] > out[1] {
-        out.swap(0, 1);
-    }
-    (out, n)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn hermite_interpolates_and_finds_the_hidden_double_crossing() {
-        // g(s) = (s - 0.3)(s - 0.6) − small: negative at both ends? No: positive at ends, so use −g.
-        let g = |s: f64| -((s - 0.3) * (s - 0.6)) + 0.0;
-        let dg = |s: f64| -(2.0 * s - 0.9);
-        let (g0, d0, g1, d1) = (g(0.0), dg(0.0), g(1.0), dg(1.0));
-        assert!(g0 < 0.0 && g1 < 0.0);
-        for s in [0.1, 0.45, 0.9] {
-            assert!((hermite(g0, d0, g1, d1, s) - g(s)).abs() < 1e-14);
-        }
-        let (ext, n) = hermite_extrema(g0, d0, g1, d1);
-        assert_eq!(n, 1);
-        assert!((ext[0] - 0.45).abs() < 1e-14 && hermite(g0, d0, g1, d1, ext[0]) > 0.0);
     }
 }

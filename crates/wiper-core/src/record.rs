@@ -1,0 +1,76 @@
+//! What a run records: its events, its trace and its summary.
+
+use crate::events::Guard;
+use crate::integrate::dopri5::State;
+use crate::mode::Mode;
+use crate::summary::Summary;
+
+/// What happened at an event.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum EventKind {
+    SlipToStick,
+    StickToSlip,
+    /// v̇3 = 0 but stick cannot hold: the slip continues in the other direction.
+    SlipReversal,
+    /// v̇3 = 0 but stick cannot hold: the tip rests for an instant and slips on the same way.
+    SlipRest,
+    ContactOn,
+    ContactOff,
+    Jump,
+}
+
+impl EventKind {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            EventKind::SlipToStick => "slip_to_stick",
+            EventKind::StickToSlip => "stick_to_slip",
+            EventKind::SlipReversal => "slip_reversal",
+            EventKind::SlipRest => "slip_rest",
+            EventKind::ContactOn => "contact_on",
+            EventKind::ContactOff => "contact_off",
+            EventKind::Jump => "jump",
+        }
+    }
+}
+
+/// A located event.
+#[derive(Clone, Copy, Debug)]
+pub struct Event {
+    pub kind: EventKind,
+    pub guard: Guard,
+    pub t: f64,
+    pub x: State,
+    pub before: Mode,
+    pub after: Mode,
+    /// |R|/scale of the guard at the located point.
+    pub residual: f64,
+    /// dR/dt / scale at the located point (1/s): how fast the surface is crossed.
+    pub rate: f64,
+    /// The root of the guard on the dense output, before the slack-variable landing (s).
+    pub t_dense: f64,
+    /// Slack steps taken (0 when the event was found at an instant where another happened).
+    pub slack_iterations: u32,
+}
+
+/// A point of the trace.
+#[derive(Clone, Copy, Debug)]
+pub struct TracePoint {
+    pub t: f64,
+    pub x: State,
+    pub n: f64,
+    pub f: f64,
+    pub v3: f64,
+    pub v3d: f64,
+    pub v3dd: f64,
+    pub mode: Mode,
+    /// Whether the point is an event (recorded in the state after the switch).
+    pub event: bool,
+}
+
+/// Everything one run produces.
+#[derive(Clone, Debug)]
+pub struct Run {
+    pub events: Vec<Event>,
+    pub trace: Vec<TracePoint>,
+    pub summary: Summary,
+}
