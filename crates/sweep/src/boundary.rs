@@ -23,7 +23,7 @@ use crate::runner::{DatasetWriter, metadata, run_many, runs_dir, session_tag};
 use crate::spec::Spec;
 use rayon::prelude::*;
 
-use crate::dataset::{journals, recover_journals};
+use crate::dataset::open_for_writing;
 use crate::sweep::RunArgs;
 
 /// Index offset of runs that are not grid points of the spec (bisection runs).
@@ -47,36 +47,12 @@ pub struct BoundaryReport {
     pub interrupted: bool,
 }
 
-/// Like `sweep::prepare`, for a search: runs already in the dataset are always reused, and only
-/// the journals of an interrupted invocation need `--resume`.
-fn prepare_boundary(
-    dir: &std::path::Path,
-    resume: bool,
-    meta: Vec<parquet::file::metadata::KeyValue>,
-    tag: &str,
-) -> Result<(), SweepError> {
-    std::fs::create_dir_all(dir).map_err(|e| SweepError::Io { path: dir.to_path_buf(), source: e })?;
-    let leftover = journals(dir)?;
-    if !leftover.is_empty() {
-        if !resume {
-            return Err(SweepError::Usage(format!(
-                "{} holds an interrupted run ({} journal file(s)); run again with --resume to finish it",
-                dir.display(),
-                leftover.len()
-            )));
-        }
-        let mut ids = crate::dataset::existing_ids(dir)?;
-        recover_journals(dir, &mut ids, &format!("part-{tag}-recovered.parquet"), meta)?;
-    }
-    Ok(())
-}
-
 fn col(name: &str) -> usize {
     columns().iter().position(|c| c.name == name).expect("known column")
 }
 
-fn outcome(r: &Record) -> Outcome {
-    match &r[col("status")] {
+fn outcome(r: &Record, status: usize) -> Outcome {
+    match &r[status] {
         Value::Str(Some(s)) if s == "jumped" => Outcome::Jump,
         Value::Str(Some(s)) if s == "no_jump" => Outcome::NoJump,
         _ => Outcome::Failed,
@@ -144,7 +120,8 @@ pub fn run_boundary(spec: &Spec, args: &RunArgs, stop: &AtomicBool) -> Result<Bo
     let dir = runs_dir(&args.out);
     let tag = session_tag((0, 1));
     let meta = metadata(spec, (0, 1));
-    prepare_boundary(&dir, args.resume, meta.clone(), &tag)?;
+    // Runs already in the dataset are always reused; only journals need --resume.
+    open_for_writing(&dir, args.resume, meta.clone(), &tag)?;
     let mut cache: HashMap<String, Record> = HashMap::new();
     for r in read_records(&dir)? {
         if let Value::Str(Some(id)) = &r[0] {
@@ -156,6 +133,7 @@ pub fn run_boundary(spec: &Spec, args: &RunArgs, stop: &AtomicBool) -> Result<Bo
     let (mut used, mut reused) = (0usize, 0usize);
     let mut interrupted = false;
     let mut round = 0;
+    let status = col("status");
     loop {
         // The points every search asks for this round.
         let mut asks: Vec<(usize, f64, PlannedRun)> = Vec::new();
@@ -202,7 +180,7 @@ pub fn run_boundary(spec: &Spec, args: &RunArgs, stop: &AtomicBool) -> Result<Bo
         while k < asks.len() {
             let o = asks[k].0;
             let n = asks[k..].iter().take_while(|a| a.0 == o).count();
-            let outs: Vec<Outcome> = asks[k..k + n].iter().map(|a| outcome(&cache[&a.2.run_id])).collect();
+            let outs: Vec<Outcome> = asks[k..k + n].iter().map(|a| outcome(&cache[&a.2.run_id], status)).collect();
             lines[o].search.feed(&outs);
             k += n;
         }

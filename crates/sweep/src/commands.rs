@@ -169,7 +169,7 @@ pub fn boundary(
 
 /// The report of a boundary search.
 pub fn boundary_text(r: &crate::boundary::BoundaryReport) -> String {
-    let mut s = format!(
+    let s = format!(
         "{}: {} transition(s) over {} outer point(s), {} unresolved; {} runs used ({} reused from {}); a dense grid at the same resolution needs {} runs ({:.1}x more)",
         r.boundary_file.display(),
         r.transitions,
@@ -181,15 +181,12 @@ pub fn boundary_text(r: &crate::boundary::BoundaryReport) -> String {
         r.dense_equivalent,
         r.dense_equivalent as f64 / r.runs_used.max(1) as f64
     );
-    if r.interrupted {
-        s += "\ninterrupted: the runs so far are stored; run the same command with --resume to finish";
-    }
-    s
+    s + interrupted_hint(r.interrupted)
 }
 
 /// The one-paragraph report of a sweep.
 pub fn report_text(r: &Report) -> String {
-    let mut s = format!(
+    let s = format!(
         "{}: {} runs in this shard; {} already done, {} recovered from journals, {} run now ({} jumped, {} failed); {} part file(s) written",
         r.dataset.display(),
         r.planned,
@@ -200,8 +197,14 @@ pub fn report_text(r: &Report) -> String {
         r.failed,
         r.parts
     );
-    if r.interrupted {
-        s += "\ninterrupted: the runs above are stored; run the same command with --resume to finish";
+    s + interrupted_hint(r.interrupted)
+}
+
+/// The line that tells an interrupted user how to finish.
+fn interrupted_hint(interrupted: bool) -> &'static str {
+    if interrupted {
+        "\ninterrupted: the runs so far are stored; run the same command with --resume to finish"
+    } else {
+        ""
     }
-    s
 }

@@ -132,6 +132,32 @@ pub fn recover_journals(
     Ok(n)
 }
 
+/// Opens a dataset directory for writing: creates it, and turns the journals of an interrupted
+/// invocation into a part with `resume` (refuses them without). Returns the ids already stored
+/// and how many runs the journals held.
+pub fn open_for_writing(
+    dir: &Path,
+    resume: bool,
+    meta: Vec<parquet::file::metadata::KeyValue>,
+    tag: &str,
+) -> Result<(HashSet<String>, usize), SweepError> {
+    std::fs::create_dir_all(dir).map_err(io(dir))?;
+    let mut ids = existing_ids(dir)?;
+    let leftover = journals(dir)?;
+    if leftover.is_empty() {
+        return Ok((ids, 0));
+    }
+    if !resume {
+        return Err(SweepError::Usage(format!(
+            "{} holds an interrupted run ({} journal file(s)); run again with --resume to finish it, or choose another --out",
+            dir.display(),
+            leftover.len()
+        )));
+    }
+    let recovered = recover_journals(dir, &mut ids, &format!("part-{tag}-recovered.parquet"), meta)?;
+    Ok((ids, recovered))
+}
+
 /// Sorts records by `run_index` (column 1), so parts read in plan order.
 pub fn sort_by_index(recs: &mut [Record]) {
     recs.sort_by_key(|r| match r[1] {

@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
-use crate::dataset::{existing_ids, journals, recover_journals};
+use crate::dataset::open_for_writing;
 use crate::error::SweepError;
 use rayon::prelude::*;
 
@@ -51,9 +51,9 @@ pub fn parse_shard(s: &str) -> Result<(usize, usize), SweepError> {
     Ok((k - 1, n))
 }
 
-/// Prepares the dataset directory: refuses to mix with earlier results unless resuming (a shard
-/// of `plan` already partly there, or journals of an interrupted sweep), and on resume turns
-/// leftover journals into a part. Returns the ids already present and how many were recovered.
+/// Prepares the dataset directory ([`open_for_writing`]); without `resume` it also refuses a
+/// directory that already holds runs of this shard. Returns the ids already present and how many
+/// were recovered from journals.
 pub fn prepare(
     dir: &Path,
     plan: &Plan,
@@ -62,22 +62,9 @@ pub fn prepare(
     meta: Vec<parquet::file::metadata::KeyValue>,
     tag: &str,
 ) -> Result<(std::collections::HashSet<String>, usize), SweepError> {
-    std::fs::create_dir_all(dir).map_err(|e| SweepError::Io { path: dir.to_path_buf(), source: e })?;
-    let mut ids = existing_ids(dir)?;
-    let leftover = journals(dir)?;
-    if !resume {
-        if !leftover.is_empty() {
-            return Err(SweepError::Usage(format!(
-                "{} holds an interrupted sweep ({} journal file(s)); run again with --resume to finish it, or choose another --out",
-                dir.display(),
-                leftover.len()
-            )));
-        }
-        let done = if ids.is_empty() {
-            0
-        } else {
-            plan.shard(shard.0, shard.1).filter(|&i| ids.contains(&plan.run(i).run_id)).count()
-        };
+    let (ids, recovered) = open_for_writing(dir, resume, meta, tag)?;
+    if !resume && !ids.is_empty() {
+        let done = plan.shard(shard.0, shard.1).filter(|&i| ids.contains(&plan.run(i).run_id)).count();
         if done > 0 {
             return Err(SweepError::Usage(format!(
                 "{} already holds {done} of the {} runs of this plan; use --resume to complete it, or choose another --out",
@@ -85,9 +72,7 @@ pub fn prepare(
                 plan.shard(shard.0, shard.1).count()
             )));
         }
-        return Ok((ids, 0));
     }
-    let recovered = recover_journals(dir, &mut ids, &format!("part-{tag}-recovered.parquet"), meta)?;
     Ok((ids, recovered))
 }
 

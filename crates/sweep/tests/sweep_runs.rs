@@ -32,6 +32,22 @@ fn run_ok(args: &[&str]) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// Waits (at most a minute) until the journals of `dir` hold at least `n` runs.
+fn wait_for_journalled(dir: &Path, n: usize) {
+    let start = Instant::now();
+    while start.elapsed() < Duration::from_secs(60) {
+        let lines: usize = journals(dir)
+            .unwrap_or_default()
+            .iter()
+            .map(|j| std::fs::read_to_string(j).map(|s| s.lines().count()).unwrap_or(0))
+            .sum();
+        if lines >= n {
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
 /// Asserts two datasets are equal, naming the first differing run and column.
 fn assert_same(a: &[Record], b: &[Record], what: &str) {
     assert_eq!(a.len(), b.len(), "{what}: row counts differ");
@@ -77,18 +93,7 @@ fn a_killed_sweep_resumes_to_the_same_rows_without_duplicates() {
         .unwrap();
     // Wait until some runs are journalled, then SIGKILL.
     let dir = killed.join("runs");
-    let start = Instant::now();
-    loop {
-        let lines: usize = journals(&dir)
-            .unwrap_or_default()
-            .iter()
-            .map(|j| std::fs::read_to_string(j).map(|s| s.lines().count()).unwrap_or(0))
-            .sum();
-        if lines >= 5 || start.elapsed() > Duration::from_secs(60) {
-            break;
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    }
+    wait_for_journalled(&dir, 5);
     child.kill().unwrap();
     child.wait().unwrap();
     assert!(!journals(&dir).unwrap().is_empty(), "the kill left no journal: test too slow to interrupt");
@@ -118,11 +123,7 @@ fn ctrl_c_writes_the_last_part_cleanly_and_resume_finishes() {
         .spawn()
         .unwrap();
     let dir = cut.join("runs");
-    let start = Instant::now();
-    while journals(&dir).unwrap_or_default().is_empty() && start.elapsed() < Duration::from_secs(60) {
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    std::thread::sleep(Duration::from_millis(50));
+    wait_for_journalled(&dir, 3);
     let kill = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
     assert!(kill.success());
     let out = child.wait_with_output().unwrap();
