@@ -21,15 +21,17 @@ conf=$(SLURM_LOCAL_MIN_JOB_AGE=5 bash scripts/cluster/slurm_local.sh start "$clu
 eval "$conf"
 echo "slurm_ci: cluster up after $((SECONDS - t0)) s"
 
+# 8 h_d lines in 4 blocks of 2 (boundary.scan_every = 2): each boundary task searches one block,
+# a scanned line and one continued from it.
 cat > "$tmp/spec.json" << 'JSON'
 {
   "name": "slurm",
   "axes": {
-    "h_d": { "values": [0.003, 0.004, 0.005, 0.006] },
+    "h_d": { "values": [0.003, 0.0035, 0.004, 0.0045, 0.005, 0.0055, 0.006, 0.0065] },
     "theta0_deg": { "range": { "start": 0, "stop": 9.5, "step": 0.5 } }
   },
-  "span": { "cycles": 4 },
-  "boundary": { "axis": "theta0_deg", "tol": 0.02 }
+  "span": { "cycles": 2 },
+  "boundary": { "axis": "theta0_deg", "tol": 0.02, "scan_every": 2 }
 }
 JSON
 data=$tmp/data

@@ -1,6 +1,7 @@
-//! The search for jump / no-jump transitions along one parameter: a coarse scan, then bisection
-//! of every bracket where the outcome changes, down to a tolerance. Pure: the caller evaluates
-//! the points each round asks for (in parallel, for many searches at once) and feeds them back.
+//! The search for jump / no-jump transitions along one parameter: a coarse scan (or, by
+//! continuation, predicted brackets confirmed by runs), then bisection of every bracket where the
+//! outcome changes, down to a tolerance. Pure: the caller evaluates the points each round asks
+//! for (in parallel, for many searches at once) and feeds them back.
 
 /// The outcome of one run, as the search sees it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -54,15 +55,101 @@ fn splittable(lo: f64, hi: f64) -> bool {
     mid > lo && mid < hi
 }
 
+/// A transition expected on a line, predicted from neighbouring lines (continuation).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Prediction {
+    /// Where the transition is expected.
+    pub x: f64,
+    /// The outcomes below and above it.
+    pub lo_outcome: Outcome,
+    pub hi_outcome: Outcome,
+}
+
+/// A prediction being confirmed on the coarse grid: indices of the nearest points seen below
+/// and above the transition, and the next point to ask for.
+#[derive(Clone, Copy, Debug)]
+struct Probe {
+    p: Prediction,
+    lo: Option<usize>,
+    hi: Option<usize>,
+    ask: Option<usize>,
+    /// The next step, in grid cells (doubles with every step that finds no change).
+    step: usize,
+    done: Probed,
+}
+
+impl Probe {
+    /// Notes the outcome at grid point `i`: below the transition, above it, or unexplained.
+    fn see(&mut self, i: usize, o: Outcome) {
+        let p = self.p;
+        if o == Outcome::Failed {
+            self.done = Probed::Unexplained;
+        } else if o == p.lo_outcome {
+            if self.hi.is_some_and(|h| h <= i) {
+                self.done = Probed::Unexplained;
+            }
+            self.lo = Some(self.lo.map_or(i, |l| l.max(i)));
+        } else {
+            if self.lo.is_some_and(|l| l >= i) {
+                self.done = Probed::Unexplained;
+            }
+            self.hi = Some(self.hi.map_or(i, |h| h.min(i)));
+        }
+    }
+
+    /// The next grid point: steps that double go the way the outcomes point, until the outcome
+    /// changes (then the bracket is halved on the grid down to one cell) or the grid ends with
+    /// no change (the transition is absent from this line). `m` grid points.
+    fn next(&mut self, m: usize) {
+        if self.done != Probed::Searching {
+            return;
+        }
+        self.ask = None;
+        match (self.lo, self.hi) {
+            (Some(lo), Some(hi)) if hi == lo + 1 => self.done = Probed::Confirmed,
+            (Some(lo), Some(hi)) => self.ask = Some(lo + (hi - lo) / 2),
+            (Some(lo), None) if lo + 1 >= m => self.done = Probed::Absent,
+            (None, Some(0)) => self.done = Probed::Absent,
+            (Some(lo), None) => self.ask = Some((lo + self.step).min(m - 1)),
+            (None, Some(hi)) => self.ask = Some(hi.saturating_sub(self.step)),
+            (None, None) => self.done = Probed::Unexplained,
+        }
+        if self.lo.is_none() != self.hi.is_none() {
+            self.step *= 2;
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Probed {
+    Searching,
+    /// Bracketed by two neighbouring grid points of opposite outcome.
+    Confirmed,
+    /// Not on this line: the grid ends with no change of outcome.
+    Absent,
+    /// Something else: a failed run, or outcomes the prediction does not explain.
+    Unexplained,
+}
+
+#[derive(Clone, Debug)]
+enum Phase {
+    Scan,
+    Confirm(Vec<Probe>),
+    Refine,
+}
+
 /// The search along one line (one outer point).
 #[derive(Clone, Debug)]
 pub struct Search {
     coarse: Vec<f64>,
     tol: f64,
-    scanned: bool,
+    phase: Phase,
     pub transitions: Vec<Transition>,
-    /// Runs this search asked for, coarse scan included.
+    /// Runs this search asked for, coarse scan or confirmation included.
     pub evals: usize,
+    /// Whether the line was searched by continuation (its predictions explained every run) or
+    /// by the coarse scan.
+    pub continued: bool,
 }
 
 impl Search {
@@ -70,34 +157,122 @@ impl Search {
     pub fn new(mut coarse: Vec<f64>, tol: f64) -> Search {
         coarse.sort_by(f64::total_cmp);
         coarse.dedup();
-        Search { coarse, tol, scanned: false, transitions: Vec::new(), evals: 0 }
+        Search { coarse, tol, phase: Phase::Scan, transitions: Vec::new(), evals: 0, continued: false }
+    }
+
+    /// A search that first confirms `predictions` on the coarse grid: from the grid point
+    /// nearest each, steps go the way its outcome points until a cell of the grid with the
+    /// predicted outcomes at its ends is found, or the grid ends with no change. If every
+    /// prediction is confirmed or absent, and the cells are disjoint, the cells are bisected as
+    /// the scan bisects them (so a transition found both ways has the same bracket, bit for bit);
+    /// otherwise the line falls back to the coarse scan of [`Search::new`].
+    pub fn continued(coarse: Vec<f64>, tol: f64, predictions: &[Prediction]) -> Search {
+        let mut s = Search::new(coarse, tol);
+        let g = &s.coarse;
+        let nearest = |x: f64| {
+            let i = g.partition_point(|&v| v < x).min(g.len() - 1);
+            if i > 0 && (x - g[i - 1]).abs() <= (g[i] - x).abs() { i - 1 } else { i }
+        };
+        let mut probes: Vec<Probe> = Vec::new();
+        for p in predictions {
+            let i = nearest(p.x);
+            let dup = probes.iter().any(|q| q.ask == Some(i) && q.p.lo_outcome == p.lo_outcome);
+            if !dup {
+                probes.push(Probe { p: *p, lo: None, hi: None, ask: Some(i), step: 1, done: Probed::Searching });
+            }
+        }
+        s.continued = true;
+        s.phase = if probes.is_empty() { Phase::Refine } else { Phase::Confirm(probes) };
+        s
     }
 
     /// The points to evaluate next; empty when the search is done.
     pub fn pending(&self) -> Vec<f64> {
-        if !self.scanned {
-            return self.coarse.clone();
+        match &self.phase {
+            Phase::Scan => self.coarse.clone(),
+            Phase::Confirm(probes) => probes
+                .iter()
+                .filter(|p| p.done == Probed::Searching)
+                .filter_map(|p| p.ask.map(|i| self.coarse[i]))
+                .collect(),
+            Phase::Refine => {
+                self.transitions.iter().filter(|t| t.state == State::Open).map(Transition::critical).collect()
+            }
         }
-        self.transitions.iter().filter(|t| t.state == State::Open).map(Transition::critical).collect()
     }
 
     /// Feeds the outcomes of the points [`Search::pending`] returned, in the same order.
     pub fn feed(&mut self, outcomes: &[Outcome]) {
         self.evals += outcomes.len();
-        if !self.scanned {
-            self.scanned = true;
-            self.scan(outcomes);
+        match std::mem::replace(&mut self.phase, Phase::Refine) {
+            Phase::Scan => self.scan(outcomes),
+            Phase::Confirm(mut probes) => {
+                let mut it = outcomes.iter();
+                for p in probes.iter_mut().filter(|p| p.done == Probed::Searching) {
+                    if let Some(i) = p.ask {
+                        p.see(i, *it.next().expect("one outcome per point"));
+                    }
+                    p.next(self.coarse.len());
+                }
+                if probes.iter().any(|p| p.done == Probed::Searching) {
+                    self.phase = Phase::Confirm(probes);
+                } else {
+                    self.confirmed(&probes);
+                }
+            }
+            Phase::Refine => self.refine(outcomes),
+        }
+    }
+
+    /// Every prediction confirmed or absent: bisect the confirmed cells, if every prediction is
+    /// explained; otherwise (a failed run) fall back to the coarse scan.
+    fn confirmed(&mut self, probes: &[Probe]) {
+        let mut ts: Vec<Transition> = probes
+            .iter()
+            .filter(|p| p.done == Probed::Confirmed)
+            .map(|p| {
+                // `see` keeps lo < hi, or marks the probe unexplained.
+                let (lo, hi) = (self.coarse[p.lo.expect("confirmed")], self.coarse[p.hi.expect("confirmed")]);
+                let (lo_outcome, hi_outcome) = (p.p.lo_outcome, p.p.hi_outcome);
+                Transition { lo, hi, lo_outcome, hi_outcome, state: self.state_of(lo, hi), evals: 0 }
+            })
+            .collect();
+        ts.sort_by(|a, b| a.lo.total_cmp(&b.lo));
+        // Two predictions confirmed in one cell with one direction: one transition.
+        ts.dedup_by(|a, b| (a.lo, a.hi, a.lo_outcome) == (b.lo, b.hi, b.lo_outcome));
+        // Cells of one grid are disjoint or equal (then of one direction: the outcomes at their ends).
+        debug_assert!(ts.windows(2).all(|w| w[0].hi <= w[1].lo), "{ts:?}");
+        if probes.iter().any(|p| p.done == Probed::Unexplained) {
+            self.continued = false;
+            self.phase = Phase::Scan;
             return;
         }
+        self.transitions = ts;
+        self.phase = Phase::Refine;
+    }
+
+    fn state_of(&self, lo: f64, hi: f64) -> State {
+        if hi - lo <= self.tol {
+            State::Resolved
+        } else if !splittable(lo, hi) {
+            State::FloatResolution
+        } else {
+            State::Open
+        }
+    }
+
+    /// One bisection step of every open bracket. (Root finding on the jump margin was tried
+    /// and did not pay: see MODEL.md, "The jump margin".)
+    fn refine(&mut self, outcomes: &[Outcome]) {
         let tol = self.tol;
         let open = self.transitions.iter_mut().filter(|t| t.state == State::Open);
         for (t, &o) in open.zip(outcomes) {
-            let mid = t.critical();
+            let x = t.critical();
             t.evals += 1;
             if o == t.lo_outcome {
-                t.lo = mid;
+                t.lo = x;
             } else if o == t.hi_outcome {
-                t.hi = mid;
+                t.hi = x;
             } else {
                 t.state = State::Stopped;
                 continue;
@@ -113,6 +288,7 @@ impl Search {
     /// Brackets between consecutive non-failed coarse points with different outcomes. A bracket
     /// with a failed point inside cannot be bisected and stays unresolved.
     fn scan(&mut self, outcomes: &[Outcome]) {
+        let mut ts = Vec::new();
         let mut prev: Option<(f64, Outcome, bool)> = None; // (x, outcome, failed point since)
         for (&x, &o) in self.coarse.iter().zip(outcomes) {
             if o == Outcome::Failed {
@@ -131,10 +307,11 @@ impl Search {
                 } else {
                     State::Open
                 };
-                self.transitions.push(Transition { lo: px, hi: x, lo_outcome: po, hi_outcome: o, state, evals: 0 });
+                ts.push(Transition { lo: px, hi: x, lo_outcome: po, hi_outcome: o, state, evals: 0 });
             }
             prev = Some((x, o, false));
         }
+        self.transitions = ts;
     }
 }
 
@@ -144,7 +321,10 @@ mod tests {
 
     /// Runs a search on an oracle, counting evaluations.
     fn drive(coarse: Vec<f64>, tol: f64, oracle: impl Fn(f64) -> Outcome) -> Search {
-        let mut s = Search::new(coarse, tol);
+        run(Search::new(coarse, tol), oracle)
+    }
+
+    fn run(mut s: Search, oracle: impl Fn(f64) -> Outcome) -> Search {
         loop {
             let p = s.pending();
             if p.is_empty() {
@@ -221,5 +401,79 @@ mod tests {
         });
         let t = &s.transitions;
         assert!(t[0].state == State::Stopped && t[0].evals >= 1, "{t:?}");
+    }
+
+    fn onset_at(x0: f64) -> impl Fn(f64) -> Outcome + Copy {
+        move |x| if x >= x0 { Outcome::Jump } else { Outcome::NoJump }
+    }
+
+    fn onset(x: f64) -> Prediction {
+        Prediction { x, lo_outcome: Outcome::NoJump, hi_outcome: Outcome::Jump }
+    }
+
+    fn offset(x: f64) -> Prediction {
+        Prediction { x, lo_outcome: Outcome::Jump, hi_outcome: Outcome::NoJump }
+    }
+
+    /// The search continued from `preds` on the grid of 41 points over [0, 20], and the scan.
+    fn both(preds: &[Prediction], oracle: impl Fn(f64) -> Outcome + Copy) -> (Search, Search) {
+        let g = linspace(0.0, 20.0, 41);
+        (run(Search::continued(g.clone(), 0.001, preds), oracle), drive(g, 0.001, oracle))
+    }
+
+    #[test]
+    fn a_good_prediction_is_confirmed_in_one_cell_and_bisected_as_the_scan_bisects_it() {
+        let (c, s) = both(&[onset(8.63)], onset_at(8.637));
+        assert!(c.continued && c.transitions.len() == 1 && c.transitions[0].state == State::Resolved, "{c:?}");
+        // Bit for bit the scan's bracket: 2 runs (8.5 and 9.0) find the cell, then the same
+        // ceil(log2(500)) = 9 bisections.
+        assert_eq!(c.transitions, s.transitions);
+        assert_eq!((c.evals, c.transitions[0].evals), (2 + 9, 9));
+    }
+
+    #[test]
+    fn a_poor_prediction_steps_until_the_outcome_changes() {
+        for (guess, x0) in [(5.0, 8.637), (12.0, 8.637), (19.9, 0.3), (-3.0, 19.99), (0.26, 0.3)] {
+            let (c, s) = both(&[onset(guess)], onset_at(x0));
+            assert!(c.continued && c.transitions == s.transitions, "{guess}: {c:?}");
+            // Doubling steps, then halving on the grid: a few runs beyond the bisection.
+            assert!(c.evals <= 9 + 2 * 6, "{guess}: {} runs", c.evals);
+        }
+    }
+
+    #[test]
+    fn a_transition_gone_from_the_line_is_absent_without_a_scan() {
+        // Every point jumps: the predicted onset runs off the start of the grid (6.0 = point
+        // 12; then points 11, 9, 5 and 0).
+        let c = run(Search::continued(linspace(0.0, 20.0, 41), 0.001, &[onset(6.0)]), |_| Outcome::Jump);
+        assert!(c.continued && c.transitions.is_empty() && c.evals == 5, "{c:?}");
+        // No predictions: nothing to run.
+        let c = run(Search::continued(linspace(0.0, 20.0, 41), 0.001, &[]), |_| Outcome::Jump);
+        assert!(c.continued && c.transitions.is_empty() && c.evals == 0);
+    }
+
+    #[test]
+    fn predicted_windows_are_found_and_what_predictions_cannot_explain_falls_back_to_the_scan() {
+        let (a, b) = (3.3, 12.71);
+        let window = |x: f64| if (a..b).contains(&x) { Outcome::Jump } else { Outcome::NoJump };
+        let (c, s) = both(&[onset(3.4), offset(12.6)], window);
+        assert!(c.continued && c.transitions.len() == 2 && c.transitions == s.transitions, "{c:?}");
+        // Each predicted far off, beyond the other: each steps across to its own transition.
+        let (c, _) = both(&[offset(3.4), onset(12.6)], window);
+        assert!(c.continued && c.transitions == s.transitions, "{c:?}");
+        // Two onsets predicted where the line has one: both find its cell, one transition.
+        let (c, s1) = both(&[onset(8.0), onset(9.0)], onset_at(8.637));
+        assert!(c.continued && c.transitions == s1.transitions, "{c:?}");
+        // What the runs do not contradict is not searched for: an onset predicted below the
+        // window steps up into it, and the offset (never predicted) is not found. This is the
+        // policy of `sweep boundary`: transitions that no scanned line has are not sought.
+        let (c, _) = both(&[onset(1.0)], window);
+        assert!(c.continued && c.transitions.len() == 1 && c.transitions[0] == s.transitions[0], "{c:?}");
+        // A failed run while confirming: the line is scanned, and the scan sees the failure.
+        let failing = |x: f64| if x > 8.7 && x < 8.8 { Outcome::Failed } else { onset_at(8.637)(x) };
+        let g = linspace(0.0, 20.0, 81);
+        let c = run(Search::continued(g.clone(), 0.001, &[onset(8.7)]), failing);
+        let s = drive(g, 0.001, failing);
+        assert!(!c.continued && c.transitions == s.transitions && c.evals == 1 + s.evals, "{c:?}");
     }
 }

@@ -111,9 +111,41 @@ struct Line {
     /// Index of each outer dimension.
     outer_idx: Vec<usize>,
     base: Params,
-    search: Search,
+    /// The search, once it has started: anchors at once, other lines once their parents are done.
+    search: Option<Search>,
+    /// The lines (indices into this shard's lines) it is continued from; `None` for an anchor.
+    parents: Option<(usize, usize)>,
+    /// Its value of the last outer axis, along which lines are continued.
+    u: f64,
     /// Runs asked for so far that are not grid points.
     extra: u64,
+}
+
+impl Line {
+    fn done(&self) -> bool {
+        self.search.as_ref().is_some_and(|s| s.pending().is_empty())
+    }
+}
+
+/// Starts the search of every waiting line whose parents are done, predicted from them.
+fn start_ready(lines: &mut [Line], b: &crate::spec::BoundarySpec) {
+    loop {
+        let ready: Vec<usize> = (0..lines.len())
+            .filter(|&i| lines[i].search.is_none())
+            .filter(|&i| lines[i].parents.is_some_and(|(a, c)| lines[a].done() && lines[c].done()))
+            .collect();
+        if ready.is_empty() {
+            return;
+        }
+        for i in ready {
+            let (a, c) = lines[i].parents.expect("filtered");
+            let (la, lc) = (&lines[a], &lines[c]);
+            let ta = &la.search.as_ref().expect("done").transitions;
+            let tc = &lc.search.as_ref().expect("done").transitions;
+            let preds = crate::continuation::predict(ta, la.u, tc, lc.u, lines[i].u);
+            lines[i].search = Some(Search::continued(b.coarse.clone(), b.tol, &preds));
+        }
+    }
 }
 
 /// The search of a spec: its outer points and how they map to runs.
@@ -156,6 +188,7 @@ impl<'a> Layout<'a> {
             "axis": b.axis,
             "coarse": b.coarse,
             "tol": b.tol,
+            "scan_every": b.scan_every,
         });
         short_hash(&text.to_string())
     }
@@ -204,16 +237,22 @@ pub fn run_boundary(
     if least > MAX_RUNS && !force {
         return Err(over_cap("boundary search (coarse scan alone)", least));
     }
-    let mut lines: Vec<Line> = (k..layout.n_outer)
-        .step_by(n)
-        .map(|o| Line {
-            o,
-            outer_idx: unflatten(&layout.outer, o),
-            base: point(&spec.base, &layout.outer, o),
-            search: Search::new(b.coarse.clone(), b.tol),
-            extra: 0,
-        })
-        .collect();
+    // Strands along the last outer axis, cut into blocks; each shard searches every n-th block.
+    let strand_len = layout.outer.last().map_or(1, Dim::len);
+    let blocks = crate::continuation::blocks(strand_len, b.scan_every);
+    let mut lines: Vec<Line> = Vec::new();
+    for unit in (k..layout.n_outer / strand_len * blocks.len()).step_by(n) {
+        let (strand, block) = (unit / blocks.len(), blocks[unit % blocks.len()].clone());
+        let first = lines.len();
+        for (pos, parents) in block.clone().zip(crate::continuation::parents(block.len())) {
+            let o = strand * strand_len + pos;
+            let outer_idx = unflatten(&layout.outer, o);
+            let u = layout.outer.last().map_or(0.0, |d| d.values[0][pos]);
+            let parents = parents.map(|(a, c)| (first + a, first + c));
+            let search = parents.is_none().then(|| Search::new(b.coarse.clone(), b.tol));
+            lines.push(Line { o, outer_idx, base: point(&spec.base, &layout.outer, o), search, parents, u, extra: 0 });
+        }
+    }
 
     let dir = runs_dir(&args.out);
     let study = Study::of(spec, "boundary", n, Some(b.axis));
@@ -240,9 +279,11 @@ pub fn run_boundary(
     let mut round = 0;
     let outcome = loop {
         // The points every search asks for this round.
+        start_ready(&mut lines, b);
         let mut asks: Vec<(usize, PlannedRun)> = Vec::new();
         for (li, line) in lines.iter_mut().enumerate() {
-            for x in line.search.pending() {
+            let Some(search) = &line.search else { continue };
+            for x in search.pending() {
                 let mut p = line.base.clone();
                 p.set(b.axis, x).expect("checked axis");
                 let t_end = spec.span.t_end(&p);
@@ -268,7 +309,10 @@ pub fn run_boundary(
             Ok(found) => cache.extend(found),
             Err(e) => break Err(e),
         }
-        let todo: Vec<PlannedRun> = asks.iter().map(|a| a.1.clone()).filter(|r| !cache.contains_key(&id(r))).collect();
+        // Each new point once, however many searches (or predictions of one search) ask for it.
+        let mut first = HashSet::new();
+        let todo: Vec<PlannedRun> =
+            asks.iter().map(|a| a.1.clone()).filter(|r| !cache.contains_key(&id(r)) && first.insert(id(r))).collect();
         used += asks.len();
         reused += asks.len() - todo.len();
         if !args.quiet {
@@ -315,7 +359,7 @@ pub fn run_boundary(
             let li = asks[i].0;
             let m = asks[i..].iter().take_while(|a| a.0 == li).count();
             let outs: Vec<Outcome> = asks[i..i + m].iter().map(|a| cache[&id(&a.1)].outcome).collect();
-            lines[li].search.feed(&outs);
+            lines[li].search.as_mut().expect("asked").feed(&outs);
             i += m;
         }
         round += 1;
@@ -333,7 +377,8 @@ pub fn run_boundary(
     };
     let mut rows: Vec<(usize, usize, Transition, Option<Seen>)> = Vec::new();
     for (li, line) in lines.iter().enumerate() {
-        for (i, t) in line.search.transitions.iter().enumerate() {
+        let Some(search) = &line.search else { continue };
+        for (i, t) in search.transitions.iter().enumerate() {
             let jumped_end = if t.hi_outcome == Outcome::Jump { t.hi } else { t.lo };
             rows.push((li, i, t.clone(), lookup(line, jumped_end)));
         }
@@ -507,6 +552,12 @@ fn table_batch(
         arrays.push(Arc::new(StringArray::from(v)) as ArrayRef);
     };
     strs("axis", rows.iter().map(|_| b.axis).collect());
+    strs(
+        "search",
+        rows.iter()
+            .map(|r| if lines[r.0].search.as_ref().is_some_and(|s| s.continued) { "continuation" } else { "scan" })
+            .collect(),
+    );
     strs("direction", rows.iter().map(|r| r.2.direction()).collect());
     strs(
         "status",
@@ -526,7 +577,7 @@ fn table_batch(
     ints("outer_index", false, rows.iter().map(|r| Some(lines[r.0].o as i64)).collect());
     ints("transition", false, rows.iter().map(|r| Some(r.1 as i64)).collect());
     ints("bisection_runs", false, rows.iter().map(|r| Some(r.2.evals as i64)).collect());
-    ints("outer_runs", false, rows.iter().map(|r| Some(lines[r.0].search.evals as i64)).collect());
+    ints("outer_runs", false, rows.iter().map(|r| lines[r.0].search.as_ref().map(|s| s.evals as i64)).collect());
     ints("dir_jump", true, rows.iter().map(|r| r.3.and_then(|x| x.dir_jump).map(i64::from)).collect());
     RecordBatch::try_new(Arc::new(Schema::new(fields)), arrays).map_err(|e| SweepError::Usage(e.to_string()))
 }

@@ -332,6 +332,12 @@ fn build() -> Vec<Column> {
         ),
         nan_field!("n_min", "N", "smallest N over step ends and events", n_min),
         nan_field!("n_max", "N", "largest N over step ends and events", n_max),
+        field!(
+            "jump_margin",
+            "N",
+            "without a jump, the smallest N over the run, minima inside steps included (falls to 0 at an onset); null if the run jumped or failed",
+            summary.jump_margin
+        ),
         field!("max_abs_theta_deg", "deg", "largest |θ|", summary.max_abs_theta_deg),
         field!("max_abs_phi_deg", "deg", "largest |φ|", summary.max_abs_phi_deg),
         field!("slip_to_stick", "", "slip→stick transitions", summary.slip_to_stick),

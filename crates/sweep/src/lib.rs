@@ -7,6 +7,7 @@ pub mod bisect;
 pub mod boundary;
 pub mod columns;
 pub mod commands;
+pub mod continuation;
 pub mod dataset;
 pub mod error;
 pub mod id;

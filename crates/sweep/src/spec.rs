@@ -103,7 +103,14 @@ pub struct BoundarySpec {
     pub coarse: Vec<f64>,
     /// Bisection stops when a bracket is narrower than this.
     pub tol: f64,
+    /// Lines along the last outer axis are searched in blocks of at most `scan_every`: the
+    /// middle line of each gets the coarse scan, the others are searched by continuation from
+    /// their neighbours. 1 scans every line.
+    pub scan_every: usize,
 }
+
+/// The default of `boundary.scan_every`.
+pub const SCAN_EVERY: usize = 16;
 
 /// A parsed, validated sweep spec.
 #[derive(Clone, Debug)]
@@ -329,7 +336,7 @@ fn parse_span(v: &Value, path: &str) -> R<Span> {
 
 fn parse_boundary(v: &Value, path: &str, axes: &[Axis], zip: &[Vec<&'static str>]) -> R<BoundarySpec> {
     let m = object(v, path)?;
-    check_keys(m, path, &["axis", "min", "max", "coarse", "tol"])?;
+    check_keys(m, path, &["axis", "min", "max", "coarse", "tol", "scan_every"])?;
     let axis = match m.get("axis") {
         None => "theta0_deg",
         Some(Value::String(s)) => param_name(s, &format!("{path}.axis"))?,
@@ -383,7 +390,8 @@ fn parse_boundary(v: &Value, path: &str, axes: &[Axis], zip: &[Vec<&'static str>
     if tol <= 0.0 || tol >= span {
         return err(&format!("{path}.tol"), format!("must be in (0, {span}) (the width of the scan), got {tol}"));
     }
-    Ok(BoundarySpec { axis, coarse, tol })
+    let scan_every = m.get("scan_every").map_or(Ok(SCAN_EVERY), |x| count(x, &format!("{path}.scan_every")))?;
+    Ok(BoundarySpec { axis, coarse, tol, scan_every })
 }
 
 impl Spec {

@@ -112,3 +112,56 @@ fn boundary_lies_inside_the_dense_grid_bracket_and_resumes() {
     assert!(used > 0 && used == reused, "{again}");
     assert_eq!(read(&out.join("boundary.parquet")), b);
 }
+
+/// One row of a boundary table: h_d, lo, hi, direction.
+type Row = (f64, f64, f64, String);
+
+/// A boundary search with `scan_every`, run twice: its rows, their `search` column, and its runs
+/// (all reused the second time).
+fn search(dir: &Path, spec: &Path, scan_every: usize) -> (Vec<Row>, Vec<String>, usize) {
+    let mut d: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(spec).unwrap()).unwrap();
+    d["boundary"]["scan_every"] = scan_every.into();
+    let path = dir.join(format!("spec{scan_every}.json"));
+    std::fs::write(&path, d.to_string()).unwrap();
+    let out = dir.join(format!("out{scan_every}"));
+    let report = sweep(&["boundary", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    let b = read(&out.join("boundary.parquet"));
+    let (hd, lo, hi, dir) = (f64s(&b, "h_d"), f64s(&b, "lo"), f64s(&b, "hi"), strs(&b, "direction"));
+    let rows = (0..hd.len()).map(|i| (hd[i], lo[i], hi[i], dir[i].clone())).collect();
+    let again = sweep(&["boundary", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    let (used, reused) = used_and_reused(&again);
+    assert!(used == used_and_reused(&report).0 && used == reused, "{report}\n{again}");
+    (rows, strs(&b, "search"), used)
+}
+
+#[test]
+fn continuation_finds_the_scans_transitions_bit_for_bit_in_fewer_runs() {
+    let t = tempfile::tempdir().unwrap();
+    let spec = t.path().join("c.json");
+    std::fs::write(
+        &spec,
+        serde_json::json!({
+            "name": "c",
+            "axes": {"h_d": {"values": [0.0045, 0.005, 0.0055, 0.006, 0.0065, 0.007]}},
+            "boundary": {"axis": "theta0_deg", "min": 6.0, "max": 12.0, "coarse": 13, "tol": 0.01}
+        })
+        .to_string(),
+    )
+    .unwrap();
+    let (scan, how_s, runs_s) = search(t.path(), &spec, 1);
+    let (cont, how_c, runs_c) = search(t.path(), &spec, 16);
+    assert!(scan.len() >= 6 && how_s.iter().all(|s| s == "scan"), "{scan:?} {how_s:?}");
+    // One line scanned (the anchor), the others continued; the same brackets, bit for bit.
+    assert_eq!(how_c.iter().filter(|s| *s == "scan").count(), 1, "{how_c:?}");
+    assert_eq!(cont, scan);
+    assert!(3 * runs_c < 2 * runs_s, "{runs_c} runs by continuation, {runs_s} scanning");
+
+    // The margin of every stored run: positive without a jump, at most N_min; NaN with one.
+    for r in common::rows(&t.path().join("out16").join("runs")) {
+        let s = &r.summary;
+        match s.jump_margin {
+            None => assert!(s.jumped(), "{s:?}"),
+            Some(m) => assert!(!s.jumped() && m > 0.0 && m <= s.n_min, "{s:?}"),
+        }
+    }
+}

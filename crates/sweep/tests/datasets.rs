@@ -216,9 +216,11 @@ fn shards_in_separate_directories_merge_into_the_unsharded_dataset_and_table() {
     let t = tempfile::tempdir().unwrap();
     let v = serde_json::json!({
         "name": "m",
-        "axes": {"h_d": {"values": [0.004, 0.005, 0.006]}, "theta0_deg": {"values": [4, 7, 10, 13]}},
+        "axes": {"h_d": {"values": [0.004, 0.005, 0.006, 0.007]}, "theta0_deg": {"values": [4, 7, 10, 13]}},
         "span": {"cycles": 1},
-        "boundary": {"axis": "theta0_deg", "tol": 0.1}
+        // Two blocks of two lines, each an anchor and a line continued from it; in three shards
+        // one shard has nothing to search.
+        "boundary": {"axis": "theta0_deg", "tol": 0.1, "scan_every": 2}
     });
     let s = write_spec(t.path(), "m", &v);
     let s = s.to_str().unwrap();
@@ -244,7 +246,13 @@ fn shards_in_separate_directories_merge_into_the_unsharded_dataset_and_table() {
         format!("{b:?}")
     };
     assert_eq!(table(&shared), table(&whole), "sharded boundary table vs unsharded");
-    assert_same(&rows(&whole.join("runs")), &rows(&shared.join("runs")), "sharded boundary runs");
+    // The same runs as the unsharded search, which has the grid's besides.
+    let sharded = rows(&shared.join("runs"));
+    let ids: std::collections::HashSet<&str> = sharded.iter().map(|r| r.run_id.as_str()).collect();
+    let (of_search, grid_only): (Vec<_>, Vec<_>) =
+        rows(&whole.join("runs")).into_iter().partition(|r| ids.contains(r.run_id.as_str()));
+    assert!(grid_only.iter().all(|r| r.index < 16), "{grid_only:?}");
+    assert_same(&of_search, &sharded, "sharded boundary runs");
     // Grid and boundary shards each in a directory of their own, then merged.
     let mut srcs = Vec::new();
     for k in 1..=2 {

@@ -36,6 +36,8 @@ pub struct Recorder {
     trace_dt: Option<f64>,
     next_trace: f64,
     stick_time: f64,
+    /// The smallest interior minimum of N inside a step (N).
+    dip_min: f64,
 }
 
 impl Recorder {
@@ -47,6 +49,7 @@ impl Recorder {
             trace_dt,
             next_trace: 0.0,
             stick_time: 0.0,
+            dip_min: f64::INFINITY,
         }
     }
 
@@ -63,6 +66,23 @@ impl Recorder {
         if let Friction::Stick { alpha } = mode.friction {
             s.max_stick_drift = s.max_stick_drift.max((ev.v3 - alpha).abs());
         }
+    }
+
+    /// A segment of length `h` (s) with N and Ṅ at its ends (N, N/s): the minima of N inside it,
+    /// on the cubic Hermite interpolant of those (accurate to O(h⁴), like the step).
+    pub fn dips(&mut self, h: f64, (n0, nd0): (f64, f64), (n1, nd1): (f64, f64)) {
+        if h > 0.0 {
+            let (d0, d1) = (nd0 * h, nd1 * h);
+            let (ext, k) = crate::detect::hermite_extrema(n0, d0, n1, d1);
+            for &s in &ext[..k] {
+                self.dip_min = self.dip_min.min(crate::detect::hermite(n0, d0, n1, d1, s));
+            }
+        }
+    }
+
+    /// The smallest minimum of N inside a step so far (N; infinite if none).
+    pub fn dip_min(&self) -> f64 {
+        self.dip_min
     }
 
     /// Time spent in `mode` from t0 to t1, and the trace points of the dense output in (t0, t1].

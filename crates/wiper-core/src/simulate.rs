@@ -42,6 +42,11 @@ const MIN_STEP_ULPS: f64 = 16.0;
 /// below that, the guard fires at the start, or the run fails as `event_not_located`.
 const SHRINK_FROM_REST: f64 = 0.25;
 const REST_STEP_FLOOR: f64 = 1e-6;
+/// N and Ṅ (N, N/s) from the guards: the jump guard is −N.
+fn normal(obs: &Obs) -> (f64, f64) {
+    let (g, d) = obs.of(Guard::Jump);
+    (-g, -d)
+}
 
 /// The state at t = 0.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -327,6 +332,7 @@ impl<'a, const S: usize> Sim<'a, S> {
                     self.rec.segment_time(mode, self.t, t1);
                 }
                 self.rec.point(t1, &st.y1, mode, &obs1.ev, false);
+                self.rec.dips(h, normal(&self.obs), normal(&obs1));
                 (self.t, self.x, self.k1, self.obs) = (t1, st.y1, st.f1, obs1);
                 self.h = self.ctrl.accept(h, err);
                 // The armed guard stays armed until it has left its surface.
@@ -358,10 +364,11 @@ impl<'a, const S: usize> Sim<'a, S> {
                     armed: self.armed,
                 };
                 observer(&view);
+                let t0 = self.t;
                 (self.t, self.x) = (at.t, at.x);
                 // The step size is kept across the event.
                 self.h = h;
-                self.switch(c.guard, &at)
+                self.switch(c.guard, &at, t0)
             }
         }
     }
@@ -397,9 +404,11 @@ impl<'a, const S: usize> Sim<'a, S> {
         Ok(())
     }
 
-    /// Fires `guard` at the located point, records the event, then settles.
-    fn switch(&mut self, guard: Guard, at: &Located) -> Result<End, SolveError> {
+    /// Fires `guard` at the located point (the end of a segment from `t0`), records the event,
+    /// then settles.
+    fn switch(&mut self, guard: Guard, at: &Located, t0: f64) -> Result<End, SolveError> {
         let obs = self.flow.observe(self.mode, self.t, &self.x)?;
+        self.rec.dips(self.t - t0, normal(&self.obs), normal(&obs));
         let from_rest = self.apply(guard, &obs, at.t_dense, at.iterations)?;
         match from_rest {
             None => Ok(End::Jumped),
@@ -494,7 +503,7 @@ impl<'a, const S: usize> Sim<'a, S> {
     }
 
     fn finish(mut self, outcome: Result<End, SolveError>) -> Run {
-        let stick_time = self.rec.stick_time();
+        let (stick_time, dip_min) = (self.rec.stick_time(), self.rec.dip_min());
         let s = &mut self.rec.summary;
         match outcome {
             Ok(End::Reached) => s.status = Status::NoJump,
@@ -508,6 +517,8 @@ impl<'a, const S: usize> Sim<'a, S> {
         s.t_reached = self.t;
         s.stick_fraction = if self.t > 0.0 { stick_time / self.t } else { 0.0 };
         (s.rhs_evals, s.dual_evals) = self.flow.counts();
+        let margin = s.n_min.min(dip_min);
+        s.jump_margin = (s.status == Status::NoJump && margin.is_finite()).then_some(margin);
         if !s.n_min.is_finite() {
             s.n_min = f64::NAN;
             s.n_max = f64::NAN;

@@ -50,6 +50,10 @@ pub struct Summary {
     /// Extremes of N over step ends and event points (N).
     pub n_min: f64,
     pub n_max: f64,
+    /// The jump margin (N): for a run without a jump, the smallest N over the run, minima of N
+    /// inside steps included; it falls to 0 at an onset (continuously, not smoothly). None for a
+    /// run that jumps or fails. MODEL.md, "The jump margin".
+    pub jump_margin: Option<f64>,
     pub max_abs_theta_deg: f64,
     pub max_abs_phi_deg: f64,
     pub slip_to_stick: u64,
@@ -89,6 +93,7 @@ impl Summary {
             n_initial: f64::NAN,
             n_min: f64::NAN,
             n_max: f64::NAN,
+            jump_margin: None,
             max_abs_theta_deg: 0.0,
             max_abs_phi_deg: 0.0,
             slip_to_stick: 0,

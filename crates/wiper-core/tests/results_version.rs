@@ -6,7 +6,7 @@
 use wiper_core::{Params, RESULTS_VERSION, SolverOptions, simulate};
 
 /// (version, fingerprint) as last recorded.
-const RECORDED: (u32, u64) = (5, 0xc1e4e1b2f051130c);
+const RECORDED: (u32, u64) = (6, 0xcba59e31b2e1243a);
 
 fn fingerprint() -> u64 {
     let mut text = String::new();
