@@ -335,7 +335,7 @@ fn build() -> Vec<Column> {
         field!(
             "jump_margin",
             "N",
-            "without a jump, the smallest N over the run, minima inside steps included (falls to 0 at an onset); null if the run jumped or failed",
+            "without a jump, the smallest N over the run (> 0); with one, the smallest N were the blade held on the glass without friction (< 0); continuous through an onset; null if the run failed",
             summary.jump_margin
         ),
         field!("max_abs_theta_deg", "deg", "largest |θ|", summary.max_abs_theta_deg),

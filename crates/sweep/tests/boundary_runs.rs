@@ -156,12 +156,13 @@ fn continuation_finds_the_scans_transitions_bit_for_bit_in_fewer_runs() {
     assert_eq!(cont, scan);
     assert!(3 * runs_c < 2 * runs_s, "{runs_c} runs by continuation, {runs_s} scanning");
 
-    // The margin of every stored run: positive without a jump, at most N_min; NaN with one.
+    // The margin of every stored run: positive without a jump (at most N_min), negative with one.
     for r in common::rows(&t.path().join("out16").join("runs")) {
         let s = &r.summary;
         match s.jump_margin {
-            None => assert!(s.jumped(), "{s:?}"),
-            Some(m) => assert!(!s.jumped() && m > 0.0 && m <= s.n_min, "{s:?}"),
+            None => assert_eq!(s.status, wiper_core::Status::Failed, "{s:?}"),
+            Some(m) if s.jumped() => assert!(m < 0.0, "{s:?}"),
+            Some(m) => assert!(m > 0.0 && m <= s.n_min, "{s:?}"),
         }
     }
 }

@@ -462,7 +462,8 @@ fn a_boundary_search_runs_alongside_compactions() {
     let o = out.to_str().unwrap();
     let v = serde_json::json!({
         "name": "bc", "axes": {"h_d": {"values": [0.004, 0.005, 0.006]}, "theta0_deg": {"range": {"start": 4, "stop": 12, "step": 0.5}}},
-        "span": {"seconds": 0.4}, "boundary": {"axis": "theta0_deg", "tol": 0.05}
+        // Every line scanned (`scan_every` 1): a search long enough for compactions to run alongside.
+        "span": {"seconds": 0.4}, "boundary": {"axis": "theta0_deg", "tol": 0.05, "scan_every": 1}
     });
     let s = write_spec(t.path(), "bc", &v);
     ok(&["run", s.to_str().unwrap(), "--out", o, "--quiet"]);

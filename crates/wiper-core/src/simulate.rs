@@ -42,6 +42,8 @@ const MIN_STEP_ULPS: f64 = 16.0;
 /// below that, the guard fires at the start, or the run fails as `event_not_located`.
 const SHRINK_FROM_REST: f64 = 0.25;
 const REST_STEP_FLOOR: f64 = 1e-6;
+/// Steps of the held flow after a jump (`Sim::held_min`) before its margin is given up.
+const HELD_STEPS: usize = 20_000;
 /// N and Ṅ (N, N/s) from the guards: the jump guard is −N.
 fn normal(obs: &Obs) -> (f64, f64) {
     let (g, d) = obs.of(Guard::Jump);
@@ -502,8 +504,57 @@ impl<'a, const S: usize> Sim<'a, S> {
         }
     }
 
+    /// The jump side of the margin: from the jump, the blade held on the glass without friction
+    /// (friction needs a compressive N; the slip flow with f = −μ_d N and N < 0 blows up) until
+    /// N has passed its first minimum, or the span ends; the smallest N on the way (≤ 0, N).
+    /// None if that flow fails or does not get there in [`HELD_STEPS`] steps. MODEL.md, "The
+    /// jump margin".
+    fn held_min(&self) -> Option<f64> {
+        let mut p = self.flow.model.p.clone();
+        (p.mu_a, p.mu_e) = (0.0, 0.0);
+        let model = crate::model::Model::new(&p);
+        let flow = Flow::new(&model);
+        let mode = Mode { friction: Friction::Slip { dir: 1 }, contact: self.mode.contact };
+        let method = self.method;
+        let (mut t, mut x) = (self.t, self.x);
+        let obs = flow.observe(mode, t, &x).ok()?;
+        let (mut k1, mut n) = (obs.ev.xdot, normal(&obs));
+        let mut lowest = n.0.min(0.0);
+        let mut ctrl = Controller::new(method.error_order);
+        let mut h = self.h;
+        let mut rhs = |t: f64, x: &State| flow.eval(mode, t, x).map(|e| e.xdot);
+        for _ in 0..HELD_STEPS {
+            if t >= self.t_end {
+                return Some(lowest);
+            }
+            let h_try = h.min(self.h_max).min(self.t_end - t);
+            let st = method.step(&mut rhs, t, &x, &k1, h_try).ok()?;
+            let err = step_error_norm(&st, self.opts.rtol, &self.atol);
+            if err.is_nan() || err > 1.0 {
+                h = ctrl.reject(h_try, err);
+                continue;
+            }
+            let n1 = normal(&flow.observe_with(mode, st.t1(), &st.y1, &st.f1).ok()?);
+            let (d0, d1) = (n.1 * h_try, n1.1 * h_try);
+            let (ext, k) = crate::detect::hermite_extrema(n.0, d0, n1.0, d1);
+            for &s in &ext[..k] {
+                lowest = lowest.min(crate::detect::hermite(n.0, d0, n1.0, d1, s));
+            }
+            lowest = lowest.min(n1.0);
+            if n1.1 >= 0.0 {
+                return Some(lowest);
+            }
+            (t, x, k1, n) = (st.t1(), st.y1, st.f1, n1);
+            h = ctrl.accept(h_try, err);
+        }
+        None
+    }
+
     fn finish(mut self, outcome: Result<End, SolveError>) -> Run {
         let (stick_time, dip_min) = (self.rec.stick_time(), self.rec.dip_min());
+        // After the counts: the held flow is not part of the run.
+        let counts = self.flow.counts();
+        let held = if matches!(outcome, Ok(End::Jumped)) { self.held_min() } else { None };
         let s = &mut self.rec.summary;
         match outcome {
             Ok(End::Reached) => s.status = Status::NoJump,
@@ -516,9 +567,13 @@ impl<'a, const S: usize> Sim<'a, S> {
         }
         s.t_reached = self.t;
         s.stick_fraction = if self.t > 0.0 { stick_time / self.t } else { 0.0 };
-        (s.rhs_evals, s.dual_evals) = self.flow.counts();
+        (s.rhs_evals, s.dual_evals) = counts;
         let margin = s.n_min.min(dip_min);
-        s.jump_margin = (s.status == Status::NoJump && margin.is_finite()).then_some(margin);
+        s.jump_margin = match s.status {
+            Status::NoJump => Some(margin).filter(|m| m.is_finite()),
+            Status::Jumped => held,
+            Status::Failed => None,
+        };
         if !s.n_min.is_finite() {
             s.n_min = f64::NAN;
             s.n_max = f64::NAN;

@@ -50,9 +50,10 @@ pub struct Summary {
     /// Extremes of N over step ends and event points (N).
     pub n_min: f64,
     pub n_max: f64,
-    /// The jump margin (N): for a run without a jump, the smallest N over the run, minima of N
-    /// inside steps included; it falls to 0 at an onset (continuously, not smoothly). None for a
-    /// run that jumps or fails. MODEL.md, "The jump margin".
+    /// The jump margin (N): without a jump, the smallest N over the run (minima inside steps
+    /// included); with one, the smallest N were the blade held on the glass, without friction,
+    /// from the jump to N's first minimum (negative). Continuous through an onset; None if the
+    /// run failed. MODEL.md, "The jump margin".
     pub jump_margin: Option<f64>,
     pub max_abs_theta_deg: f64,
     pub max_abs_phi_deg: f64,

@@ -6,7 +6,7 @@
 use wiper_core::{Params, RESULTS_VERSION, SolverOptions, simulate};
 
 /// (version, fingerprint) as last recorded.
-const RECORDED: (u32, u64) = (6, 0xcba59e31b2e1243a);
+const RECORDED: (u32, u64) = (7, 0x2d678681e6a697de);
 
 fn fingerprint() -> u64 {
     let mut text = String::new();
