@@ -1,0 +1,79 @@
+//! A constant attack-angle profile (`theta0_swing_deg` = 0, the default) reproduces the results
+//! of the model before the profile existed, bit for bit: these values were recorded from it.
+
+use wiper_core::{Params, SolverOptions, simulate};
+
+/// The values that tell a run apart, as bits: t_reached, n_min, n_max, jump margin, the largest
+/// |θ| and |φ|, and the step and evaluation counts.
+fn key(theta0: f64, h_d: f64, theta_c: f64) -> [u64; 9] {
+    let mut p = Params::table1();
+    (p.theta0_deg, p.h_d, p.theta_c_deg) = (theta0, h_d, theta_c);
+    let s = simulate(&p, &SolverOptions::default(), p.period(), None).unwrap().summary;
+    [
+        s.t_reached.to_bits(),
+        s.n_min.to_bits(),
+        s.n_max.to_bits(),
+        s.jump_margin.unwrap_or(f64::NAN).to_bits(),
+        s.max_abs_theta_deg.to_bits(),
+        s.max_abs_phi_deg.to_bits(),
+        s.steps_accepted,
+        s.rhs_evals,
+        s.slip_to_stick + 1000 * s.stick_to_slip + 1_000_000 * s.contact_on,
+    ]
+}
+
+const CASES: [(f64, f64, f64); 4] = [(5.0, 0.005, 20.0), (10.0, 0.005, 20.0), (2.0, 0.0025, 15.0), (-8.0, 0.007, 10.0)];
+
+#[test]
+fn a_constant_profile_reproduces_the_fixed_angle_model_bit_for_bit() {
+    let got: Vec<[u64; 9]> = CASES.iter().map(|&(a, h, c)| key(a, h, c)).collect();
+    assert_eq!(got, RECORDED);
+}
+
+/// Recorded at results version 7, before the attack-angle profile.
+const RECORDED: [[u64; 9]; 4] = [
+    [
+        4612811918334230528,
+        4586856016573024462,
+        4600140134858904232,
+        4586855995772773625,
+        4628689256048312033,
+        4632468475962740140,
+        37384,
+        249652,
+        73179179,
+    ],
+    [
+        4610370219301242077,
+        4360121624445849295,
+        4600457710211060927,
+        13831410441974463879,
+        4629961497318391903,
+        4633498829934060441,
+        23001,
+        156107,
+        44105104,
+    ],
+    [
+        4610288374301332265,
+        13567769720200858882,
+        4597430670779588957,
+        13822394668662374386,
+        4625954058492057694,
+        4629447258596914259,
+        19665,
+        130554,
+        57088087,
+    ],
+    [
+        4596141637427356974,
+        4358153827274044250,
+        4603398925235480237,
+        13823257222611904690,
+        4625875537825983125,
+        4627161755050371114,
+        2474,
+        18204,
+        3045044,
+    ],
+];
