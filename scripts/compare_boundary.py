@@ -45,20 +45,23 @@ def main():
             scan, runs_s, lines, sec_s = search(a.sweep, spec, a.tol, 1, d1)
             cont, runs_c, _, sec_c = search(a.sweep, spec, a.tol, None, d2)
         outer = [c for c in scan.columns if c not in CONT_COLS]
-        key = outer + ["transition"]
+        # A transition found both ways has the same coarse cell: pair them by line, direction and
+        # the cell (the bracket's ends rounded to the coarse grid would do; the brackets are equal).
+        key = outer + ["direction", "lo", "hi"]
         j = scan.join(cont, on=key, how="full", suffix="_c", coalesce=True)
         both = j.drop_nulls(["critical", "critical_c"])
         diff = (both["critical"] - both["critical_c"]).abs()
-        same = both.filter(pl.col("direction") == pl.col("direction_c")).height
         print(f"{spec} at tol {a.tol}: {len(scan)} transitions by scanning every line, {len(cont)} by continuation"
-              f" ({same} matched in order and direction)")
+              f" ({both.height} with the same bracket)")
+        for r in j.filter(pl.col("critical_c").is_null()).iter_rows(named=True):
+            where = ", ".join(f"{c} = {r[c]}" for c in outer)
+            print(f"    only by the scan: {where}: {r['direction']} [{r['lo']:.6f}, {r['hi']:.6f}]")
+        for r in j.filter(pl.col("critical").is_null()).iter_rows(named=True):
+            where = ", ".join(f"{c} = {r[c]}" for c in outer)
+            print(f"    only by continuation: {where}: {r['direction']} [{r['lo']:.6f}, {r['hi']:.6f}]")
         print(f"  runs: {runs_s} scanning ({runs_s / lines:.1f} per line, {sec_s:.1f} s), {runs_c} by continuation"
               f" ({runs_c / lines:.1f} per line, {sec_c:.1f} s): {runs_c / runs_s:.2f} of the runs")
-        print(f"  critical values: {(diff <= a.tol).sum()} of {both.height} within the tolerance, largest difference"
-              f" {diff.max():.4g}")
-        for r in both.filter((pl.col("critical") - pl.col("critical_c")).abs() > a.tol).iter_rows(named=True):
-            where = ", ".join(f"{c} = {r[c]}" for c in outer)
-            print(f"    {where}: scan [{r['lo']:.6f}, {r['hi']:.6f}], continuation [{r['lo_c']:.6f}, {r['hi_c']:.6f}]")
+        print(f"  critical values of those: largest difference {diff.max() if both.height else float('nan'):.4g}")
 
 
 CONT_COLS = {"critical", "lo", "hi", "width", "t_jump", "y_jump", "stroke_jump", "axis", "direction", "status",

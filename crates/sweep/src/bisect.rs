@@ -73,8 +73,6 @@ struct Probe {
     lo: Option<usize>,
     hi: Option<usize>,
     ask: Option<usize>,
-    /// The next step, in grid cells (doubles with every step that finds no change).
-    step: usize,
     done: Probed,
 }
 
@@ -97,9 +95,10 @@ impl Probe {
         }
     }
 
-    /// The next grid point: steps that double go the way the outcomes point, until the outcome
-    /// changes (then the bracket is halved on the grid down to one cell) or the grid ends with
-    /// no change (the transition is absent from this line). `m` grid points.
+    /// The next grid point: one cell at a time the way the outcomes point, until the outcome
+    /// changes (a cell) or the grid ends with no change (the transition is absent from this
+    /// line). Every grid point between the prediction and where the probe stops is run, so no
+    /// change of outcome on the grid is stepped over. `m` grid points.
     fn next(&mut self, m: usize) {
         if self.done != Probed::Searching {
             return;
@@ -107,16 +106,17 @@ impl Probe {
         self.ask = None;
         match (self.lo, self.hi) {
             (Some(lo), Some(hi)) if hi == lo + 1 => self.done = Probed::Confirmed,
-            (Some(lo), Some(hi)) => self.ask = Some(lo + (hi - lo) / 2),
+            (Some(_), Some(_)) | (None, None) => self.done = Probed::Unexplained,
             (Some(lo), None) if lo + 1 >= m => self.done = Probed::Absent,
             (None, Some(0)) => self.done = Probed::Absent,
-            (Some(lo), None) => self.ask = Some((lo + self.step).min(m - 1)),
-            (None, Some(hi)) => self.ask = Some(hi.saturating_sub(self.step)),
-            (None, None) => self.done = Probed::Unexplained,
+            (Some(lo), None) => self.ask = Some(lo + 1),
+            (None, Some(hi)) => self.ask = Some(hi - 1),
         }
-        if self.lo.is_none() != self.hi.is_none() {
-            self.step *= 2;
-        }
+    }
+
+    /// The outcome of every point it ran, for a probe that found its transition absent.
+    fn absent_outcome(&self) -> Outcome {
+        if self.lo.is_some() { self.p.lo_outcome } else { self.p.hi_outcome }
     }
 }
 
@@ -135,6 +135,8 @@ enum Probed {
 enum Phase {
     Scan,
     Confirm(Vec<Probe>),
+    /// No transition expected: the two ends of the grid are run, and must both have this outcome.
+    Ends(Outcome),
     Refine,
 }
 
@@ -150,6 +152,9 @@ pub struct Search {
     /// Whether the line was searched by continuation (its predictions explained every run) or
     /// by the coarse scan.
     pub continued: bool,
+    /// For a line without transitions, the outcome of its runs (None if it has transitions, or
+    /// no run had an outcome).
+    pub uniform: Option<Outcome>,
 }
 
 impl Search {
@@ -157,16 +162,18 @@ impl Search {
     pub fn new(mut coarse: Vec<f64>, tol: f64) -> Search {
         coarse.sort_by(f64::total_cmp);
         coarse.dedup();
-        Search { coarse, tol, phase: Phase::Scan, transitions: Vec::new(), evals: 0, continued: false }
+        Search { coarse, tol, phase: Phase::Scan, transitions: Vec::new(), evals: 0, continued: false, uniform: None }
     }
 
     /// A search that first confirms `predictions` on the coarse grid: from the grid point
-    /// nearest each, steps go the way its outcome points until a cell of the grid with the
+    /// nearest each, one cell at a time the way its outcome points, until a cell with the
     /// predicted outcomes at its ends is found, or the grid ends with no change. If every
-    /// prediction is confirmed or absent, and the cells are disjoint, the cells are bisected as
-    /// the scan bisects them (so a transition found both ways has the same bracket, bit for bit);
-    /// otherwise the line falls back to the coarse scan of [`Search::new`].
-    pub fn continued(coarse: Vec<f64>, tol: f64, predictions: &[Prediction]) -> Search {
+    /// prediction is confirmed or absent, the cells are bisected as the scan bisects them (so a
+    /// transition found both ways has the same bracket, bit for bit). With no predictions, the
+    /// two ends of the grid are run and must both have the outcome `expect`. Anything else (a
+    /// failed run, an outcome the predictions do not explain) falls back to the coarse scan of
+    /// [`Search::new`].
+    pub fn continued(coarse: Vec<f64>, tol: f64, predictions: &[Prediction], expect: Option<Outcome>) -> Search {
         let mut s = Search::new(coarse, tol);
         let g = &s.coarse;
         let nearest = |x: f64| {
@@ -178,11 +185,18 @@ impl Search {
             let i = nearest(p.x);
             let dup = probes.iter().any(|q| q.ask == Some(i) && q.p.lo_outcome == p.lo_outcome);
             if !dup {
-                probes.push(Probe { p: *p, lo: None, hi: None, ask: Some(i), step: 1, done: Probed::Searching });
+                probes.push(Probe { p: *p, lo: None, hi: None, ask: Some(i), done: Probed::Searching });
             }
         }
         s.continued = true;
-        s.phase = if probes.is_empty() { Phase::Refine } else { Phase::Confirm(probes) };
+        s.phase = match (probes.is_empty(), expect) {
+            (false, _) => Phase::Confirm(probes),
+            (true, Some(o)) => Phase::Ends(o),
+            (true, None) => {
+                s.continued = false;
+                Phase::Scan
+            }
+        };
         s
     }
 
@@ -195,6 +209,7 @@ impl Search {
                 .filter(|p| p.done == Probed::Searching)
                 .filter_map(|p| p.ask.map(|i| self.coarse[i]))
                 .collect(),
+            Phase::Ends(_) => vec![self.coarse[0], self.coarse[self.coarse.len() - 1]],
             Phase::Refine => {
                 self.transitions.iter().filter(|t| t.state == State::Open).map(Transition::critical).collect()
             }
@@ -220,8 +235,21 @@ impl Search {
                     self.confirmed(&probes);
                 }
             }
+            Phase::Ends(o) => {
+                if outcomes.iter().all(|&x| x == o) {
+                    self.uniform = Some(o);
+                } else {
+                    self.fall_back();
+                }
+            }
             Phase::Refine => self.refine(outcomes),
         }
+    }
+
+    /// The predictions did not explain the runs: the line gets the coarse scan.
+    fn fall_back(&mut self) {
+        self.continued = false;
+        self.phase = Phase::Scan;
     }
 
     /// Every prediction confirmed or absent: bisect the confirmed cells, if every prediction is
@@ -242,10 +270,16 @@ impl Search {
         ts.dedup_by(|a, b| (a.lo, a.hi, a.lo_outcome) == (b.lo, b.hi, b.lo_outcome));
         // Cells of one grid are disjoint or equal (then of one direction: the outcomes at their ends).
         debug_assert!(ts.windows(2).all(|w| w[0].hi <= w[1].lo), "{ts:?}");
-        if probes.iter().any(|p| p.done == Probed::Unexplained) {
-            self.continued = false;
-            self.phase = Phase::Scan;
+        // Probes that found their transition absent ran every point on their side: one outcome.
+        let absent: Vec<Outcome> =
+            probes.iter().filter(|p| p.done == Probed::Absent).map(Probe::absent_outcome).collect();
+        let consistent = ts.is_empty() && absent.windows(2).all(|w| w[0] == w[1]) || !ts.is_empty();
+        if probes.iter().any(|p| p.done == Probed::Unexplained) || !consistent {
+            self.fall_back();
             return;
+        }
+        if ts.is_empty() {
+            self.uniform = absent.first().copied();
         }
         self.transitions = ts;
         self.phase = Phase::Refine;
@@ -310,6 +344,9 @@ impl Search {
                 ts.push(Transition { lo: px, hi: x, lo_outcome: po, hi_outcome: o, state, evals: 0 });
             }
             prev = Some((x, o, false));
+        }
+        if ts.is_empty() {
+            self.uniform = prev.map(|p| p.1);
         }
         self.transitions = ts;
     }
@@ -418,7 +455,7 @@ mod tests {
     /// The search continued from `preds` on the grid of 41 points over [0, 20], and the scan.
     fn both(preds: &[Prediction], oracle: impl Fn(f64) -> Outcome + Copy) -> (Search, Search) {
         let g = linspace(0.0, 20.0, 41);
-        (run(Search::continued(g.clone(), 0.001, preds), oracle), drive(g, 0.001, oracle))
+        (run(Search::continued(g.clone(), 0.001, preds, None), oracle), drive(g, 0.001, oracle))
     }
 
     #[test]
@@ -436,20 +473,37 @@ mod tests {
         for (guess, x0) in [(5.0, 8.637), (12.0, 8.637), (19.9, 0.3), (-3.0, 19.99), (0.26, 0.3)] {
             let (c, s) = both(&[onset(guess)], onset_at(x0));
             assert!(c.continued && c.transitions == s.transitions, "{guess}: {c:?}");
-            // Doubling steps, then halving on the grid: a few runs beyond the bisection.
-            assert!(c.evals <= 9 + 2 * 6, "{guess}: {} runs", c.evals);
+            // One run per grid point from the prediction to the cell, then the bisection.
+            let cells = ((guess.clamp(0.0, 20.0) - x0).abs() / 0.5).ceil() as usize;
+            assert!(c.evals <= cells + 2 + 9, "{guess}: {} runs", c.evals);
         }
     }
 
     #[test]
     fn a_transition_gone_from_the_line_is_absent_without_a_scan() {
-        // Every point jumps: the predicted onset runs off the start of the grid (6.0 = point
-        // 12; then points 11, 9, 5 and 0).
-        let c = run(Search::continued(linspace(0.0, 20.0, 41), 0.001, &[onset(6.0)]), |_| Outcome::Jump);
-        assert!(c.continued && c.transitions.is_empty() && c.evals == 5, "{c:?}");
-        // No predictions: nothing to run.
-        let c = run(Search::continued(linspace(0.0, 20.0, 41), 0.001, &[]), |_| Outcome::Jump);
-        assert!(c.continued && c.transitions.is_empty() && c.evals == 0);
+        // Every point jumps: the predicted onset runs off the start of the grid, every point
+        // from 6.0 (point 12) down run.
+        let g = linspace(0.0, 20.0, 41);
+        let c = run(Search::continued(g.clone(), 0.001, &[onset(6.0)], None), |_| Outcome::Jump);
+        assert!(c.continued && c.transitions.is_empty() && c.evals == 13, "{c:?}");
+        assert_eq!(c.uniform, Some(Outcome::Jump));
+        // A pair of transitions between the points a sparse probe would run (the onset moved
+        // to 3.1 and a window without jumps opened at 4.2 to 5.6): the onset is found.
+        let moved = |x: f64| if (3.1..4.2).contains(&x) || x >= 5.6 { Outcome::Jump } else { Outcome::NoJump };
+        let (c, s) = both(&[onset(0.2)], moved);
+        assert!(c.continued && c.transitions.len() == 1 && c.transitions[0] == s.transitions[0], "{c:?}");
+        // No transition expected, and none there: the two ends of the grid, 2 runs.
+        let c = run(Search::continued(g.clone(), 0.001, &[], Some(Outcome::Jump)), |_| Outcome::Jump);
+        assert!(c.continued && c.transitions.is_empty() && c.evals == 2, "{c:?}");
+        // None expected, but the ends differ (an onset came into the range): the line is scanned.
+        let c = run(Search::continued(g.clone(), 0.001, &[], Some(Outcome::NoJump)), onset_at(8.637));
+        assert!(!c.continued && c.transitions.len() == 1 && c.evals == 2 + 41 + 9, "{c:?}");
+        // Ends alike but not with the outcome expected: scanned too.
+        let c = run(Search::continued(g.clone(), 0.001, &[], Some(Outcome::NoJump)), |_| Outcome::Jump);
+        assert!(!c.continued && c.transitions.is_empty() && c.uniform == Some(Outcome::Jump), "{c:?}");
+        // Nothing predicted and nothing expected: scanned at once.
+        let c = run(Search::continued(g, 0.001, &[], None), onset_at(8.637));
+        assert!(!c.continued && c.evals == 41 + 9, "{c:?}");
     }
 
     #[test]
@@ -472,7 +526,7 @@ mod tests {
         // A failed run while confirming: the line is scanned, and the scan sees the failure.
         let failing = |x: f64| if x > 8.7 && x < 8.8 { Outcome::Failed } else { onset_at(8.637)(x) };
         let g = linspace(0.0, 20.0, 81);
-        let c = run(Search::continued(g.clone(), 0.001, &[onset(8.7)]), failing);
+        let c = run(Search::continued(g.clone(), 0.001, &[onset(8.7)], None), failing);
         let s = drive(g, 0.001, failing);
         assert!(!c.continued && c.transitions == s.transitions && c.evals == 1 + s.evals, "{c:?}");
     }

@@ -48,6 +48,8 @@ pub struct BoundaryReport {
     /// Outer points of this shard, and of the whole search.
     pub outer_points: usize,
     pub outer_total: usize,
+    /// Blocks of lines the search has, shared out among its shards.
+    pub blocks: usize,
     pub shard: (usize, usize),
     pub transitions: usize,
     pub unresolved: usize,
@@ -143,7 +145,9 @@ fn start_ready(lines: &mut [Line], b: &crate::spec::BoundarySpec) {
             let ta = &la.search.as_ref().expect("done").transitions;
             let tc = &lc.search.as_ref().expect("done").transitions;
             let preds = crate::continuation::predict(ta, la.u, tc, lc.u, lines[i].u);
-            lines[i].search = Some(Search::continued(b.coarse.clone(), b.tol, &preds));
+            let (sa, sc) = (la.search.as_ref().expect("done"), lc.search.as_ref().expect("done"));
+            let expect = sa.uniform.filter(|&o| sc.uniform == Some(o));
+            lines[i].search = Some(Search::continued(b.coarse.clone(), b.tol, &preds, expect));
         }
     }
 }
@@ -237,17 +241,22 @@ pub fn run_boundary(
     if least > MAX_RUNS && !force {
         return Err(over_cap("boundary search (coarse scan alone)", least));
     }
-    // Strands along the last outer axis, cut into blocks; each shard searches every n-th block.
-    let strand_len = layout.outer.last().map_or(1, Dim::len);
+    // Strands along the last outer axis with more than one value, cut into blocks; each shard
+    // searches every n-th block.
+    let sd = layout.outer.iter().rposition(|d| d.len() > 1);
+    let strand_len = sd.map_or(1, |k| layout.outer[k].len());
+    let stride: usize = sd.map_or(1, |k| layout.outer[k + 1..].iter().map(Dim::len).product());
     let blocks = crate::continuation::blocks(strand_len, b.scan_every);
     let mut lines: Vec<Line> = Vec::new();
-    for unit in (k..layout.n_outer / strand_len * blocks.len()).step_by(n) {
+    let n_blocks = layout.n_outer / strand_len * blocks.len();
+    for unit in (k..n_blocks).step_by(n) {
         let (strand, block) = (unit / blocks.len(), blocks[unit % blocks.len()].clone());
+        let (above, below) = (strand / stride, strand % stride);
         let first = lines.len();
         for (pos, parents) in block.clone().zip(crate::continuation::parents(block.len())) {
-            let o = strand * strand_len + pos;
+            let o = (above * strand_len + pos) * stride + below;
             let outer_idx = unflatten(&layout.outer, o);
-            let u = layout.outer.last().map_or(0.0, |d| d.values[0][pos]);
+            let u = sd.map_or(0.0, |k| layout.outer[k].values[0][pos]);
             let parents = parents.map(|(a, c)| (first + a, first + c));
             let search = parents.is_none().then(|| Search::new(b.coarse.clone(), b.tol));
             lines.push(Line { o, outer_idx, base: point(&spec.base, &layout.outer, o), search, parents, u, extra: 0 });
@@ -274,7 +283,8 @@ pub fn run_boundary(
     let writer = DatasetWriter::start(ds.clone(), opened.parts_seen, skip.clone(), halt.clone());
     let progress = Progress::new(0, &format!("{} boundary", spec.name), true);
     let mut cache: HashMap<u64, Seen> = HashMap::new();
-    let (mut used, mut reused) = (0usize, 0usize);
+    // Distinct runs the searches used, and how many of those this process ran.
+    let (mut used, mut ran, mut counted) = (0usize, 0usize, HashSet::new());
     let mut interrupted = false;
     let mut round = 0;
     let outcome = loop {
@@ -313,8 +323,8 @@ pub fn run_boundary(
         let mut first = HashSet::new();
         let todo: Vec<PlannedRun> =
             asks.iter().map(|a| a.1.clone()).filter(|r| !cache.contains_key(&id(r)) && first.insert(id(r))).collect();
-        used += asks.len();
-        reused += asks.len() - todo.len();
+        // Each distinct run once: a point asked again in a later round is not counted again.
+        used += asks.iter().filter(|a| counted.insert(id(&a.1))).count();
         if !args.quiet {
             eprintln!("{} boundary: round {round}: {} points ({} new)", spec.name, asks.len(), todo.len());
         }
@@ -336,6 +346,7 @@ pub fn run_boundary(
         for d in done {
             match d {
                 Done::Ran((id, seen)) => {
+                    ran += 1;
                     cache.insert(id, seen);
                 }
                 Done::StoredElsewhere(id) => {
@@ -383,6 +394,8 @@ pub fn run_boundary(
             rows.push((li, i, t.clone(), lookup(line, jumped_end)));
         }
     }
+    // In the order of the outer points (lines are in the order of their strands' blocks).
+    rows.sort_by_key(|r| (lines[r.0].o, r.1));
     let span = b.coarse.iter().copied().fold(f64::NEG_INFINITY, f64::max)
         - b.coarse.iter().copied().fold(f64::INFINITY, f64::min);
     let mut report = BoundaryReport {
@@ -393,8 +406,9 @@ pub fn run_boundary(
         shard: args.shard,
         transitions: rows.len(),
         unresolved: rows.iter().filter(|r| r.2.state != State::Resolved).count(),
+        blocks: n_blocks,
         runs_used: used,
-        runs_reused: reused,
+        runs_reused: used - ran,
         dense_equivalent: lines.len().saturating_mul((span / b.tol).ceil() as usize + 1),
         recovery: opened.recovery,
         interrupted,

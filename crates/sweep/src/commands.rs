@@ -328,7 +328,16 @@ pub fn merge(
 
 /// The report of a boundary search.
 pub fn boundary_text(r: &crate::boundary::BoundaryReport) -> String {
-    let shard = if r.shard.1 > 1 {
+    let shard = if r.shard.1 > 1 && r.outer_points == 0 {
+        format!(
+            " (shard {}/{}: none of the {} outer points; the search has {} block(s) of lines for {} shards: lower boundary.scan_every to share it among more)",
+            r.shard.0 + 1,
+            r.shard.1,
+            r.outer_total,
+            r.blocks,
+            r.shard.1
+        )
+    } else if r.shard.1 > 1 {
         format!(" (shard {}/{}: {} of {} outer points)", r.shard.0 + 1, r.shard.1, r.outer_points, r.outer_total)
     } else {
         String::new()

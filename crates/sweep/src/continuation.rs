@@ -3,24 +3,24 @@
 //!
 //! The lines of a search are grouped into strands: lines that differ only in the last outer
 //! axis, in its order. A strand is cut into blocks of at most `scan_every` lines, searched
-//! independently. In each block the middle line is the anchor and gets the coarse scan; the
-//! block's two end lines are continued from it; every other line lies between two lines already
-//! searched (its parents), chosen by halving the gaps, so that it is predicted by
-//! interpolation, and the lines of one level run in parallel.
+//! independently (so a search's results do not depend on how its blocks are sharded). In each
+//! block the middle line is the anchor and gets the coarse scan. Then the middle line of each
+//! side is searched from the anchor, each end line from the two lines searched nearest it
+//! (extrapolated), and every other line from the two lines either side of it, halving the gaps
+//! (interpolated); the lines of one level run in parallel.
 //!
 //! Predictions: where both parents have the same sequence of transitions (the same directions
-//! in the same order), each transition is expected where the straight line through the
-//! parents' critical values puts it, with a first step of a quarter of their difference (at
-//! least twice the tolerance, and the parents' own bracket widths). Where the parents differ,
-//! or for an end line, every transition of either is expected at its own critical value with a
-//! first step of half the coarse spacing. The first run is at the prediction; its outcome says
-//! on which side the transition lies, and steps that double go that way until runs of
-//! opposite outcome confirm a bracket, or the
-//! range ends with no change (the transition is not on this line); runs that contradict the
-//! predictions (a failed run, or outcomes in the wrong order) make the line fall back to the
-//! coarse scan (`bisect::Search::continued`). So a line finds every transition of its parents
-//! that it has; a transition that neither parent has (a window that opens between them) is
-//! found only if the confirming runs contradict the predictions.
+//! in the same order), each transition is expected on the straight line through the parents'
+//! critical values; where they differ, or for a line continued from the anchor alone, each
+//! transition of either parent is expected where that parent has it. From the grid point
+//! nearest a prediction, the search runs one grid point at a time the way the outcomes point,
+//! until the outcome changes (a cell, then bisected exactly as the scan bisects it) or the grid
+//! ends with no change (the transition has left the line); every grid point in between is run,
+//! so no change on the grid is stepped over there. A line whose parents have no transitions
+//! runs the two ends of the grid, which must have the parents' outcome. A failed run, or
+//! outcomes the predictions do not explain, make the line fall back to the coarse scan
+//! (`bisect::Search::continued`). What is not sought: a pair of transitions (a window) that
+//! neither parent has, away from the points a line runs.
 
 use std::ops::Range;
 
@@ -35,22 +35,14 @@ pub fn blocks(n: usize, scan_every: usize) -> Vec<Range<usize>> {
 }
 
 /// The parents of every line of a block of `m` lines, in order: `None` for its anchor (the
-/// middle line, coarse scan), `Some((a, a))` for an end line, continued from the anchor, and
-/// `Some((a, b))`, a < line < b, for a line between two lines searched before it (halving).
+/// middle line, coarse scan); `Some((a, a))` for the middle line of each side, continued from
+/// the anchor alone; `Some((a, b))` with the line outside [a, b] for an end line, extrapolated
+/// from the two lines searched nearest it; and `Some((a, b))`, a < line < b, for every other
+/// line, between two lines searched before it (halving the gaps).
 pub fn parents(m: usize) -> Vec<Option<(usize, usize)>> {
     let mut out = vec![None; m];
     if m == 0 {
         return out;
-    }
-    let anchor = m / 2;
-    let mut searched = vec![anchor];
-    if anchor > 0 {
-        out[0] = Some((anchor, anchor));
-        searched.insert(0, 0);
-    }
-    if anchor < m - 1 {
-        out[m - 1] = Some((anchor, anchor));
-        searched.push(m - 1);
     }
     fn fill(out: &mut [Option<(usize, usize)>], a: usize, b: usize) {
         if b <= a + 1 {
@@ -61,8 +53,26 @@ pub fn parents(m: usize) -> Vec<Option<(usize, usize)>> {
         fill(out, a, mid);
         fill(out, mid, b);
     }
-    for w in searched.windows(2) {
-        fill(&mut out, w[0], w[1]);
+    let c = m / 2;
+    // Below the anchor: the middle of [0, c) from the anchor, the end from both, then the gaps.
+    if c > 0 {
+        let mid = c / 2;
+        out[mid] = Some((c, c));
+        if mid > 0 {
+            out[0] = Some((mid, c));
+            fill(&mut out, 0, mid);
+        }
+        fill(&mut out, mid, c);
+    }
+    // Above it, in mirror.
+    if c + 1 < m {
+        let mid = (c + m) / 2;
+        out[mid] = Some((c, c));
+        if mid < m - 1 {
+            out[m - 1] = Some((c, mid));
+            fill(&mut out, mid, m - 1);
+        }
+        fill(&mut out, c, mid);
     }
     out
 }
@@ -75,7 +85,8 @@ pub fn predict(ta: &[Transition], ua: f64, tb: &[Transition], ub: f64, u: f64) -
     // Parents that agree, at two different lines: interpolated. One parent (an end line), or
     // parents that differ: each transition where its parent has it.
     let mut preds: Vec<Prediction> = if sig(ta) == sig(tb) && ua != ub {
-        let f = ((u - ua) / (ub - ua)).clamp(0.0, 1.0);
+        // Interpolated between the parents, or extrapolated beyond them for an end line.
+        let f = (u - ua) / (ub - ua);
         ta.iter().zip(tb).map(|(a, b)| expect(a.critical() + f * (b.critical() - a.critical()), a)).collect()
     } else {
         let tb = if ua == ub { &[] } else { tb };
@@ -106,9 +117,9 @@ mod tests {
         assert_eq!(blocks(1, 16), vec![0..1]);
         let p = parents(13);
         assert_eq!(p.iter().position(Option::is_none), Some(6));
-        assert_eq!((p[0], p[12]), (Some((6, 6)), Some((6, 6))));
-        assert_eq!((p[3], p[9]), (Some((0, 6)), Some((6, 12))));
-        assert_eq!((p[1], p[2]), (Some((0, 3)), Some((1, 3))));
+        assert_eq!((p[3], p[9]), (Some((6, 6)), Some((6, 6))));
+        assert_eq!((p[0], p[12]), (Some((3, 6)), Some((6, 9))));
+        assert_eq!((p[1], p[2], p[4], p[5]), (Some((0, 3)), Some((1, 3)), Some((3, 6)), Some((4, 6))));
         // In waves: each line once its parents are done, between them or at an end.
         for m in [1, 2, 3, 4, 5, 13, 16, 40] {
             let p = parents(m);
@@ -119,7 +130,9 @@ mod tests {
                     (0..m).filter(|&i| !done[i] && p[i].is_some_and(|(a, b)| done[a] && done[b])).collect();
                 for i in ready {
                     let (a, b) = p[i].unwrap();
-                    assert!((a < i && i < b) || (a == b && (i == 0 || i == m - 1)), "{m}: {i} {a} {b}");
+                    let between = a < i && i < b;
+                    let end = (i == 0 && i < a && a < b) || (i == m - 1 && a < b && b < i);
+                    assert!(between || end || (a == b && a == m / 2), "{m}: {i} {a} {b}");
                     done[i] = true;
                 }
             }

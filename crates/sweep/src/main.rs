@@ -128,7 +128,7 @@ struct DatasetArgs {
     /// and recover the journals of interrupted writers.
     #[arg(long)]
     resume: bool,
-    /// Run shard K of N (1 ≤ K ≤ N): every N-th run (or outer point) starting at the K-th.
+    /// Run shard K of N (1 ≤ K ≤ N): every N-th run (for boundary, block of lines) from the K-th.
     #[arg(long, value_name = "K/N")]
     shard: Option<String>,
     /// No progress output.

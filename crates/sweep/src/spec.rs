@@ -109,8 +109,9 @@ pub struct BoundarySpec {
     pub scan_every: usize,
 }
 
-/// The default of `boundary.scan_every`.
+/// The default of `boundary.scan_every`, and the largest value allowed.
 pub const SCAN_EVERY: usize = 16;
+pub const MAX_SCAN_EVERY: usize = 1_000_000;
 
 /// A parsed, validated sweep spec.
 #[derive(Clone, Debug)]
@@ -390,7 +391,18 @@ fn parse_boundary(v: &Value, path: &str, axes: &[Axis], zip: &[Vec<&'static str>
     if tol <= 0.0 || tol >= span {
         return err(&format!("{path}.tol"), format!("must be in (0, {span}) (the width of the scan), got {tol}"));
     }
-    let scan_every = m.get("scan_every").map_or(Ok(SCAN_EVERY), |x| count(x, &format!("{path}.scan_every")))?;
+    let scan_every = match m.get("scan_every") {
+        None => SCAN_EVERY,
+        Some(x) => match count(x, path) {
+            Ok(k) if k <= MAX_SCAN_EVERY => k,
+            _ => {
+                return err(
+                    &format!("{path}.scan_every"),
+                    format!("must be a whole number in [1, {MAX_SCAN_EVERY}], got {x}"),
+                );
+            }
+        },
+    };
     Ok(BoundarySpec { axis, coarse, tol, scan_every })
 }
 

@@ -166,3 +166,25 @@ fn continuation_finds_the_scans_transitions_bit_for_bit_in_fewer_runs() {
         }
     }
 }
+
+/// The scanned line of a block has no transition (the onset leaves the range there), yet its
+/// neighbours have: they are found, as by the scan (an adversarial review's case).
+#[test]
+fn lines_beside_a_scanned_line_without_transitions_are_searched() {
+    let t = tempfile::tempdir().unwrap();
+    let spec = t.path().join("m.json");
+    std::fs::write(
+        &spec,
+        serde_json::json!({
+            "name": "m",
+            "axes": {"h_d": {"linspace": {"start": 0.002, "stop": 0.008, "num": 13}}, "theta0_deg": {"range": {"start": 0, "stop": 8, "step": 1}}},
+            "boundary": {"axis": "theta0_deg", "tol": 0.05}
+        })
+        .to_string(),
+    )
+    .unwrap();
+    let (scan, _, _) = search(t.path(), &spec, 1);
+    let (cont, how, _) = search(t.path(), &spec, 16);
+    assert!(scan.len() >= 3, "{scan:?}");
+    assert_eq!(cont, scan, "{how:?}");
+}

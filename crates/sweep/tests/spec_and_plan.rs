@@ -99,6 +99,13 @@ fn every_spec_error_names_its_path() {
         ),
         (json!({"boundary": {"tol": 0.1}}), "needs min and max"),
         (json!({"axes": {"theta0_deg": {"values": [0, 10]}}, "boundary": {"tol": 20}}), "boundary.tol"),
+        (
+            json!({"boundary": {"min": 0, "max": 20, "tol": 0.1, "scan_every": 0}}),
+            "boundary.scan_every must be a whole number in [1, 1000000], got 0",
+        ),
+        (json!({"boundary": {"min": 0, "max": 20, "tol": 0.1, "scan_every": 2.5}}), "boundary.scan_every"),
+        (json!({"boundary": {"min": 0, "max": 20, "tol": 0.1, "scan_every": "4"}}), "boundary.scan_every"),
+        (json!({"boundary": {"min": 0, "max": 20, "tol": 0.1, "scan_every": 1e300}}), "in [1, 1000000], got 1e+300"),
     ];
     for (spec, needle) in cases {
         let e = match Spec::from_value(spec.clone()).and_then(|s| Plan::build(s, false, &NO_STOP)) {
