@@ -195,6 +195,69 @@ hi = -k12 * x + (k12 - k11) * thc
 check("Eq. (1) continuous at theta+theta0 = +theta_c", (hi - mid).subs(x, thc))
 check("Eq. (1) continuous at theta+theta0 = -theta_c", (lo - mid).subs(x, -thc))
 
+# Beyond the paper: an attack angle that varies along the stroke, theta0 = q(t) (MODEL.md, "An
+# attack angle along the stroke"). The glass stays fixed (the inertial frame, u = C0 at the glass);
+# the blade assembly turns about the point P where the head's free axis meets the glass, so the
+# holder stays at L = l0 + l1 + l2 - h_d from P along that axis (the preload along the axis is
+# h_d for every q) and at y(t) along the glass. The head then lies on v = y - L sin q + S tan q,
+# S = l1 cos(theta) + l2 cos(phi): Eq. (6)'s C becomes L cos q(t). The head turns with q: Eq. (1)
+# acts on theta + q and the damping c1 on the relative rate theta' + q'.
+q = sp.Function("q")(t)
+C0 = sp.symbols("C0", positive=True)
+L = l0 + l1 + l2 - hd
+S_ = l1 * sp.cos(th) + l2 * sp.cos(ph)
+um = C0 - S_
+vm = y - L * sp.sin(q) + S_ * sp.tan(q)
+check("moving glass: the head line is Eq. (6)'s v with C = L cos q", sp.expand_trig(vm - (y - (L * sp.cos(q) - S_) * sp.tan(q))))
+u1m, v1m = um + lg1 * sp.cos(th), vm + lg1 * sp.sin(th)
+u2m, v2m = C0 - l2 * sp.cos(ph) + lg2 * sp.cos(ph), vm + l1 * sp.sin(th) + lg2 * sp.sin(ph)
+dlm = L - l0 - S_ / sp.cos(q)
+Fsm, Fdm = k0 * dlm, c0 * D(dlm, t)
+Fu2m, Fv2m = -N - m2 * D(u2m, t, 2), f - m2 * D(v2m, t, 2)
+Fu1m, Fv1m = Fu2m - m1 * D(u1m, t, 2), Fv2m - m1 * D(v1m, t, 2)
+A1m = m0 * D(um, t, 2) - (Fu1m - (Fsm + Fdm) * sp.cos(q) + F0 * sp.sin(q))
+A2m = m0 * D(vm, t, 2) - (Fv1m + (Fsm + Fdm) * sp.sin(q) + F0 * sp.cos(q))
+headm = sp.expand(A1m * sp.cos(q) - A2m * sp.sin(q))
+check("moving glass: the projection on the turning head axis eliminates F0", sp.diff(headm, F0))
+A8m = (I1 * D(th, t, 2) - (-Fu1m * lg1 * sp.sin(th) + Fv1m * lg1 * sp.cos(th)
+                           - Fu2m * (l1 - lg1) * sp.sin(th) + Fv2m * (l1 - lg1) * sp.cos(th)
+                           + Mk1 - c1 * (D(th, t) + D(q, t)) + k2 * (ph - th) + c2 * (D(ph, t) - D(th, t))))
+A9m = (I2 * D(ph, t, 2) - (-Fu2m * lg2 * sp.sin(ph) + Fv2m * lg2 * sp.cos(ph)
+                           + N * (l2 - lg2) * sp.sin(ph) + f * (l2 - lg2) * sp.cos(ph)
+                           - k2 * (ph - th) - c2 * (D(ph, t) - D(th, t))))
+Q, Qd, Qdd = sp.symbols("q qd qdd", real=True)
+subs_m = [(D(q, t, 2), Qdd), (D(q, t), Qd), (q, Q)]
+
+
+def plain_m(e):
+    return sp.expand(e.subs(subs_m).subs(subs))
+
+
+Sp = l1 * sp.cos(T) + l2 * sp.cos(P)
+Spd = -(l1 * Td * sp.sin(T) + l2 * Pd * sp.sin(P))
+# The extra tangential acceleration of the head (and so of both links) that the turning axis adds.
+Vx = -L * (Qdd * sp.cos(Q) - Qd**2 * sp.sin(Q)) + 2 * Spd * Qd / sp.cos(Q)**2 + Sp * (Qdd + 2 * Qd**2 * sp.tan(Q)) / sp.cos(Q)**2
+me = m1 * lg1 + m2 * l1
+for label, derived, fixed, extra in [
+    ("head equation", headm, E1, -M * sp.sin(Q) * Vx - c0 * Sp * Qd * sp.sin(Q) / sp.cos(Q)**2),
+    ("rotation of link 1 (A8)", A8m, E2, me * sp.cos(T) * Vx + c1 * Qd),
+    ("rotation of link 2 (A9)", A9m, E3, m2 * lg2 * sp.cos(P) * Vx),
+]:
+    e = plain_m(derived)
+    check(f"moving glass: {label} with q' = q'' = 0 is the fixed-angle one at theta0 = q",
+          e.subs({Qd: 0, Qdd: 0}) - fixed.subs(th0, Q))
+    check(f"moving glass: {label} adds only the terms of model.rs (head acceleration Vx, damping)",
+          sp.expand_trig(e - e.subs({Qd: 0, Qdd: 0}) - extra))
+v3m = vm + l1 * sp.sin(th) + l2 * sp.sin(ph)
+v3dm, v3ddm = plain_m(D(v3m, t)), plain_m(D(v3m, t, 2))
+check("moving glass: v3' adds q' (S / cos^2 q - L cos q) to Eq. (7)",
+      sp.expand_trig(v3dm - v3dm.subs({Qd: 0}) - Qd * (Sp / sp.cos(Q)**2 - L * sp.cos(Q))))
+rest_m = sp.expand(v3ddm - v3ddm.coeff(Tdd) * Tdd - v3ddm.coeff(Pdd) * Pdd)
+check("moving glass: v3'' adds Vx to Eq. (57), and b41, b42 are those of A33, A34 at q",
+      sp.expand_trig(rest_m - rest_m.subs({Qd: 0, Qdd: 0}) - Vx)
+      + sp.simplify(v3ddm.coeff(Tdd) - l1 * sp.cos(T + Q) / sp.cos(Q))
+      + sp.simplify(v3ddm.coeff(Pdd) - l2 * sp.cos(P + Q) / sp.cos(Q)))
+
 if __name__ == "__main__":
     argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter).parse_args()
     print(f"\n{len(failures)} failed check(s)" + (": " + ", ".join(failures) if failures else ""))

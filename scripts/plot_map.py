@@ -22,7 +22,7 @@ from matplotlib.patches import Patch  # noqa: E402
 
 GRID_INDEX_LIMIT = 1 << 40  # runs at or above this index are bisection runs, not grid points
 SCALE = {"h_d": (1e3, "h_d (mm)"), "theta0_deg": (1.0, "attack angle θ0 (deg)"), "theta_c_deg": (1.0, "θ_c (deg)"),
-         "B": (1.0, "B (s/m)")}
+         "B": (1.0, "B (s/m)"), "theta0_swing_deg": (1.0, "attack-angle swing over the stroke (deg)")}
 UNITS = {"h_d": " mm", "theta0_deg": "°", "theta_c_deg": "°", "B": " s/m", "omega": " rad/s", "amplitude": " m"}
 MAX_PANELS = 12
 

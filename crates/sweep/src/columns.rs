@@ -324,6 +324,7 @@ fn build() -> Vec<Column> {
         field!("dir_jump", "", "holder travel at the jump: +1 outbound, -1 return", summary.dir_jump),
         field!("theta_jump_deg", "deg", "θ at the jump", summary.theta_jump_deg),
         field!("phi_jump_deg", "deg", "φ at the jump", summary.phi_jump_deg),
+        field!("theta0_jump_deg", "deg", "attack angle θ0 at the jump (θ0 unless theta0_swing_deg ≠ 0)", summary.theta0_jump_deg),
         nan_field!(
             "n_initial",
             "N",

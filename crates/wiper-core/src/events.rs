@@ -36,6 +36,8 @@ pub const GUARDS: usize = 8;
 #[derive(Clone, Copy, Debug)]
 pub struct Inputs<T> {
     pub theta: T,
+    /// The attack angle θ0 at that time (rad): `Model::attack_angle`.
+    pub theta0: T,
     pub v3d: T,
     /// (N, f), when the solve was done.
     pub forces: Option<(T, T)>,
@@ -92,7 +94,7 @@ impl Guard {
     /// The guard's value in state `mode`. A force guard given no forces, or the slip guard in
     /// stick, is inert (−1): neither is ever active there.
     pub fn value<T: Real>(self, model: &Model, mode: Mode, i: &Inputs<T>) -> T {
-        let rel = i.theta + T::c(model.p.theta0());
+        let rel = i.theta + i.theta0;
         let tc = T::c(model.theta_c);
         let mu = T::c(model.mu_max);
         let forces = |g: fn(T, T, T) -> T| i.forces.map_or(T::c(-1.0), |(n, f)| g(n, f, mu));

@@ -54,7 +54,12 @@ impl<'a> Flow<'a> {
         self.dual.set(self.dual.get() + 1);
         let xd: [Dual; 4] = std::array::from_fn(|i| Dual::new(x[i], xdot[i]));
         let e = self.model.eval(mode, Dual::new(t, 1.0), &xd)?;
-        let inputs = Inputs { theta: xd[0], v3d: e.v3d, forces: Some((e.n, e.f)) };
+        let inputs = Inputs {
+            theta: xd[0],
+            theta0: self.model.attack_angle(Dual::new(t, 1.0)),
+            v3d: e.v3d,
+            forces: Some((e.n, e.f)),
+        };
         let mut g = [0.0; GUARDS];
         let mut gd = [0.0; GUARDS];
         for guard in Guard::ALL {
@@ -75,7 +80,7 @@ impl<'a> Flow<'a> {
     /// The values of every guard at one point (one solve).
     pub fn guards(&self, mode: Mode, t: f64, x: &State) -> Result<[f64; GUARDS], SolveError> {
         let e = self.eval(mode, t, x)?;
-        let inputs = Inputs { theta: x[0], v3d: e.v3d, forces: Some((e.n, e.f)) };
+        let inputs = Inputs { theta: x[0], theta0: self.model.attack_angle(t), v3d: e.v3d, forces: Some((e.n, e.f)) };
         Ok(Guard::ALL.map(|g| g.value(self.model, mode, &inputs)))
     }
 
@@ -88,6 +93,6 @@ impl<'a> Flow<'a> {
             None
         };
         let v3d = self.model.tip_velocity(t, x);
-        Ok(guard.value(self.model, mode, &Inputs { theta: x[0], v3d, forces }))
+        Ok(guard.value(self.model, mode, &Inputs { theta: x[0], theta0: self.model.attack_angle(t), v3d, forces }))
     }
 }

@@ -32,6 +32,12 @@ pub struct Model {
     /// Baumgarte coefficients in SI: β1/T (1/s), β2/T² (1/s²), T from Eq. 17.
     pub beta1_si: f64,
     pub beta2_si: f64,
+    /// dθ0/dy of the attack-angle profile (rad/m), and whether it is nonzero (a moving glass;
+    /// otherwise the fixed-angle equations, bit for bit).
+    pub dq_dy: f64,
+    pub moving: bool,
+    /// L = l0 + l1 + l2 − h_d, the holder's distance from the glass along the head axis (m).
+    pub l_axis: f64,
 }
 
 /// Coefficients of Eqs. 2-4 at one state: row i reads
@@ -74,16 +80,36 @@ impl Model {
             mu_max: p.mu_max(),
             beta1_si: p.beta1 / ts,
             beta2_si: p.beta2 / (ts * ts),
+            dq_dy: p.theta0_swing_deg.to_radians() / (2.0 * p.amplitude),
+            moving: p.theta0_swing_deg != 0.0,
+            l_axis: p.l0 + p.l1 + p.l2 - p.h_d,
             p: p.clone(),
         }
     }
 
-    /// Restoring moment M_k1 of the first link on the given branch of Eq. 1 (N m).
-    /// The branch is the integrator's discrete state, so the moment is smooth within a step.
+    /// The attack angle θ0 (rad) and its first two time derivatives, from the holder's
+    /// position, velocity and acceleration: θ0 = θ0(0) + (dθ0/dy) y (MODEL.md, "An attack angle
+    /// along the stroke"). Constant unless the profile has a swing.
     #[inline]
-    pub fn m_k1<T: Real>(&self, contact: Contact, theta: T) -> T {
+    pub fn attack<T: Real>(&self, holder: [T; 3]) -> [T; 3] {
+        let [y, yd, ydd] = holder;
+        let k = T::c(self.dq_dy);
+        [T::c(self.p.theta0()) + k * y, k * yd, k * ydd]
+    }
+
+    /// The attack angle θ0 at time t (rad): the constant itself when the profile is constant.
+    #[inline]
+    pub fn attack_angle<T: Real>(&self, t: T) -> T {
+        if self.moving { self.attack(self.holder(t))[0] } else { T::c(self.p.theta0()) }
+    }
+
+    /// Restoring moment M_k1 of the first link on the given branch of Eq. 1 (N m), at attack
+    /// angle `q` (rad). The branch is the integrator's discrete state, so the moment is smooth
+    /// within a step.
+    #[inline]
+    pub fn m_k1<T: Real>(&self, contact: Contact, theta: T, q: T) -> T {
         let p = &self.p;
-        let rel = theta + T::c(self.p.theta0());
+        let rel = theta + q;
         match contact {
             Contact::Free => -T::c(p.k11) * rel,
             Contact::Plus => -T::c(p.k12) * rel + T::c((p.k12 - p.k11) * self.theta_c),
@@ -114,34 +140,58 @@ impl Model {
         let [th, thd, ph, phd] = *x;
         let (st, ct) = th.sin_cos();
         let (sp, cp) = ph.sin_cos();
-        let (s0, c0) = (k(self.s0), k(self.c0));
+        // The attack angle: a constant (the paper's equations, bit for bit), or θ0(y(t)).
+        let [q, qd, qdd] = self.attack(holder);
+        let (s0, c0) = if self.moving { q.sin_cos() } else { (k(self.s0), k(self.c0)) };
         // sin/cos of θ+θ0, φ+θ0, φ−θ by the addition theorems (no further trig calls).
         let s_t = st * c0 + ct * s0;
         let c_t = ct * c0 - st * s0;
         let s_p = sp * c0 + cp * s0;
         let c_p = cp * c0 - sp * s0;
-        let [b41, b42] = self.tip_coefficients(c_t, c_p);
+        let inv_c0 = if self.moving { k(1.0) / c0 } else { k(1.0 / self.c0) };
+        let [b41, b42] = [k(p.l1) * c_t * inv_c0, k(p.l2) * c_p * inv_c0];
         let s_pt = sp * ct - cp * st;
         let c_pt = cp * ct + sp * st;
-        let inv_c0 = k(1.0 / self.c0);
-        let [y, yd, ydd] = holder;
+        let [y, yd, ydd_holder] = holder;
+        // A turning head axis accelerates the head along the glass by vx (derive_model.py,
+        // "moving glass"), which enters every equation as the holder's acceleration does.
+        let s_cos = k(p.l1) * ct + k(p.l2) * cp;
+        let (ydd, s_dot_term) = if self.moving {
+            let s_dot = -(k(p.l1) * thd * st + k(p.l2) * phd * sp);
+            let sec2 = inv_c0 * inv_c0;
+            let vx = -k(self.l_axis) * (qdd * c0 - qd * qd * s0)
+                + k(2.0) * s_dot * qd * sec2
+                + s_cos * (qdd + k(2.0) * qd * qd * s0 * inv_c0) * sec2;
+            (ydd_holder + vx, -s_cos * qd * s0 * sec2)
+        } else {
+            (ydd_holder, k(0.0))
+        };
+        let (mt_s0, m2l1_tan0) = if self.moving {
+            (k(self.m_tot) * s0, k(m2_l1(p)) * s0 * inv_c0)
+        } else {
+            (k(self.m_tot * self.s0), k(m2_l1(p) * self.tan0))
+        };
         let (m0, m1, m2, mt, me) = (p.m0, p.m1, p.m2, self.m_tot, self.m_e);
         let (l1, l2, lg1, lg2) = (p.l1, p.l2, p.l_g1, p.l_g2);
         let thd2 = thd * thd;
         let phd2 = phd * phd;
-        // Spring compression change Δl (A11) and its rate (A13).
+        // Spring compression change Δl (A11) and its rate (A13; with a turning axis, its q' term).
         let dl = k(l1) * (k(1.0) - ct * inv_c0) + k(l2) * (k(1.0) - cp * inv_c0) - k(p.h_d);
-        let dl_dot = (thd * k(l1) * st + phd * k(l2) * sp) * inv_c0;
+        let dl_dot = if self.moving {
+            (thd * k(l1) * st + phd * k(l2) * sp) * inv_c0 + s_dot_term
+        } else {
+            (thd * k(l1) * st + phd * k(l2) * sp) * inv_c0
+        };
         // Eq. 2: the head along its free (global vertical) direction, F0 eliminated.
         let a1 = [
-            -k((m0 + m1) * l1) * st * inv_c0 + k(m1 * lg1) * s_t + k(m2 * l1 * self.tan0) * c_t,
+            -k((m0 + m1) * l1) * st * inv_c0 + k(m1 * lg1) * s_t + m2l1_tan0 * c_t,
             -k(mt * l2) * sp * inv_c0 + k(m2 * lg2) * s_p,
         ];
-        let r1 = thd2 * (k((m0 + m1) * l1) * ct * inv_c0 - k(m1 * lg1) * c_t + k(m2 * l1 * self.tan0) * s_t)
+        let r1 = thd2 * (k((m0 + m1) * l1) * ct * inv_c0 - k(m1 * lg1) * c_t + m2l1_tan0 * s_t)
             + phd2 * (k(mt * l2) * cp * inv_c0 - k(m2 * lg2) * c_p)
             + k(p.k0) * dl
             + k(p.c0) * dl_dot
-            - k(mt * self.s0) * ydd;
+            - mt_s0 * ydd;
         // Eq. 3 (its φ̈ coefficient with l_g2, not the printed l_g1: see MODEL.md).
         let a2 = [
             -k(m1 * l1 * lg1) * st * s_t * inv_c0 + k(m2 * l1 * l1) * ct * c_t * inv_c0 + k(m1 * lg1 * lg1 + p.i1),
@@ -149,8 +199,8 @@ impl Model {
         ];
         let r2 = thd2 * (k(me * l1) * ct * s_t * inv_c0)
             + phd2 * (k(me * l2) * cp * s_t * inv_c0 + k(m2 * l1 * lg2) * s_pt)
-            + self.m_k1(contact, th)
-            - k(p.c1) * thd
+            + self.m_k1(contact, th, if self.moving { q } else { k(p.theta0()) })
+            - k(p.c1) * if self.moving { thd + qd } else { thd }
             + k(p.k2) * (ph - th)
             + k(p.c2) * (phd - thd)
             - k(me) * ct * ydd;
@@ -163,29 +213,24 @@ impl Model {
             - k(m2 * lg2) * cp * ydd;
         let rows =
             Rows { a: [a1, a2, a3], r: [r1, r2, r3], n: [c0, k(l1) * st, k(l2) * sp], q: [s0, k(l1) * ct, k(l2) * cp] };
-        // Tip kinematics: v3 (Eq. 6), v̇3 (Eq. 7); and the v̈3 coefficients of Eq. 57.
-        let v3 = y - (k(self.c_dist) - k(l1) * ct - k(l2) * cp) * k(self.tan0) + k(l1) * st + k(l2) * sp;
-        let v3d = yd + thd * b41 + phd * b42;
+        // Tip kinematics: v3 (Eq. 6, with C = L cos θ0 when θ0 moves), v̇3 (Eq. 7, plus the
+        // q' term of a turning axis); and the v̈3 coefficients of Eq. 57.
+        let (v3, v3d) = if self.moving {
+            let v3 = y - (k(self.l_axis) * c0 - s_cos) * s0 * inv_c0 + k(l1) * st + k(l2) * sp;
+            (v3, yd + thd * b41 + phd * b42 + qd * (s_cos * inv_c0 * inv_c0 - k(self.l_axis) * c0))
+        } else {
+            let v3 = y - (k(self.c_dist) - k(l1) * ct - k(l2) * cp) * k(self.tan0) + k(l1) * st + k(l2) * sp;
+            (v3, yd + thd * b41 + phd * b42)
+        };
         // v̈3 = b41 θ̈ + b42 φ̈ + v3dd_rest (Eq. 57).
         let v3dd_rest = ydd - (thd2 * k(l1) * s_t + phd2 * k(l2) * s_p) * inv_c0;
         (rows, [b41, b42], [v3, v3d, v3dd_rest])
     }
 
-    /// The coefficients b41 = l1 cos(θ+θ0)/cos θ0 and b42 = l2 cos(φ+θ0)/cos θ0 of θ̇ and φ̇ in
-    /// the tip velocity (Eq. 7, A33, A34), from cos(θ+θ0) and cos(φ+θ0).
-    #[inline]
-    fn tip_coefficients<T: Real>(&self, c_t: T, c_p: T) -> [T; 2] {
-        let inv_c0 = T::c(1.0 / self.c0);
-        [T::c(self.p.l1) * c_t * inv_c0, T::c(self.p.l2) * c_p * inv_c0]
-    }
-
     /// Tip velocity v̇3 of Eq. 7 alone (no solve).
     pub fn tip_velocity<T: Real>(&self, t: T, x: &[T; 4]) -> T {
-        let (st, ct) = x[0].sin_cos();
-        let (sp, cp) = x[2].sin_cos();
-        let (s0, c0) = (T::c(self.s0), T::c(self.c0));
-        let [b41, b42] = self.tip_coefficients(ct * c0 - st * s0, cp * c0 - sp * s0);
-        self.holder(t)[1] + x[1] * b41 + x[3] * b42
+        // The tip kinematics of `rows` without its coefficient rows (the optimiser drops them).
+        self.rows(Contact::Free, t, x).2[1]
     }
 
     /// The response of the tip to a prescribed friction force f at (t, x) on branch `contact`:
@@ -243,4 +288,9 @@ impl Model {
         }
         Ok(out)
     }
+}
+
+/// m2 l1 (kg m).
+fn m2_l1(p: &Params) -> f64 {
+    p.m2 * p.l1
 }

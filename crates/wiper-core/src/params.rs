@@ -139,6 +139,10 @@ params! {
     theta0_deg: "theta0_deg", "deg", 0.0, Range::closed(-60.0, 60.0);
     /// Angle θ_c of θ+θ0 at which the shoulder touches the head, Eq. 1 (degrees, default 20; not in the paper).
     theta_c_deg: "theta_c_deg", "deg", 20.0, Range::closed(1.0, 60.0);
+    /// Change of the attack angle along the stroke: θ0(y) = θ0 + swing · y/(2a), y the holder
+    /// position, so θ0 + swing at the far end (degrees, default 0: constant; not in the paper,
+    /// MODEL.md "An attack angle along the stroke").
+    theta0_swing_deg: "theta0_swing_deg", "deg", 0.0, Range::closed(-120.0, 120.0);
 }
 
 /// Looks a parameter up by its interface name.
@@ -230,10 +234,19 @@ impl Params {
                 "the centre of gravity lies on the link",
             ));
         }
+        let end = self.theta0_deg + self.theta0_swing_deg;
+        if !(-60.0..=60.0).contains(&end) {
+            return Err(rel(
+                "theta0_swing_deg",
+                self.theta0_swing_deg,
+                format!("[{}, {}] (θ0 + swing within [-60, 60] deg)", -60.0 - self.theta0_deg, 60.0 - self.theta0_deg),
+                "the attack angle at the far end of the stroke is out of range",
+            ));
+        }
         Ok(())
     }
 
-    /// Attack angle θ0 in radians.
+    /// Attack angle θ0 in radians (at the start of the stroke, y = 0).
     pub fn theta0(&self) -> f64 {
         self.theta0_deg.to_radians()
     }
@@ -301,6 +314,8 @@ mod tests {
             ("h_d", 0.03),
             ("l_g2", 2e-3),
             ("omega", 0.0),
+            ("theta0_swing_deg", 61.0),
+            ("theta0_swing_deg", f64::NAN),
         ] {
             let mut p = Params::table1();
             p.set(name, v).unwrap();

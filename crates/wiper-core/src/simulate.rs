@@ -262,7 +262,8 @@ impl<'a, const S: usize> Sim<'a, S> {
             let e = flow.eval(mode, t, x)?;
             let s = (t - t0) / h;
             if s > 0.0 && s < 1.0 {
-                let inputs = Inputs { theta: x[0], v3d: e.v3d, forces: Some((e.n, e.f)) };
+                let inputs =
+                    Inputs { theta: x[0], theta0: model.attack_angle(t), v3d: e.v3d, forces: Some((e.n, e.f)) };
                 interior[n_interior] = (s, Guard::ALL.map(|g| g.value(model, mode, &inputs)));
                 n_interior += 1;
             }
@@ -456,6 +457,7 @@ impl<'a, const S: usize> Sim<'a, S> {
             s.dir_jump = Some(if yd >= 0.0 { 1 } else { -1 });
             s.theta_jump_deg = Some(self.x[0].to_degrees());
             s.phi_jump_deg = Some(self.x[2].to_degrees());
+            s.theta0_jump_deg = Some(self.flow.model.attack_angle(self.t).to_degrees());
             self.rec.point(self.t, &self.x, self.mode, &obs.ev, true);
             return Ok(None);
         }

@@ -45,6 +45,8 @@ pub struct Summary {
     /// θ and φ at the jump (deg).
     pub theta_jump_deg: Option<f64>,
     pub phi_jump_deg: Option<f64>,
+    /// The attack angle θ0 at the jump (degrees): θ0 itself unless it varies along the stroke.
+    pub theta0_jump_deg: Option<f64>,
     /// Normal force at t = 0, stuck at rest, with the holder's starting acceleration aω² (N).
     pub n_initial: f64,
     /// Extremes of N over step ends and event points (N).
@@ -91,6 +93,7 @@ impl Summary {
             dir_jump: None,
             theta_jump_deg: None,
             phi_jump_deg: None,
+            theta0_jump_deg: None,
             n_initial: f64::NAN,
             n_min: f64::NAN,
             n_max: f64::NAN,

@@ -18,7 +18,8 @@
 //!    held as a ratchet ([`DIFFER_AT_DEFAULTS`], [`DIFFER_TIGHT`]) that may only go down.
 //!
 //! Mechanical parameters are drawn within a factor 3 of Table 1; friction, preload, attack
-//! angle, θ_c and β across their whole documented ranges (`sweep params`). The ignored test
+//! angle, θ_c and β across their whole documented ranges (`sweep params`), and the attack
+//! angle's swing along the stroke in [−20°, 20°]. The ignored test
 //! draws every parameter across its whole range, with more runs; there 2 and 3 are held as a
 //! ratchet ([`WIDE_RUNS_MISSING`]) and 4 and 5 are only reported.
 //!
@@ -82,6 +83,8 @@ fn draw(rng: &mut Rng, wide: bool) -> Params {
             "theta0_deg" => rng.range(-25.0, 25.0),
             "theta_c_deg" => rng.range(5.0, 40.0),
             "h_d" => rng.range(1e-3, 1e-2),
+            // From a side stream, so that the other draws are the ones the ratchets were set on.
+            "theta0_swing_deg" => Rng(rng.0 ^ 0x0053_5749_4e47).range(-20.0, 20.0),
             "omega" | "amplitude" if !wide => info.default,
             _ if wide => rng.log_range(info.range.min, info.range.max),
             _ => info.default * rng.log_range(1.0 / 3.0, 3.0),
@@ -119,7 +122,7 @@ const SUBSTEPS: usize = 8;
 fn check(m: &Model, p: &Params, v: &StepView<'_>, t: f64, x: &[f64; 4]) -> (Vec<String>, Vec<String>, f64) {
     let (mut missed, mut friction, mut top) = (Vec::new(), Vec::new(), f64::NEG_INFINITY);
     let Ok(e) = m.eval(v.mode, t, x) else { return (missed, friction, top) };
-    let inputs = Inputs { theta: x[0], v3d: e.v3d, forces: Some((e.n, e.f)) };
+    let inputs = Inputs { theta: x[0], theta0: m.attack_angle(t), v3d: e.v3d, forces: Some((e.n, e.f)) };
     let (guards, n) = Guard::active(v.mode);
     for &g in &guards[..n] {
         let sc = g.scale(m);

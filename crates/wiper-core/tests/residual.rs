@@ -28,25 +28,38 @@ fn imbalance(p: &Params, mode: Mode, t: f64, x: [f64; 4]) -> f64 {
     let [th, thd, ph, phd] = x;
     let (thdd, phdd) = (e.xdot[1], e.xdot[3]);
     let (n, f) = (e.n, e.f);
-    let th0 = p.theta0();
-    let (s0, c0) = th0.sin_cos();
     let (a, w) = (p.amplitude, p.omega);
     // A14 and its derivatives.
     let (y, yd, ydd) = (a * (1.0 - (w * t).cos()), a * w * (w * t).sin(), a * w * w * (w * t).cos());
+    // The attack angle q = θ0 + swing y/(2a) and its rates (constant unless swing ≠ 0).
+    let k = p.theta0_swing_deg.to_radians() / (2.0 * a);
+    let (th0, q_d, q_dd) = (p.theta0() + k * y, k * yd, k * ydd);
+    let (s0, c0) = th0.sin_cos();
     // Second derivatives of l cos(q) and l sin(q).
     let dd_cos = |l: f64, q: f64, qd: f64, qdd: f64| -l * (q.sin() * qdd + q.cos() * qd * qd);
     let dd_sin = |l: f64, q: f64, qd: f64, qdd: f64| l * (q.cos() * qdd - q.sin() * qd * qd);
-    // A15-A20.
+    // A15-A20, the head on v = y − g tan q with g = C − S, C = L cos q (a turning head axis,
+    // MODEL.md) and S = l1 cos θ + l2 cos φ, differentiated here as a product.
     let udd = -dd_cos(p.l1, th, thd, thdd) - dd_cos(p.l2, ph, phd, phdd);
-    let vdd = ydd - udd * s0 / c0;
+    let big_l = p.l0 + p.l1 + p.l2 - p.h_d;
+    let s_ = p.l1 * th.cos() + p.l2 * ph.cos();
+    let s_d = -(p.l1 * th.sin() * thd + p.l2 * ph.sin() * phd);
+    let s_dd = dd_cos(p.l1, th, thd, thdd) + dd_cos(p.l2, ph, phd, phdd);
+    let g = big_l * c0 - s_;
+    let g_d = -big_l * s0 * q_d - s_d;
+    let g_dd = dd_cos(big_l, th0, q_d, q_dd) - s_dd;
+    let (tan, sec2) = (s0 / c0, 1.0 / (c0 * c0));
+    let (tan_d, tan_dd) = (q_d * sec2, q_dd * sec2 + 2.0 * q_d * q_d * sec2 * tan);
+    let vd = yd - (g_d * tan + g * tan_d);
+    let vdd = ydd - (g_dd * tan + 2.0 * g_d * tan_d + g * tan_dd);
     let u1dd = udd + dd_cos(p.l_g1, th, thd, thdd);
     let v1dd = vdd + dd_sin(p.l_g1, th, thd, thdd);
     let u2dd = -dd_cos(p.l2 - p.l_g2, ph, phd, phdd);
     let v2dd = vdd + dd_sin(p.l1, th, thd, thdd) + dd_sin(p.l_g2, ph, phd, phdd);
-    // A11-A13.
+    // A11-A13: Δl = L − l0 − S / cos q, and its rate.
     let dl = p.l1 * (1.0 - th.cos() / c0) + p.l2 * (1.0 - ph.cos() / c0) - p.h_d;
     let fs = p.k0 * dl;
-    let fd = p.c0 * (thd * p.l1 * th.sin() + phd * p.l2 * ph.sin()) / c0;
+    let fd = p.c0 * (-s_d / c0 - s_ * s0 * q_d * sec2);
     // A5, A6, A3, A4: the joint forces.
     let fu2 = -n - p.m2 * u2dd;
     let fv2 = f - p.m2 * v2dd;
@@ -74,7 +87,7 @@ fn imbalance(p: &Params, mode: Mode, t: f64, x: [f64; 4]) -> f64 {
         - (-fu1 * p.l_g1 * th.sin() + fv1 * p.l_g1 * th.cos() - fu2 * (p.l1 - p.l_g1) * th.sin()
             + fv2 * (p.l1 - p.l_g1) * th.cos()
             + mk1
-            - p.c1 * thd
+            - p.c1 * (thd + q_d)
             + p.k2 * (ph - th)
             + p.c2 * (phd - thd));
     let a9 = p.i2 * phdd
@@ -92,16 +105,14 @@ fn imbalance(p: &Params, mode: Mode, t: f64, x: [f64; 4]) -> f64 {
         fv2 * p.l1,
         mk1,
         p.k2 * (ph - th),
-        p.c1 * thd,
+        p.c1 * (thd + q_d),
         p.c2 * (phd - thd),
     ]);
     let s9 = big(&[p.i2 * phdd, fu2 * p.l_g2, fv2 * p.l_g2, n * p.l2, f * p.l2, p.k2 * (ph - th), p.c2 * (phd - thd)]);
     worst = worst.max(a8.abs() / s8).max(a9.abs() / s9);
     // v3 (Eq. 6) and its derivatives from the same kinematics.
-    let c = (p.l0 + p.l1 + p.l2 - p.h_d) * c0;
-    let v3 = y - (c - p.l1 * th.cos() - p.l2 * ph.cos()) * s0 / c0 + p.l1 * th.sin() + p.l2 * ph.sin();
-    let v3d =
-        yd - (p.l1 * th.sin() * thd + p.l2 * ph.sin() * phd) * s0 / c0 + p.l1 * th.cos() * thd + p.l2 * ph.cos() * phd;
+    let v3 = y - g * tan + p.l1 * th.sin() + p.l2 * ph.sin();
+    let v3d = vd + p.l1 * th.cos() * thd + p.l2 * ph.cos() * phd;
     let v3dd = vdd + dd_sin(p.l1, th, thd, thdd) + dd_sin(p.l2, ph, phd, phdd);
     match mode.friction {
         Friction::Slip { dir } => {
@@ -121,18 +132,31 @@ fn imbalance(p: &Params, mode: Mode, t: f64, x: [f64; 4]) -> f64 {
 
 #[test]
 fn free_body_equations_balance_in_slip_and_stick() {
+    balance(0.0);
+}
+
+/// The same with an attack angle that turns along the stroke (swing up to ±30°): the q' and q''
+/// terms of the model balance the free-body equations of a turning head axis.
+#[test]
+fn free_body_equations_balance_with_a_turning_head_axis() {
+    balance(30.0);
+}
+
+/// Random states, parameter sets and times; `swing` the largest |theta0_swing_deg|.
+fn balance(swing: f64) {
     let mut rng = Rng(7);
     let mut worst: f64 = 0.0;
     let mut count = 0;
     while count < 2000 {
         let mut p = Params::table1();
         p.theta0_deg = rng.range(-30.0, 30.0);
+        p.theta0_swing_deg = rng.range(-swing, swing);
         p.h_d = rng.range(1e-3, 8e-3);
         let t = rng.range(0.0, 2.5);
         let x = [rng.range(-1.0, 1.0), rng.range(-50.0, 50.0), rng.range(-1.2, 1.2), rng.range(-100.0, 100.0)];
-        let rel = x[0] + p.theta0();
-        let contact = Contact::of(rel, p.theta_c());
         let m = Model::new(&p);
+        let rel = x[0] + m.attack_angle(t);
+        let contact = Contact::of(rel, p.theta_c());
         let v3d = m.rows(contact, t, &x).2[1];
         let alpha = rng.range(-1e-3, 1e-3);
         let friction = match count % 2 {

@@ -6,7 +6,7 @@
 use wiper_core::{Params, RESULTS_VERSION, SolverOptions, simulate};
 
 /// (version, fingerprint) as last recorded.
-const RECORDED: (u32, u64) = (7, 0x2d678681e6a697de);
+const RECORDED: (u32, u64) = (8, 0xfaf0234e82dc53cb);
 
 fn fingerprint() -> u64 {
     let mut text = String::new();

@@ -1,0 +1,69 @@
+//! An attack angle that varies along the stroke (`theta0_swing_deg`): it converges to the
+//! constant case as the swing shrinks, θ0 at the jump follows the profile, and events are
+//! located on their surfaces with θ0(t) as precisely as with a constant angle. (That a constant
+//! profile is the fixed-angle model bit for bit: `constant_profile.rs`; that the equations
+//! balance with a turning head axis: `residual.rs`.)
+
+use wiper_core::model::Model;
+use wiper_core::{EventKind, Params, SolverOptions, Status, simulate};
+
+fn params(theta0: f64, swing: f64) -> Params {
+    let mut p = Params::table1();
+    (p.theta0_deg, p.theta0_swing_deg) = (theta0, swing);
+    p
+}
+
+#[test]
+fn a_vanishing_swing_converges_to_the_constant_angle_linearly() {
+    let t_jump = |swing: f64| {
+        let p = params(10.0, swing);
+        simulate(&p, &SolverOptions::default(), p.period(), None).unwrap().summary.t_jump.unwrap()
+    };
+    let t0 = t_jump(0.0);
+    let d: Vec<f64> = [1e-1, 1e-2, 1e-3, 1e-4].iter().map(|&s| t_jump(s) - t0).collect();
+    eprintln!("t_jump(swing) - t_jump(0) at swing 0.1, 0.01, 0.001, 1e-4 deg: {d:?}");
+    // Linear in the swing: each tenth of the swing, a tenth of the change (measured −4.1e-4,
+    // −4.8e-5, −4.9e-6, −4.9e-7 s).
+    for w in d.windows(2) {
+        let ratio = w[0] / w[1];
+        assert!((7.0..13.0).contains(&ratio), "{d:?}");
+    }
+    assert!(d[3].abs() < 1e-6, "{d:?}");
+    // Either sign, either way.
+    let (up, down) = (t_jump(1e-3) - t0, t_jump(-1e-3) - t0);
+    assert!(up * down < 0.0 && (up + down).abs() < 0.05 * up.abs(), "{up:e} {down:e}");
+}
+
+#[test]
+fn the_attack_angle_at_the_jump_follows_the_profile() {
+    for swing in [10.0, -0.5, 0.0] {
+        let p = params(10.0, swing);
+        let s = simulate(&p, &SolverOptions::default(), p.period(), None).unwrap().summary;
+        assert_eq!(s.status, Status::Jumped, "{swing}");
+        let want = 10.0 + swing * s.y_jump.unwrap() / (2.0 * p.amplitude);
+        assert!((s.theta0_jump_deg.unwrap() - want).abs() < 1e-12, "{swing}: {s:?}");
+    }
+}
+
+#[test]
+fn events_are_located_on_their_surfaces_with_a_moving_attack_angle() {
+    // θ_c = 15°: the shoulder touches the head as θ0 sweeps from 5° to 25°.
+    let mut p = params(5.0, 20.0);
+    p.theta_c_deg = 15.0;
+    let r = simulate(&p, &SolverOptions::default(), p.period(), None).unwrap();
+    let m = Model::new(&p);
+    let contacts: Vec<_> =
+        r.events.iter().filter(|e| matches!(e.kind, EventKind::ContactOn | EventKind::ContactOff)).collect();
+    assert!(contacts.len() >= 2 && r.events.len() > 20, "{} events, {} contacts", r.events.len(), contacts.len());
+    for e in contacts {
+        // θ + θ0(t) = ±θ_c, recomputed here from the profile.
+        let q = p.theta0() + p.theta0_swing_deg.to_radians() * (1.0 - (p.omega * e.t).cos()) / 2.0;
+        let rel = e.x[0] + q;
+        assert!((rel.abs() - m.theta_c).abs() < 1e-14, "contact at θ+θ0 = {rel} at t = {}", e.t);
+    }
+    for e in r.events.iter().filter(|e| e.kind == EventKind::SlipToStick) {
+        let v3d = m.rows(e.before.contact, e.t, &e.x).2[1];
+        assert!(v3d.abs() < 1e-14 * p.amplitude * p.omega, "v̇3 = {v3d:e} at t = {}", e.t);
+    }
+    assert!(r.summary.max_event_residual < 1e-12, "{:e}", r.summary.max_event_residual);
+}
