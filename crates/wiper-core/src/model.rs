@@ -141,8 +141,13 @@ impl Model {
         let (st, ct) = th.sin_cos();
         let (sp, cp) = ph.sin_cos();
         // The attack angle: a constant (the paper's equations, bit for bit), or θ0(y(t)).
-        let [q, qd, qdd] = self.attack(holder);
-        let (s0, c0) = if self.moving { q.sin_cos() } else { (k(self.s0), k(self.c0)) };
+        let zero = k(0.0);
+        let ([q, qd, qdd], (s0, c0)) = if self.moving {
+            let a = self.attack(holder);
+            (a, a[0].sin_cos())
+        } else {
+            ([k(p.theta0()), zero, zero], (k(self.s0), k(self.c0)))
+        };
         // sin/cos of θ+θ0, φ+θ0, φ−θ by the addition theorems (no further trig calls).
         let s_t = st * c0 + ct * s0;
         let c_t = ct * c0 - st * s0;
@@ -155,7 +160,7 @@ impl Model {
         let [y, yd, ydd_holder] = holder;
         // A turning head axis accelerates the head along the glass by vx (derive_model.py,
         // "moving glass"), which enters every equation as the holder's acceleration does.
-        let s_cos = k(p.l1) * ct + k(p.l2) * cp;
+        let s_cos = if self.moving { k(p.l1) * ct + k(p.l2) * cp } else { zero };
         let (ydd, s_dot_term) = if self.moving {
             let s_dot = -(k(p.l1) * thd * st + k(p.l2) * phd * sp);
             let sec2 = inv_c0 * inv_c0;
@@ -164,7 +169,7 @@ impl Model {
                 + s_cos * (qdd + k(2.0) * qd * qd * s0 * inv_c0) * sec2;
             (ydd_holder + vx, -s_cos * qd * s0 * sec2)
         } else {
-            (ydd_holder, k(0.0))
+            (ydd_holder, zero)
         };
         let (mt_s0, m2l1_tan0) = if self.moving {
             (k(self.m_tot) * s0, k(m2_l1(p)) * s0 * inv_c0)
@@ -199,7 +204,7 @@ impl Model {
         ];
         let r2 = thd2 * (k(me * l1) * ct * s_t * inv_c0)
             + phd2 * (k(me * l2) * cp * s_t * inv_c0 + k(m2 * l1 * lg2) * s_pt)
-            + self.m_k1(contact, th, if self.moving { q } else { k(p.theta0()) })
+            + self.m_k1(contact, th, q)
             - k(p.c1) * if self.moving { thd + qd } else { thd }
             + k(p.k2) * (ph - th)
             + k(p.c2) * (phd - thd)
@@ -229,8 +234,16 @@ impl Model {
 
     /// Tip velocity v̇3 of Eq. 7 alone (no solve).
     pub fn tip_velocity<T: Real>(&self, t: T, x: &[T; 4]) -> T {
-        // The tip kinematics of `rows` without its coefficient rows (the optimiser drops them).
-        self.rows(Contact::Free, t, x).2[1]
+        if self.moving {
+            return self.rows(Contact::Free, t, x).2[1];
+        }
+        let (st, ct) = x[0].sin_cos();
+        let (sp, cp) = x[2].sin_cos();
+        let (s0, c0) = (T::c(self.s0), T::c(self.c0));
+        let inv_c0 = T::c(1.0 / self.c0);
+        let (b41, b42) =
+            (T::c(self.p.l1) * (ct * c0 - st * s0) * inv_c0, T::c(self.p.l2) * (cp * c0 - sp * s0) * inv_c0);
+        self.holder(t)[1] + x[1] * b41 + x[3] * b42
     }
 
     /// The response of the tip to a prescribed friction force f at (t, x) on branch `contact`:
