@@ -463,7 +463,7 @@ fn a_boundary_search_runs_alongside_compactions() {
     let v = serde_json::json!({
         "name": "bc", "axes": {"h_d": {"values": [0.004, 0.005, 0.006]}, "theta0_deg": {"range": {"start": 4, "stop": 12, "step": 0.5}}},
         // Every line scanned (`scan_every` 1): a search long enough for compactions to run alongside.
-        "span": {"seconds": 0.4}, "boundary": {"axis": "theta0_deg", "tol": 0.05, "scan_every": 1}
+        "span": {"seconds": 2.5}, "boundary": {"axis": "theta0_deg", "tol": 0.0005, "scan_every": 1}
     });
     let s = write_spec(t.path(), "bc", &v);
     ok(&["run", s.to_str().unwrap(), "--out", o, "--quiet"]);
@@ -484,6 +484,7 @@ fn a_boundary_search_runs_alongside_compactions() {
     stop.store(true, std::sync::atomic::Ordering::Relaxed);
     let compactions = compactor.join().unwrap();
     assert!(r.status.success(), "{}", stderr(&r));
+    eprintln!("{compactions} compactions ran alongside the search");
     assert!(compactions >= 2, "only {compactions} compactions ran alongside");
     let (code, text) = status(&out);
     assert_eq!(code, Some(0), "{text}");
