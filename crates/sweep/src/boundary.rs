@@ -188,6 +188,7 @@ impl<'a> Layout<'a> {
             "span": self.spec.span,
             "solver": crate::dataset::study::SolverRecord::from(&self.spec.solver),
             "base": base,
+            "profile": self.spec.base.profile.points(),
             "outer": outer,
             "axis": b.axis,
             "coarse": b.coarse,

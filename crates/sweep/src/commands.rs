@@ -51,6 +51,7 @@ pub fn span(p: &Params, t_end: Option<f64>, cycles: Option<f64>) -> Result<f64, 
 /// `sweep simulate`: one run; the summary as pretty JSON, and the trace if asked.
 pub fn simulate(
     sets: &[String],
+    profile: Option<&str>,
     t_end: Option<f64>,
     cycles: Option<f64>,
     trace: Option<&Path>,
@@ -59,6 +60,12 @@ pub fn simulate(
 ) -> Result<String, SweepError> {
     let mut p = Params::table1();
     crate::overrides::apply(&mut p, sets)?;
+    if let Some(text) = profile {
+        let v: serde_json::Value = serde_json::from_str(text).map_err(|e| {
+            SweepError::Usage(format!("--profile must be JSON like '{{\"points\": [[0, 0], [1, 5]]}}': {e}"))
+        })?;
+        p.profile = crate::spec::parse_profile(&v, "--profile")?;
+    }
     p.validate()?;
     if let Some(path) = trace {
         crate::trace::output_path(path)?;

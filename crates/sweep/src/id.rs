@@ -19,6 +19,10 @@ pub fn run_id(p: &Params, o: &SolverOptions, t_end: f64) -> String {
     for info in PARAMS {
         s.push_str(&format!("{}={:016x};", info.name, bits(info.get(p))));
     }
+    // The attack-angle table, when there is one (ids without one are unchanged by it).
+    for (x, d) in p.profile.points() {
+        s.push_str(&format!("profile={:016x},{:016x};", bits(*x), bits(*d)));
+    }
     s.push_str(&format!("method={};", o.method.as_str()));
     s.push_str(&format!(
         "rtol={:016x};atol={:016x};h_max={:?};max_steps={};max_events={};t_end={:016x}",
@@ -51,6 +55,12 @@ mod tests {
         b.theta0_deg = 1e-300;
         assert_ne!(run_id(&a, &o, 2.5), run_id(&b, &o, 2.5));
         assert_ne!(run_id(&a, &o, 2.5), run_id(&a, &o, 2.5000000000000004));
+        let mut shaped = a.clone();
+        shaped.profile = wiper_core::Profile::new(&[(0.0, 0.0), (0.5, 1.0), (1.0, 0.0)]).unwrap();
+        let mut other_shape = a.clone();
+        other_shape.profile = wiper_core::Profile::new(&[(0.0, 0.0), (0.5, 1.0 + 1e-15), (1.0, 0.0)]).unwrap();
+        assert_ne!(run_id(&a, &o, 2.5), run_id(&shaped, &o, 2.5));
+        assert_ne!(run_id(&shaped, &o, 2.5), run_id(&other_shape, &o, 2.5));
         let tight = SolverOptions { rtol: o.rtol * 0.1, ..o.clone() };
         assert_ne!(run_id(&a, &o, 2.5), run_id(&a, &tight, 2.5));
         for m in wiper_core::MethodName::ALL.into_iter().filter(|&m| m != o.method) {

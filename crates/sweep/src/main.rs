@@ -29,6 +29,10 @@ enum Cmd {
         /// Override a parameter (see `sweep params`), e.g. --set theta0_deg=10. Repeatable.
         #[arg(long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
+        /// A tabulated shape of the attack angle along the stroke, as a spec's `profile`, e.g.
+        /// '{"points": [[0, 0], [0.5, 3], [1, 0]]}' (s = y/(2a), Δθ0 in degrees).
+        #[arg(long, value_name = "JSON")]
+        profile: Option<String>,
         /// End of the span in seconds (default: one round trip, 2π/ω).
         #[arg(long, conflicts_with = "cycles")]
         t_end: Option<f64>,
@@ -184,9 +188,9 @@ fn run(cli: Cli) -> Result<ExitCode, SweepError> {
     let done = |interrupted: bool| if interrupted { ExitCode::from(1) } else { ExitCode::SUCCESS };
     match cli.cmd {
         Cmd::Params => print_out(&commands::params()),
-        Cmd::Simulate { set, t_end, cycles, trace, dt, rtol, atol, method } => {
+        Cmd::Simulate { set, profile, t_end, cycles, trace, dt, rtol, atol, method } => {
             let opts = SolverOptions { method, rtol, atol, ..SolverOptions::default() };
-            print_out(&commands::simulate(&set, t_end, cycles, trace.as_deref(), dt, opts)?)
+            print_out(&commands::simulate(&set, profile.as_deref(), t_end, cycles, trace.as_deref(), dt, opts)?)
         }
         Cmd::Plan { spec, force, jobs } => {
             stop_on_signal(stop.clone())?;

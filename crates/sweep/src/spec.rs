@@ -153,6 +153,25 @@ fn count(v: &Value, path: &str) -> R<usize> {
     }
 }
 
+/// `{"points": [[s, Δθ0], ...]}`: the tabulated shape of the attack angle along the stroke
+/// (s = y/(2a) from 0 to 1, Δθ0 in degrees, the first point [0, 0]).
+pub fn parse_profile(v: &Value, path: &str) -> R<wiper_core::Profile> {
+    let m = object(v, path)?;
+    check_keys(m, path, &["points"])?;
+    let at = format!("{path}.points");
+    let list = m.get("points").and_then(Value::as_array).ok_or_else(|| {
+        SweepError::spec(&at, "must be a list of [s, delta_theta0_deg] pairs, s = y/(2a) from 0 to 1")
+    })?;
+    let mut points = Vec::with_capacity(list.len());
+    for (i, q) in list.iter().enumerate() {
+        let pair = q.as_array().filter(|a| a.len() == 2).and_then(|a| Some((a[0].as_f64()?, a[1].as_f64()?)));
+        points.push(pair.ok_or_else(|| {
+            SweepError::spec(format!("{at}[{i}]"), format!("must be a pair of numbers [s, delta_theta0_deg], got {q}"))
+        })?);
+    }
+    wiper_core::Profile::new(&points).map_err(|e| SweepError::spec(&at, e.to_string()))
+}
+
 fn object<'a>(v: &'a Value, path: &str) -> R<&'a Map<String, Value>> {
     v.as_object().ok_or_else(|| SweepError::spec(path, format!("must be an object, got {v}")))
 }
@@ -428,7 +447,11 @@ impl Spec {
     /// Validates a spec given as JSON.
     pub fn from_value(v: Value) -> R<Spec> {
         let m = object(&v, "spec")?;
-        check_keys(m, "spec", &["name", "description", "base", "axes", "zip", "span", "solver", "boundary"])?;
+        check_keys(
+            m,
+            "spec",
+            &["name", "description", "base", "profile", "axes", "zip", "span", "solver", "boundary"],
+        )?;
         let name = match m.get("name") {
             None => String::new(),
             Some(Value::String(s))
@@ -456,6 +479,9 @@ impl Spec {
                 check_value(name, x, &path)?;
                 base.set(name, x)?;
             }
+        }
+        if let Some(pr) = m.get("profile") {
+            base.profile = parse_profile(pr, "profile")?;
         }
         let mut axes = Vec::new();
         if let Some(a) = m.get("axes") {

@@ -106,6 +106,10 @@ fn every_spec_error_names_its_path() {
         (json!({"boundary": {"min": 0, "max": 20, "tol": 0.1, "scan_every": 2.5}}), "boundary.scan_every"),
         (json!({"boundary": {"min": 0, "max": 20, "tol": 0.1, "scan_every": "4"}}), "boundary.scan_every"),
         (json!({"boundary": {"min": 0, "max": 20, "tol": 0.1, "scan_every": 1e300}}), "in [1, 1000000], got 1e+300"),
+        (json!({"profile": {"points": [[0, 0], [0.6, 2], [0.5, 1], [1, 0]]}}), "profile.points"),
+        (json!({"profile": {"points": [[0, 0], [1, "x"]]}}), "profile.points[1]"),
+        (json!({"profile": {"pts": []}}), "did you mean `points`"),
+        (json!({"base": {"theta0_deg": 55}, "profile": {"points": [[0, 0], [0.5, 10], [1, 0]]}}), "profile"),
     ];
     for (spec, needle) in cases {
         let e = match Spec::from_value(spec.clone()).and_then(|s| Plan::build(s, false, &NO_STOP)) {

@@ -13,6 +13,8 @@ pub enum ParamError {
     OutOfRange { name: &'static str, value: f64, range: String, unit: &'static str },
     #[error("parameter `{name}` = {value} must lie in {range}: {why}")]
     Relation { name: &'static str, value: f64, range: String, why: &'static str },
+    #[error("attack-angle profile: {why}")]
+    Profile { why: String },
     #[error("solver option `{name}` = {value} is outside its allowed range {range}")]
     Option { name: &'static str, value: f64, range: &'static str },
 }

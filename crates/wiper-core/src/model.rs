@@ -81,20 +81,29 @@ impl Model {
             beta1_si: p.beta1 / ts,
             beta2_si: p.beta2 / (ts * ts),
             dq_dy: p.theta0_swing_deg.to_radians() / (2.0 * p.amplitude),
-            moving: p.theta0_swing_deg != 0.0,
+            moving: p.theta0_swing_deg != 0.0 || !p.profile.is_none(),
             l_axis: p.l0 + p.l1 + p.l2 - p.h_d,
             p: p.clone(),
         }
     }
 
     /// The attack angle θ0 (rad) and its first two time derivatives, from the holder's
-    /// position, velocity and acceleration: θ0 = θ0(0) + (dθ0/dy) y (MODEL.md, "An attack angle
-    /// along the stroke"). Constant unless the profile has a swing.
+    /// position, velocity and acceleration: θ0 = θ0(0) + (dθ0/dy) y + Δθ0(y/(2a)), the last the
+    /// profile's tabulated shape (MODEL.md, "An attack angle along the stroke").
     #[inline]
     pub fn attack<T: Real>(&self, holder: [T; 3]) -> [T; 3] {
         let [y, yd, ydd] = holder;
         let k = T::c(self.dq_dy);
-        [T::c(self.p.theta0()) + k * y, k * yd, k * ydd]
+        let linear = [T::c(self.p.theta0()) + k * y, k * yd, k * ydd];
+        if self.p.profile.is_none() {
+            return linear;
+        }
+        // The table's shape Δθ0(s), s = y/(2a): θ0' = Δ' s', θ0'' = Δ'' s'² + Δ' s''.
+        let inv = T::c(1.0 / (2.0 * self.p.amplitude));
+        let (s, sd, sdd) = (y * inv, yd * inv, ydd * inv);
+        let [d, d1, d2] = self.p.profile.eval(s);
+        let r = T::c(std::f64::consts::PI / 180.0);
+        [linear[0] + r * d, linear[1] + r * d1 * sd, linear[2] + r * (d2 * sd * sd + d1 * sdd)]
     }
 
     /// The attack angle θ0 at time t (rad): the constant itself when the profile is constant.

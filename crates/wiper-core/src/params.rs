@@ -63,12 +63,15 @@ macro_rules! params {
         #[derive(Clone, Debug, PartialEq)]
         pub struct Params {
             $( $(#[doc = $doc])* pub $field: f64, )*
+            /// A tabulated shape Δθ0(y/(2a)) added to the attack angle along the stroke (none
+            /// by default; not in the paper, MODEL.md "An attack angle along the stroke").
+            pub profile: crate::profile::Profile,
         }
 
         impl Params {
             /// The values of Table 1, with θ₀ = 0° and θ_c = 20° (the paper gives no θ_c; see MODEL.md).
             pub fn table1() -> Self {
-                Params { $( $field: $default, )* }
+                Params { $( $field: $default, )* profile: crate::profile::Profile::none() }
             }
         }
 
@@ -234,13 +237,21 @@ impl Params {
                 "the centre of gravity lies on the link",
             ));
         }
-        let end = self.theta0_deg + self.theta0_swing_deg;
+        // Along the whole stroke, with the table's shape (at its points and between them).
+        let along = |s: f64| self.theta0_deg + self.theta0_swing_deg * s + self.profile.eval(s)[0];
+        let worst =
+            (0..=400).map(|i| along(f64::from(i) / 400.0)).chain(self.profile.points().iter().map(|q| along(q.0)));
+        let end = worst.fold(0.0f64, |w, v| if v.abs() > w.abs() { v } else { w });
         if !(-60.0..=60.0).contains(&end) {
+            let why = "the attack angle along the stroke (θ0 + swing · y/(2a) + the profile's shape) must stay within [-60, 60] deg";
+            if !self.profile.is_none() {
+                return Err(rel("profile", end, "[-60, 60] deg at every point of the stroke".into(), why));
+            }
             return Err(rel(
                 "theta0_swing_deg",
                 self.theta0_swing_deg,
-                format!("[{}, {}] (θ0 + swing within [-60, 60] deg)", -60.0 - self.theta0_deg, 60.0 - self.theta0_deg),
-                "the attack angle at the far end of the stroke is out of range",
+                format!("[{}, {}]", -60.0 - self.theta0_deg, 60.0 - self.theta0_deg),
+                why,
             ));
         }
         Ok(())

@@ -67,3 +67,54 @@ fn events_are_located_on_their_surfaces_with_a_moving_attack_angle() {
     }
     assert!(r.summary.max_event_residual < 1e-12, "{:e}", r.summary.max_event_residual);
 }
+
+fn tabled(theta0: f64, scale: f64) -> Params {
+    let mut p = params(theta0, 0.0);
+    let pts: Vec<(f64, f64)> =
+        [(0.0, 0.0), (0.3, 3.0), (0.6, 4.0), (1.0, 1.0)].iter().map(|&(s, d)| (s, d * scale)).collect();
+    p.profile = wiper_core::Profile::new(&pts).unwrap();
+    p
+}
+
+#[test]
+fn a_tabulated_shape_has_the_derivatives_of_its_angle_and_converges_as_it_flattens() {
+    // θ0(t) and the rates `Model::attack` gives agree with central differences of θ0(t).
+    let p = tabled(5.0, 1.0);
+    let m = Model::new(&p);
+    for t in [0.1, 0.4, 0.9, 1.3, 1.9, 2.4] {
+        let h = 1e-5;
+        let [_, qd, qdd] = m.attack(m.holder(t));
+        let (qm, q0, qp) = (m.attack_angle(t - h), m.attack_angle(t), m.attack_angle(t + h));
+        assert!(((qp - qm) / (2.0 * h) - qd).abs() < 1e-7 * (1.0 + qd.abs()), "t = {t}");
+        assert!(((qp - 2.0 * q0 + qm) / (h * h) - qdd).abs() < 1e-3 * (1.0 + qdd.abs()), "t = {t}");
+    }
+    // θ0 at the jump follows the table; a flattening table converges to the constant angle.
+    let run = |scale: f64| {
+        let p = tabled(10.0, scale);
+        simulate(&p, &SolverOptions::default(), p.period(), None).unwrap().summary
+    };
+    let s = run(1.0);
+    let want = 10.0 + p.profile.eval(s.y_jump.unwrap() / (2.0 * p.amplitude))[0];
+    assert!((s.theta0_jump_deg.unwrap() - want).abs() < 1e-12, "{s:?}");
+    let t0 = run(0.0).t_jump.unwrap();
+    let d: Vec<f64> = [1e-2, 1e-3, 1e-4].iter().map(|&k| run(k).t_jump.unwrap() - t0).collect();
+    for w in d.windows(2) {
+        assert!((7.0..13.0).contains(&(w[0] / w[1])), "{d:?}");
+    }
+}
+
+#[test]
+fn events_are_located_on_their_surfaces_with_a_tabulated_attack_angle() {
+    let mut p = tabled(8.0, 3.0);
+    p.theta_c_deg = 15.0;
+    let r = simulate(&p, &SolverOptions::default(), p.period(), None).unwrap();
+    let m = Model::new(&p);
+    let contacts: Vec<_> =
+        r.events.iter().filter(|e| matches!(e.kind, EventKind::ContactOn | EventKind::ContactOff)).collect();
+    assert!(contacts.len() >= 2, "{} contacts", contacts.len());
+    for e in contacts {
+        let rel = e.x[0] + m.attack_angle(e.t);
+        assert!((rel.abs() - m.theta_c).abs() < 1e-14, "contact at θ+θ0 = {rel} at t = {}", e.t);
+    }
+    assert!(r.summary.max_event_residual < 1e-12, "{:e}", r.summary.max_event_residual);
+}

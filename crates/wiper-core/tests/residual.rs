@@ -33,7 +33,12 @@ fn imbalance(p: &Params, mode: Mode, t: f64, x: [f64; 4]) -> f64 {
     let (y, yd, ydd) = (a * (1.0 - (w * t).cos()), a * w * (w * t).sin(), a * w * w * (w * t).cos());
     // The attack angle q = θ0 + swing y/(2a) and its rates (constant unless swing ≠ 0).
     let k = p.theta0_swing_deg.to_radians() / (2.0 * a);
-    let (th0, q_d, q_dd) = (p.theta0() + k * y, k * yd, k * ydd);
+    let (mut th0, mut q_d, mut q_dd) = (p.theta0() + k * y, k * yd, k * ydd);
+    if !p.profile.is_none() {
+        // A tabulated shape: its angle and rates from the model (their chain rule is checked
+        // against finite differences in `profile.rs`); the equations are what is tested here.
+        [th0, q_d, q_dd] = m.attack([y, yd, ydd]);
+    }
     let (s0, c0) = th0.sin_cos();
     // Second derivatives of l cos(q) and l sin(q).
     let dd_cos = |l: f64, q: f64, qd: f64, qdd: f64| -l * (q.sin() * qdd + q.cos() * qd * qd);
@@ -135,8 +140,9 @@ fn free_body_equations_balance_in_slip_and_stick() {
     balance(0.0);
 }
 
-/// The same with an attack angle that turns along the stroke (swing up to ±30°): the q' and q''
-/// terms of the model balance the free-body equations of a turning head axis.
+/// The same with an attack angle that turns along the stroke (swing up to ±30°, and in half the
+/// draws a tabulated shape of up to ±10° on top): the q' and q'' terms of the model balance the
+/// free-body equations of a turning head axis.
 #[test]
 fn free_body_equations_balance_with_a_turning_head_axis() {
     balance(30.0);
@@ -151,6 +157,11 @@ fn balance(swing: f64) {
         let mut p = Params::table1();
         p.theta0_deg = rng.range(-30.0, 30.0);
         p.theta0_swing_deg = rng.range(-swing, swing);
+        if swing > 0.0 && count % 4 >= 2 {
+            // Half the moving draws with a tabulated shape on top.
+            let (a, b) = (rng.range(-10.0, 10.0), rng.range(-10.0, 10.0));
+            p.profile = wiper_core::Profile::new(&[(0.0, 0.0), (0.4, a), (0.7, b), (1.0, 0.0)]).unwrap();
+        }
         p.h_d = rng.range(1e-3, 8e-3);
         let t = rng.range(0.0, 2.5);
         let x = [rng.range(-1.0, 1.0), rng.range(-50.0, 50.0), rng.range(-1.2, 1.2), rng.range(-100.0, 100.0)];
