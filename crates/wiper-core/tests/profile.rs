@@ -34,6 +34,7 @@ fn a_vanishing_swing_converges_to_the_constant_angle_linearly() {
     assert!(up * down < 0.0 && (up + down).abs() < 0.05 * up.abs(), "{up:e} {down:e}");
 }
 
+/// The bookkeeping: θ0 at the jump is recorded from the profile at the jump's holder position.
 #[test]
 fn the_attack_angle_at_the_jump_follows_the_profile() {
     for swing in [10.0, -0.5, 0.0] {
@@ -61,10 +62,24 @@ fn events_are_located_on_their_surfaces_with_a_moving_attack_angle() {
         let rel = e.x[0] + q;
         assert!((rel.abs() - m.theta_c).abs() < 1e-14, "contact at θ+θ0 = {rel} at t = {}", e.t);
     }
+    // Slip→stick events: v̇3 = 0, v̇3 here a central difference in time of the tip's position
+    // v3 = y − L sin θ0 + (l1 cos θ + l2 cos φ) tan θ0 + l1 sin θ + l2 sin φ (MODEL.md) along
+    // the event's rates.
+    let v3 = |t: f64, th: f64, ph: f64| {
+        let y = p.amplitude * (1.0 - (p.omega * t).cos());
+        let q = m.attack_angle(t);
+        let big_l = p.l0 + p.l1 + p.l2 - p.h_d;
+        y - big_l * q.sin() + (p.l1 * th.cos() + p.l2 * ph.cos()) * q.tan() + p.l1 * th.sin() + p.l2 * ph.sin()
+    };
+    let mut sticks = 0;
     for e in r.events.iter().filter(|e| e.kind == EventKind::SlipToStick) {
-        let v3d = m.rows(e.before.contact, e.t, &e.x).2[1];
-        assert!(v3d.abs() < 1e-14 * p.amplitude * p.omega, "v̇3 = {v3d:e} at t = {}", e.t);
+        let h = 1e-7;
+        let [th, thd, ph, phd] = e.x;
+        let v3d = (v3(e.t + h, th + thd * h, ph + phd * h) - v3(e.t - h, th - thd * h, ph - phd * h)) / (2.0 * h);
+        assert!(v3d.abs() < 1e-7 * p.amplitude * p.omega, "v̇3 = {v3d:e} at t = {}", e.t);
+        sticks += 1;
     }
+    assert!(sticks > 5, "{sticks} slip→stick events");
     assert!(r.summary.max_event_residual < 1e-12, "{:e}", r.summary.max_event_residual);
 }
 
