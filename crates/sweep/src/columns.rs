@@ -148,6 +148,21 @@ impl Cell for Option<String> {
         matches!(v, Value::Str(_)).then(|| v.str().map(str::to_string))
     }
 }
+/// The attack-angle table as JSON text, `[[s, Δθ0], ...]`; null without one.
+impl Cell for wiper_core::Profile {
+    const KIND: Kind = Kind::Str;
+    const NULLABLE: bool = true;
+    fn to_value(&self) -> Value {
+        Value::Str((!self.is_none()).then(|| serde_json::to_string(self.points()).expect("numbers")))
+    }
+    fn from_value(v: &Value) -> Option<Self> {
+        match v {
+            Value::Str(None) => Some(wiper_core::Profile::none()),
+            Value::Str(Some(s)) => wiper_core::Profile::new(&serde_json::from_str::<Vec<(f64, f64)>>(s).ok()?).ok(),
+            _ => None,
+        }
+    }
+}
 impl Cell for Status {
     const KIND: Kind = Kind::Str;
     const NULLABLE: bool = false;
@@ -290,6 +305,12 @@ fn build() -> Vec<Column> {
         access: Access::Param(p),
     }));
     c.extend([
+        field!(
+            "theta0_profile",
+            "deg",
+            "the attack angle's tabulated shape along the stroke, [[s = y/(2a), Δθ0], ...] as JSON; null without one",
+            params.profile
+        ),
         field!("method", "", "the Runge-Kutta pair: dp5, tsit5, vern6 or dop853", options.method),
         field!("rtol", "1", "relative tolerance of the integrator", options.rtol),
         field!("atol", "rad", "absolute tolerance on the angles", options.atol),
@@ -439,6 +460,7 @@ mod tests {
         r.run_id = "00ff00ff00ff00ff".into();
         r.index = 7;
         r.params.theta0_deg = 10.0;
+        r.params.profile = wiper_core::Profile::new(&[(0.0, 0.0), (0.3, 0.1 + 0.2), (1.0, -2.5e-7)]).unwrap();
         r.summary.status = Status::Failed;
         r.summary.error = Some("μ".into());
         r.summary.error_kind = Some(ErrorKind::Chattering);
