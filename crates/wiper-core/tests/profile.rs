@@ -51,25 +51,29 @@ fn events_are_located_on_their_surfaces_with_a_moving_attack_angle() {
     // θ_c = 15°: the shoulder touches the head as θ0 sweeps from 5° to 25°.
     let mut p = params(5.0, 20.0);
     p.theta_c_deg = 15.0;
-    let r = simulate(&p, &SolverOptions::default(), p.period(), None).unwrap();
-    let m = Model::new(&p);
+    // θ0(t), recomputed here from the profile's definition.
+    let q = |t: f64| p.theta0() + p.theta0_swing_deg.to_radians() * (1.0 - (p.omega * t).cos()) / 2.0;
+    events_on_their_surfaces(&p, q);
+}
+
+/// Runs `p` and checks that its events lie on their surfaces, with θ0(t) = `q(t)`: shoulder
+/// contacts on θ + θ0(t) = ±θ_c; slip→stick events on v̇3 = 0, v̇3 a central difference in time
+/// of the tip's position v3 = y − L sin θ0 + (l1 cos θ + l2 cos φ) tan θ0 + l1 sin θ + l2 sin φ
+/// (MODEL.md) along the event's rates; every event's residual at round-off.
+fn events_on_their_surfaces(p: &Params, q: impl Fn(f64) -> f64) {
+    let r = simulate(p, &SolverOptions::default(), p.period(), None).unwrap();
+    let theta_c = p.theta_c();
     let contacts: Vec<_> =
         r.events.iter().filter(|e| matches!(e.kind, EventKind::ContactOn | EventKind::ContactOff)).collect();
     assert!(contacts.len() >= 2 && r.events.len() > 20, "{} events, {} contacts", r.events.len(), contacts.len());
     for e in contacts {
-        // θ + θ0(t) = ±θ_c, recomputed here from the profile.
-        let q = p.theta0() + p.theta0_swing_deg.to_radians() * (1.0 - (p.omega * e.t).cos()) / 2.0;
-        let rel = e.x[0] + q;
-        assert!((rel.abs() - m.theta_c).abs() < 1e-14, "contact at θ+θ0 = {rel} at t = {}", e.t);
+        let rel = e.x[0] + q(e.t);
+        assert!((rel.abs() - theta_c).abs() < 1e-14, "contact at θ+θ0 = {rel} at t = {}", e.t);
     }
-    // Slip→stick events: v̇3 = 0, v̇3 here a central difference in time of the tip's position
-    // v3 = y − L sin θ0 + (l1 cos θ + l2 cos φ) tan θ0 + l1 sin θ + l2 sin φ (MODEL.md) along
-    // the event's rates.
     let v3 = |t: f64, th: f64, ph: f64| {
         let y = p.amplitude * (1.0 - (p.omega * t).cos());
-        let q = m.attack_angle(t);
         let big_l = p.l0 + p.l1 + p.l2 - p.h_d;
-        y - big_l * q.sin() + (p.l1 * th.cos() + p.l2 * ph.cos()) * q.tan() + p.l1 * th.sin() + p.l2 * ph.sin()
+        y - big_l * q(t).sin() + (p.l1 * th.cos() + p.l2 * ph.cos()) * q(t).tan() + p.l1 * th.sin() + p.l2 * ph.sin()
     };
     let mut sticks = 0;
     for e in r.events.iter().filter(|e| e.kind == EventKind::SlipToStick) {
@@ -122,14 +126,7 @@ fn a_tabulated_shape_has_the_derivatives_of_its_angle_and_converges_as_it_flatte
 fn events_are_located_on_their_surfaces_with_a_tabulated_attack_angle() {
     let mut p = tabled(8.0, 3.0);
     p.theta_c_deg = 15.0;
-    let r = simulate(&p, &SolverOptions::default(), p.period(), None).unwrap();
+    // θ0(t) from the spline (checked against its points and by finite differences above).
     let m = Model::new(&p);
-    let contacts: Vec<_> =
-        r.events.iter().filter(|e| matches!(e.kind, EventKind::ContactOn | EventKind::ContactOff)).collect();
-    assert!(contacts.len() >= 2, "{} contacts", contacts.len());
-    for e in contacts {
-        let rel = e.x[0] + m.attack_angle(e.t);
-        assert!((rel.abs() - m.theta_c).abs() < 1e-14, "contact at θ+θ0 = {rel} at t = {}", e.t);
-    }
-    assert!(r.summary.max_event_residual < 1e-12, "{:e}", r.summary.max_event_residual);
+    events_on_their_surfaces(&p, |t| m.attack_angle(t));
 }
