@@ -366,7 +366,12 @@ pub fn boundary_text(r: &crate::boundary::BoundaryReport) -> String {
         if r.assembled {
             s += &format!("\nboundary table written: {}", r.boundary_file.display());
         } else {
-            let w: Vec<String> = r.waiting_for.iter().map(|k| format!("{k}/{}", r.shard.1)).collect();
+            // At most ten named: with thousands of shards the list would be the whole output.
+            const NAMED: usize = 10;
+            let mut w: Vec<String> = r.waiting_for.iter().take(NAMED).map(|k| format!("{k}/{}", r.shard.1)).collect();
+            if r.waiting_for.len() > NAMED {
+                w.push(format!("and {} more", r.waiting_for.len() - NAMED));
+            }
             s += &format!(
                 "\nthis shard's table part is written; {} is assembled when shard(s) {} finish",
                 r.boundary_file.display(),
