@@ -80,6 +80,18 @@ pub fn hermite(g0: f64, d0: f64, g1: f64, d1: f64, s: f64) -> f64 {
     (2.0 * s3 - 3.0 * s2 + 1.0) * g0 + (s3 - 2.0 * s2 + s) * d0 + (-2.0 * s3 + 3.0 * s2) * g1 + (s3 - s2) * d1
 }
 
+/// The smallest value of a function at its stationary points inside a segment of length `h`,
+/// on the cubic Hermite interpolant of its values and rates at the ends, `(value, rate)`;
+/// infinite if it has none there (or h ≤ 0).
+pub fn interior_min(h: f64, (g0, r0): (f64, f64), (g1, r1): (f64, f64)) -> f64 {
+    if h.is_nan() || h <= 0.0 {
+        return f64::INFINITY;
+    }
+    let (d0, d1) = (r0 * h, r1 * h);
+    let (ext, k) = hermite_extrema(g0, d0, g1, d1);
+    ext[..k].iter().map(|&s| hermite(g0, d0, g1, d1, s)).fold(f64::INFINITY, f64::min)
+}
+
 /// The stationary points of [`hermite`] inside (0, 1), in increasing order, and their count.
 pub fn hermite_extrema(g0: f64, d0: f64, g1: f64, d1: f64) -> ([f64; 2], usize) {
     // p'(s) = 3a s² + 2b s + c with p = a s³ + b s² + c s + g0.

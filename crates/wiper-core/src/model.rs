@@ -180,13 +180,14 @@ impl Model {
         } else {
             (ydd_holder, zero)
         };
-        let (mt_s0, m2l1_tan0) = if self.moving {
-            (k(self.m_tot) * s0, k(m2_l1(p)) * s0 * inv_c0)
-        } else {
-            (k(self.m_tot * self.s0), k(m2_l1(p) * self.tan0))
-        };
         let (m0, m1, m2, mt, me) = (p.m0, p.m1, p.m2, self.m_tot, self.m_e);
         let (l1, l2, lg1, lg2) = (p.l1, p.l2, p.l_g1, p.l_g2);
+        // m_tot sin θ0 and m2 l1 tan θ0 of Eq. 2.
+        let (mt_s0, m2l1_tan0) = if self.moving {
+            (k(mt) * s0, k(m2 * l1) * s0 * inv_c0)
+        } else {
+            (k(mt * self.s0), k(m2 * l1 * self.tan0))
+        };
         let thd2 = thd * thd;
         let phd2 = phd * phd;
         // Spring compression change Δl (A11) and its rate (A13; with a turning axis, its q' term).
@@ -310,9 +311,4 @@ impl Model {
         }
         Ok(out)
     }
-}
-
-/// m2 l1 (kg m).
-fn m2_l1(p: &Params) -> f64 {
-    p.m2 * p.l1
 }

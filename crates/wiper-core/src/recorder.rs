@@ -70,14 +70,8 @@ impl Recorder {
 
     /// A segment of length `h` (s) with N and Ṅ at its ends (N, N/s): the minima of N inside it,
     /// on the cubic Hermite interpolant of those (accurate to O(h⁴), like the step).
-    pub fn dips(&mut self, h: f64, (n0, nd0): (f64, f64), (n1, nd1): (f64, f64)) {
-        if h > 0.0 {
-            let (d0, d1) = (nd0 * h, nd1 * h);
-            let (ext, k) = crate::detect::hermite_extrema(n0, d0, n1, d1);
-            for &s in &ext[..k] {
-                self.dip_min = self.dip_min.min(crate::detect::hermite(n0, d0, n1, d1, s));
-            }
-        }
+    pub fn dips(&mut self, h: f64, start: (f64, f64), end: (f64, f64)) {
+        self.dip_min = self.dip_min.min(crate::detect::interior_min(h, start, end));
     }
 
     /// The smallest minimum of N inside a step so far (N; infinite if none).

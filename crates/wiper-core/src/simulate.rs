@@ -537,12 +537,7 @@ impl<'a, const S: usize> Sim<'a, S> {
                 continue;
             }
             let n1 = normal(&flow.observe_with(mode, st.t1(), &st.y1, &st.f1).ok()?);
-            let (d0, d1) = (n.1 * h_try, n1.1 * h_try);
-            let (ext, k) = crate::detect::hermite_extrema(n.0, d0, n1.0, d1);
-            for &s in &ext[..k] {
-                lowest = lowest.min(crate::detect::hermite(n.0, d0, n1.0, d1, s));
-            }
-            lowest = lowest.min(n1.0);
+            lowest = lowest.min(detect::interior_min(h_try, n, n1)).min(n1.0);
             if n1.1 >= 0.0 {
                 return Some(lowest);
             }
