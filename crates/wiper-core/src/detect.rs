@@ -123,6 +123,18 @@ pub fn hermite_extrema(g0: f64, d0: f64, g1: f64, d1: f64) -> ([f64; 2], usize) 
     (out, n)
 }
 
+/// Whether a guard's samples in a step stay below `threshold` (≤ 0), and so can neither cross
+/// nor be checked on the true guard: both ends and the interior samples, and the cubic Hermite
+/// interpolant everywhere on [0, 1], bounded by max(g0, g1) + 4/27 (|d0| + |d1|) (its basis
+/// functions for the values are nonnegative and sum to 1, those for the slopes are at most 4/27
+/// in magnitude), with a margin for rounding. This skips the extrema and the sort in most steps,
+/// and decides exactly as the full test would; NaN anywhere leaves it to the full test.
+fn clearly_below(g0: f64, d0: f64, g1: f64, d1: f64, threshold: f64, mut interior: impl Iterator<Item = f64>) -> bool {
+    let bound = g0.max(g1) + (4.0 / 27.0) * (d0.abs() + d1.abs());
+    let margin = 1e-12 * (g0.abs() + g1.abs() + d0.abs() + d1.abs());
+    bound + margin < threshold && interior.all(|v| v < threshold)
+}
+
 /// The first `(s_lo, g_lo, s_hi, g_hi)` with g_lo < 0 ≤ g_hi among samples in time order;
 /// an error on a NaN sample.
 pub fn first_crossing(pts: &[(f64, f64)], t: f64, mode: Mode) -> Result<Option<(f64, f64, f64, f64)>, SolveError> {
@@ -225,6 +237,9 @@ pub fn crossings(
         let g0 = within(g0);
         let g1 = within(g1);
         let range = g0.abs().max(g1.abs());
+        if clearly_below(g0, d0, g1, d1, -NEAR * range, ends.interior.iter().map(|(_, g)| within(g[i]))) {
+            continue;
+        }
         // (s, value, whether the value is the true guard's), in time order.
         let mut pts = Points::default();
         pts.push((0.0, g0, true));
@@ -268,6 +283,38 @@ mod tests {
     use crate::mode::{Contact, Friction};
 
     const MODE: Mode = Mode { friction: Friction::Slip { dir: 1 }, contact: Contact::Free };
+
+    #[test]
+    fn the_clearly_below_bound_holds_on_the_cubic_and_is_often_taken() {
+        // Random end values and slopes: where the shortcut says "below", the cubic is below
+        // everywhere (dense samples, both extrema); the shortcut must also be taken often.
+        let mut state = 0x2545f4914f6cdd1du64;
+        let mut uniform = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut taken = 0;
+        for _ in 0..20_000 {
+            let (g0, g1) = (-uniform().abs(), -uniform().abs());
+            let (d0, d1) = (uniform() * 3.0, uniform() * 3.0);
+            let threshold = -NEAR * g0.abs().max(g1.abs());
+            if clearly_below(g0, d0, g1, d1, threshold, std::iter::empty()) {
+                taken += 1;
+                let (ext, n) = hermite_extrema(g0, d0, g1, d1);
+                let dense = (0..=200).map(|k| k as f64 / 200.0);
+                for s in dense.chain(ext[..n].iter().copied()) {
+                    assert!(hermite(g0, d0, g1, d1, s) < threshold, "{g0} {d0} {g1} {d1} at {s}");
+                }
+            }
+        }
+        assert!(taken > 2_000, "taken {taken} of 20000");
+        // An interior sample above the threshold, or a NaN slope, leaves it to the full test.
+        assert!(!clearly_below(-1.0, 0.0, -1.0, 0.0, -0.25, [-0.1].into_iter()));
+        assert!(!clearly_below(-1.0, f64::NAN, -1.0, 0.0, -0.25, std::iter::empty()));
+        assert!(clearly_below(-1.0, 0.1, -1.0, -0.1, -0.25, [-0.9].into_iter()));
+    }
 
     #[test]
     fn hermite_interpolates_and_finds_the_hidden_double_crossing() {
