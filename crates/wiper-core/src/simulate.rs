@@ -258,13 +258,19 @@ impl<'a, const S: usize> Sim<'a, S> {
         const { assert!(S <= crate::integrate::rk::MAX_STAGES) };
         let mut interior = [(0.0, [0.0; GUARDS]); S];
         let mut n_interior = 0;
+        // Only the guards of this state are sampled (detection reads no others).
+        let (guards, n_guards) = Guard::active(mode);
         let mut sampled = |t: f64, x: &State| {
             let e = flow.eval(mode, t, x)?;
             let s = (t - t0) / h;
             if s > 0.0 && s < 1.0 {
                 let inputs =
                     Inputs { theta: x[0], theta0: model.attack_angle(t), v3d: e.v3d, forces: Some((e.n, e.f)) };
-                interior[n_interior] = (s, Guard::ALL.map(|g| g.value(model, mode, &inputs)));
+                let (at, values) = &mut interior[n_interior];
+                *at = s;
+                for g in &guards[..n_guards] {
+                    values[g.index()] = g.value(model, mode, &inputs);
+                }
                 n_interior += 1;
             }
             Ok(e.xdot)
@@ -291,7 +297,6 @@ impl<'a, const S: usize> Sim<'a, S> {
         let lazy = LazyStep::new(st, self.observed, &rhs)?;
         let interior = &mut interior[..n_interior];
         interior.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let (guards, n) = Guard::active(mode);
         let ends = Ends {
             t0: st.t0,
             h,
@@ -303,7 +308,7 @@ impl<'a, const S: usize> Sim<'a, S> {
             armed: self.armed,
         };
         let found = detect::crossings(
-            &guards[..n],
+            &guards[..n_guards],
             &ends,
             mode,
             |g| g.scale(model),
