@@ -83,13 +83,19 @@ pub fn hermite(g0: f64, d0: f64, g1: f64, d1: f64, s: f64) -> f64 {
 /// The smallest value of a function at its stationary points inside a segment of length `h`,
 /// on the cubic Hermite interpolant of its values and rates at the ends, `(value, rate)`;
 /// infinite if it has none there (or h ≤ 0).
-pub fn interior_min(h: f64, (g0, r0): (f64, f64), (g1, r1): (f64, f64)) -> f64 {
+pub fn interior_min(h: f64, start: (f64, f64), end: (f64, f64)) -> f64 {
+    interior_min_at(h, start, end).map_or(f64::INFINITY, |(_, v)| v)
+}
+
+/// [`interior_min`] with where it is: `(s, value)`, s in (0, 1) the fraction of the segment;
+/// `None` if the cubic has no stationary point inside (or h ≤ 0).
+pub fn interior_min_at(h: f64, (g0, r0): (f64, f64), (g1, r1): (f64, f64)) -> Option<(f64, f64)> {
     if h.is_nan() || h <= 0.0 {
-        return f64::INFINITY;
+        return None;
     }
     let (d0, d1) = (r0 * h, r1 * h);
     let (ext, k) = hermite_extrema(g0, d0, g1, d1);
-    ext[..k].iter().map(|&s| hermite(g0, d0, g1, d1, s)).fold(f64::INFINITY, f64::min)
+    ext[..k].iter().map(|&s| (s, hermite(g0, d0, g1, d1, s))).min_by(|a, b| a.1.total_cmp(&b.1))
 }
 
 /// The stationary points of [`hermite`] inside (0, 1), in increasing order, and their count.

@@ -27,9 +27,12 @@ impl Real for f64 {
     fn re(self) -> f64 {
         self
     }
+    /// The `libm` crate's (musl's) sincos: pure Rust, so the same bits on every platform, and
+    /// faster on the model's small angles than glibc's (the 5° round trip: 43.3 → 40.9 ms side by
+    /// side). glibc's exp and pow stay: the crate's are slower (5.4 vs 4.4 ns, 31 vs 12 ns).
     #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
-        f64::sin_cos(self)
+        libm::sincos(self)
     }
     #[inline(always)]
     fn exp(self) -> Self {
@@ -98,7 +101,7 @@ impl Real for Dual {
     }
     #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
-        let (s, c) = self.v.sin_cos();
+        let (s, c) = libm::sincos(self.v);
         (Dual::new(s, c * self.d), Dual::new(c, -s * self.d))
     }
     #[inline(always)]

@@ -68,10 +68,26 @@ impl Recorder {
         }
     }
 
-    /// A segment of length `h` (s) with N and Ṅ at its ends (N, N/s): the minima of N inside it,
-    /// on the cubic Hermite interpolant of those (accurate to O(h⁴), like the step).
-    pub fn dips(&mut self, h: f64, start: (f64, f64), end: (f64, f64)) {
-        self.dip_min = self.dip_min.min(crate::detect::interior_min(h, start, end));
+    /// A segment from `t0` of length `h` (s) with N and Ṅ at its ends (N, N/s): the minima of N
+    /// inside it, on the cubic Hermite interpolant of those (accurate to O(h⁴), like the step).
+    /// Where that dips below the smallest N so far, N itself is taken there instead, from
+    /// `true_n(t)` (the model on the dense output): near a graze the cubic is off by more than
+    /// the dip (−7e-8 N where the model's N stays positive, measured), and the margin is the
+    /// model's N, not the cubic's.
+    pub fn dips(
+        &mut self,
+        t0: f64,
+        h: f64,
+        start: (f64, f64),
+        end: (f64, f64),
+        true_n: impl FnOnce(f64) -> Result<f64, crate::error::SolveError>,
+    ) -> Result<(), crate::error::SolveError> {
+        if let Some((s, v)) = crate::detect::interior_min_at(h, start, end)
+            && v < self.summary.n_min.min(self.dip_min)
+        {
+            self.dip_min = self.dip_min.min(true_n(t0 + s * h)?);
+        }
+        Ok(())
     }
 
     /// The smallest minimum of N inside a step so far (N; infinite if none).

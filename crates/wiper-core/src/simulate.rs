@@ -50,6 +50,11 @@ fn normal(obs: &Obs) -> (f64, f64) {
     (-g, -d)
 }
 
+/// N (N) of the model at one point.
+fn true_n(flow: &Flow<'_>, mode: Mode, t: f64, x: &State) -> Result<f64, SolveError> {
+    Ok(-flow.guard(Guard::Jump, mode, t, x)?)
+}
+
 /// The state at t = 0.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub enum Start {
@@ -340,7 +345,8 @@ impl<'a, const S: usize> Sim<'a, S> {
                     self.rec.segment_time(mode, self.t, t1);
                 }
                 self.rec.point(t1, &st.y1, mode, &obs1.ev, false);
-                self.rec.dips(h, normal(&self.obs), normal(&obs1));
+                let dense = |t: f64| lazy.dense(t);
+                self.rec.dips(self.t, h, normal(&self.obs), normal(&obs1), |t| true_n(flow, mode, t, &dense(t)?))?;
                 (self.t, self.x, self.k1, self.obs) = (t1, st.y1, st.f1, obs1);
                 self.h = self.ctrl.accept(h, err);
                 // The armed guard stays armed until it has left its surface.
@@ -376,7 +382,7 @@ impl<'a, const S: usize> Sim<'a, S> {
                 (self.t, self.x) = (at.t, at.x);
                 // The step size is kept across the event.
                 self.h = h;
-                self.switch(c.guard, &at, t0)
+                self.switch(c.guard, &at, t0, &|t| st.dense(t))
             }
         }
     }
@@ -414,9 +420,10 @@ impl<'a, const S: usize> Sim<'a, S> {
 
     /// Fires `guard` at the located point (the end of a segment from `t0`), records the event,
     /// then settles.
-    fn switch(&mut self, guard: Guard, at: &Located, t0: f64) -> Result<End, SolveError> {
-        let obs = self.flow.observe(self.mode, self.t, &self.x)?;
-        self.rec.dips(self.t - t0, normal(&self.obs), normal(&obs));
+    fn switch(&mut self, guard: Guard, at: &Located, t0: f64, dense: &dyn Fn(f64) -> State) -> Result<End, SolveError> {
+        let (flow, mode) = (self.flow, self.mode);
+        let obs = flow.observe(mode, self.t, &self.x)?;
+        self.rec.dips(t0, self.t - t0, normal(&self.obs), normal(&obs), |t| true_n(flow, mode, t, &dense(t)))?;
         let from_rest = self.apply(guard, &obs, at.t_dense, at.iterations)?;
         match from_rest {
             None => Ok(End::Jumped),

@@ -30,11 +30,13 @@ fn the_margin_goes_to_zero_from_both_sides_of_an_onset() {
         let mid = 0.5 * (lo + hi);
         let s = summary(mid, 0.005);
         let m = s.jump_margin.unwrap();
+        // The sign follows the outcome: a no-jump run whose cubic of N dips below 0 between
+        // step ends, where the model's N stays positive, must not report a negative margin.
         assert_eq!(m > 0.0, s.status == Status::NoJump, "{s:?}");
         if m > 0.0 { (lo, m_lo) = (mid, m) } else { (hi, m_hi) = (mid, m) }
     }
-    // A bracket of 0.2° / 2^34 ≈ 1.2e-11°: both margins within 1e-5 N of 0 (measured 1.0e-6 and
-    // −2.8e-6 N); a margin with a gap at the onset (as N_min alone, or NaN on one side) fails.
+    // A bracket of 0.2° / 2^34 ≈ 1.2e-11°: both margins within 1e-5 N of 0 (measured 1.7e-7 and
+    // −4.9e-7 N); a margin with a gap at the onset (as N_min alone, or NaN on one side) fails.
     eprintln!("onset in [{lo}, {hi}]: margins {m_lo:e}, {m_hi:e} N");
     assert!(m_lo < 1e-5 && m_hi > -1e-5, "margins {m_lo:e}, {m_hi:e} N at [{lo}, {hi}]");
 }

@@ -1,12 +1,13 @@
 //! `RESULTS_VERSION` is part of every run id, and a dataset refuses runs of another version, so
 //! it must change whenever any result changes. This fingerprint of a few runs' summaries, bit
 //! for bit, fails until it is bumped (and the fingerprint updated with it). It is exact on one
-//! platform (x86_64 Linux, glibc's libm); another libm may need its own fingerprint.
+//! platform (x86_64 Linux; sin and cos come from the `libm` crate, exp and powf from glibc);
+//! another platform's exp may need its own fingerprint.
 
 use wiper_core::{Params, RESULTS_VERSION, SolverOptions, simulate};
 
 /// (version, fingerprint) as last recorded.
-const RECORDED: (u32, u64) = (8, 0xfaf0234e82dc53cb);
+const RECORDED: (u32, u64) = (9, 0xd2a5b46a036967d7);
 
 fn fingerprint() -> u64 {
     let mut text = String::new();
