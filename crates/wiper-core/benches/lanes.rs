@@ -1,6 +1,10 @@
 //! Could SIMD lanes across runs pay (issue 9)? The model is generic over its scalar, so a
 //! 4-lane scalar gives the right-hand side of 4 runs at once; this times it against 4 scalar
-//! evaluations, side by side. `cargo bench -p wiper-core --bench lanes`.
+//! evaluations, side by side. `cargo bench -p wiper-core --bench lanes`. Runs in lanes drift
+//! apart in their discrete states; `lanes_x4_mixed` times 4 lanes of which some stick and some
+//! slip: both branches are evaluated on all lanes and each lane keeps its own (the friction
+//! branch decides the linear system, so it cannot be a per-lane constant as the contact branch
+//! could). Against `scalar_x4_mixed`, 2 runs in each state.
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 use wiper_core::model::Model;
@@ -44,7 +48,7 @@ impl Real for X4 {
     }
     #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
-        let sc = self.0.map(f64::sin_cos);
+        let sc = self.0.map(libm::sincos);
         (X4(sc.map(|p| p.0)), X4(sc.map(|p| p.1)))
     }
     #[inline(always)]
@@ -88,4 +92,38 @@ fn lanes_x4(b: divan::Bencher, state: &str) {
     let x: [X4; 4] = std::array::from_fn(|i| X4([xs[0][i], xs[1][i], xs[2][i], xs[3][i]]));
     let t = X4(ts);
     b.bench(|| m.eval(mode, divan::black_box(t), &divan::black_box(x)).map_or(0.0, |e| e.n.0[0]));
+}
+
+#[divan::bench]
+fn scalar_x4_mixed(b: divan::Bencher) {
+    let m = Model::new(&Params::table1());
+    let (stick, slip) = (Friction::Stick { alpha: 0.0 }, Friction::Slip { dir: 1 });
+    let modes = [stick, slip, stick, slip].map(|friction| Mode { friction, contact: Contact::Free });
+    let (xs, ts) = states();
+    b.bench(|| {
+        let mut acc = 0.0;
+        for k in 0..4 {
+            acc += m.eval(modes[k], divan::black_box(ts[k]), &divan::black_box(xs[k])).map_or(0.0, |e| e.n);
+        }
+        acc
+    });
+}
+
+#[divan::bench]
+fn lanes_x4_mixed(b: divan::Bencher) {
+    let m = Model::new(&Params::table1());
+    let stick = Mode { friction: Friction::Stick { alpha: 0.0 }, contact: Contact::Free };
+    let slip = Mode { friction: Friction::Slip { dir: 1 }, contact: Contact::Free };
+    let in_stick = [true, false, true, false];
+    let (xs, ts) = states();
+    let x: [X4; 4] = std::array::from_fn(|i| X4([xs[0][i], xs[1][i], xs[2][i], xs[3][i]]));
+    let t = X4(ts);
+    b.bench(|| {
+        let (x, t) = (divan::black_box(x), divan::black_box(t));
+        let (a, c) = (m.eval(stick, t, &x), m.eval(slip, t, &x));
+        match (a, c) {
+            (Ok(a), Ok(c)) => (0..4).map(|k| if in_stick[k] { a.n.0[k] } else { c.n.0[k] }).sum(),
+            _ => 0.0,
+        }
+    });
 }
