@@ -4,7 +4,10 @@
 //! apart in their discrete states; `lanes_x4_mixed` times 4 lanes of which some stick and some
 //! slip: both branches are evaluated on all lanes and each lane keeps its own (the friction
 //! branch decides the linear system, so it cannot be a per-lane constant as the contact branch
-//! could). Against `scalar_x4_mixed`, 2 runs in each state.
+//! could). `lanes_x4_unified` is the best mixed design: the rows once, both branches' systems
+//! assembled, each lane's picked, one 4-lane solve. Against `scalar_x4_mixed`, 2 runs in each
+//! state. Measured side by side (fastest, this 2-core machine): same state 1.7-1.9×, mixed
+//! 0.96×, unified 1.30×; MODEL.md ("Lanes across runs") has why that does not pay.
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 use wiper_core::model::Model;
@@ -125,5 +128,37 @@ fn lanes_x4_mixed(b: divan::Bencher) {
             (Ok(a), Ok(c)) => (0..4).map(|k| if in_stick[k] { a.n.0[k] } else { c.n.0[k] }).sum(),
             _ => 0.0,
         }
+    });
+}
+
+/// The best a lane design can do with mixed states: the rows once for all lanes, both friction
+/// branches' 3×3 systems assembled from them, each lane's system chosen by a mask, and one
+/// 4-lane solve (the stick system always pivots on b41 here, enough for a cost measure).
+#[divan::bench]
+fn lanes_x4_unified(b: divan::Bencher) {
+    use wiper_core::friction::mu_dynamic;
+    use wiper_core::linalg::solve3;
+    let m = Model::new(&Params::table1());
+    let in_stick = [true, false, true, false];
+    let alpha = X4([0.0; 4]);
+    let (xs, ts) = states();
+    let x: [X4; 4] = std::array::from_fn(|i| X4([xs[0][i], xs[1][i], xs[2][i], xs[3][i]]));
+    let t = X4(ts);
+    let pick = |s: X4, l: X4| X4(std::array::from_fn(|k| if in_stick[k] { s.0[k] } else { l.0[k] }));
+    b.bench(|| {
+        let (x, t) = (divan::black_box(x), divan::black_box(t));
+        let (rw, [b41, b42], [v3, v3d, rest]) = m.rows(Contact::Free, t, &x);
+        // Slip: unknowns θ̈, φ̈, N with f = −μ_d N.
+        let mu = mu_dynamic(&m.p, 1, v3d);
+        // Stick: θ̈ = cst + lin φ̈ from the constraint row; unknowns φ̈, N, f.
+        let q4 = -rest - X4::c(m.beta1_si) * v3d - X4::c(m.beta2_si) * (v3 - alpha);
+        let (cst, lin) = (q4 / b41, -b42 / b41);
+        let a: [[X4; 3]; 3] = std::array::from_fn(|i| {
+            let slip = [rw.a[i][0], rw.a[i][1], -(rw.n[i] - mu * rw.q[i])];
+            let stick = [rw.a[i][1] + rw.a[i][0] * lin, -rw.n[i], -rw.q[i]];
+            std::array::from_fn(|j| pick(stick[j], slip[j]))
+        });
+        let r: [X4; 3] = std::array::from_fn(|i| pick(rw.r[i] - rw.a[i][0] * cst, rw.r[i]));
+        solve3(a, r).map_or(0.0, |z| z[1].0.iter().sum())
     });
 }
