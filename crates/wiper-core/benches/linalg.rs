@@ -1,7 +1,9 @@
 //! The 3×3 solve of every right-hand side evaluation: the hand-written equilibrated Cramer's rule
 //! (`linalg::solve3`) against nalgebra's LU with partial pivoting, side by side on the same
-//! systems (slip-like scaling: accelerations and a force). `cargo bench -p wiper-core --bench linalg`.
-use nalgebra::{Matrix3, Vector3};
+//! systems (slip-like scaling: accelerations and a force); and the stage sums of a Runge-Kutta
+//! step, y + h Σ a_ij k_j over Tsitouras' 7 stages, on `[f64; 4]` arrays (as `integrate::rk`
+//! does) against nalgebra's `SVector<f64, 4>`. `cargo bench -p wiper-core --bench linalg`.
+use nalgebra::{Matrix3, SVector, Vector3};
 use wiper_core::linalg::solve3;
 
 fn systems() -> Vec<([[f64; 3]; 3], [f64; 3])> {
@@ -34,6 +36,44 @@ fn nalgebra_lu(b: divan::Bencher) {
             .map(|(a, r)| {
                 let m = Matrix3::from_fn(|i, j| divan::black_box(a[i][j]));
                 m.lu().solve(&Vector3::from(divan::black_box(*r))).unwrap()[2]
+            })
+            .sum::<f64>()
+    });
+}
+
+/// A lower-triangular 7-stage coupling matrix and stage values (Tsitouras-like sizes).
+fn stages() -> ([[f64; 7]; 7], [[f64; 4]; 7]) {
+    let a = std::array::from_fn(|i| std::array::from_fn(|j| if j < i { 0.1 + 0.01 * (i * 7 + j) as f64 } else { 0.0 }));
+    let k = std::array::from_fn(|j| std::array::from_fn(|c| 1.0 + 0.3 * j as f64 - 0.2 * c as f64));
+    (a, k)
+}
+
+#[divan::bench]
+fn stage_sums_arrays(b: divan::Bencher) {
+    let (a, k) = stages();
+    let y = [0.1, 2.0, -0.3, 15.0];
+    b.bench(|| {
+        let (a, k, h) = (divan::black_box(&a), divan::black_box(&k), divan::black_box(1e-5));
+        (1..7)
+            .map(|s| {
+                let ys: [f64; 4] = std::array::from_fn(|i| y[i] + h * (0..s).map(|j| a[s][j] * k[j][i]).sum::<f64>());
+                ys[3]
+            })
+            .sum::<f64>()
+    });
+}
+
+#[divan::bench]
+fn stage_sums_nalgebra(b: divan::Bencher) {
+    let (a, k) = stages();
+    let y = SVector::<f64, 4>::new(0.1, 2.0, -0.3, 15.0);
+    let k: [SVector<f64, 4>; 7] = k.map(SVector::from);
+    b.bench(|| {
+        let (a, k, h) = (divan::black_box(&a), divan::black_box(&k), divan::black_box(1e-5));
+        (1..7)
+            .map(|s| {
+                let sum = (0..s).fold(SVector::<f64, 4>::zeros(), |acc, j| acc + k[j] * a[s][j]);
+                (y + sum * h)[3]
             })
             .sum::<f64>()
     });

@@ -48,6 +48,8 @@ pub fn solve<T: Real, const K: usize>(mut a: [[T; K]; K], mut b: [T; K]) -> Opti
 /// Solves the 3×3 system `a x = b` by Cramer's rule, which is invariant to the scaling of rows
 /// and columns (the unknowns mix accelerations and forces of very different size). `None` when
 /// the determinant of the row- and column-equilibrated matrix is below 1e-13 (numerically singular).
+/// Hand-written rather than nalgebra's LU because it is twice as fast (1.06 µs against 2.1-2.8 µs
+/// per 64 systems, `benches/linalg.rs`) and generic over the dual numbers of the guards' rates.
 #[inline]
 pub fn solve3<T: Real>(a: [[T; 3]; 3], b: [T; 3]) -> Option<[T; 3]> {
     let row_max = |r: &[T; 3]| r[0].re().abs().max(r[1].re().abs()).max(r[2].re().abs());

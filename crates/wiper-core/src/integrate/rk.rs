@@ -8,6 +8,10 @@
 //! its interpolant (computed only when the interpolant is first used), and the interpolant is
 //! y(t + θh) = y + h Σ w_i(θ) k_i over that whole array.
 
+// States and stages are `[f64; N]` arrays, not nalgebra vectors: the stage sums of a step take
+// 5.4 ns on arrays against 6.4 ns on `SVector<f64, 4>` (`benches/linalg.rs`), and the arrays
+// keep the summation order, and so the results, fixed.
+
 /// The most stages (with the interpolant's extra ones) of any tableau here.
 pub const MAX_STAGES: usize = 16;
 
