@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Boundary-only searches by the coarse scan of every line (`scan_every = 1`) and by
-continuation (the default `scan_every`), side by side on the shipped specs at one tolerance:
+continuation (`scan_every = 16`, the default where the coarse scan is not the spec's own
+axis), side by side on the shipped specs at one tolerance:
 runs per line, the transitions found, and how far their critical values differ.
 
 Usage: compare_boundary.py [--tol 0.001] [--spec sweeps/default.json ...] [--sweep target/release/sweep]
@@ -43,7 +44,7 @@ def main():
     for spec in a.spec or ["sweeps/default.json", "sweeps/friction.json"]:
         with tempfile.TemporaryDirectory() as d1, tempfile.TemporaryDirectory() as d2:
             scan, runs_s, lines, sec_s = search(a.sweep, spec, a.tol, 1, d1)
-            cont, runs_c, _, sec_c = search(a.sweep, spec, a.tol, None, d2)
+            cont, runs_c, _, sec_c = search(a.sweep, spec, a.tol, 16, d2)
         outer = [c for c in scan.columns if c not in CONT_COLS]
         # A transition found both ways has the same coarse cell: pair them by line, direction and
         # the cell (the bracket's ends rounded to the coarse grid would do; the brackets are equal).

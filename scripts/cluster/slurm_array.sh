@@ -6,8 +6,8 @@
 #   sbatch --array=1-8 scripts/cluster/slurm_array.sh sweeps/default.json results/default
 #   sbatch --array=1-8 scripts/cluster/slurm_array.sh sweeps/default.json results/default boundary
 # (A boundary search is shared out in blocks of up to boundary.scan_every lines: the default's 13
-# h_d lines are one block at the default 16, so one task does it all; with "scan_every": 2 it
-# has 7 blocks, for up to 7 busy tasks.)
+# h_d lines are scanned on its own grid, one line per block, for up to 13 busy tasks; a search
+# by continuation, at the default 16, is one block per 16 lines.)
 #   target/release/sweep status results/default        # the last step: exit 0 when complete
 # Re-submitting the same array resumes: each task skips the runs already stored, and recovers the
 # journals of tasks that were killed. Tasks of a grid and of a boundary search may run at once.

@@ -127,3 +127,19 @@ fn plans_over_the_cap_need_force() {
     assert!(e.contains("--force") && e.contains("160000"), "{e}");
     assert_eq!(Plan::build(Spec::from_value(v).unwrap(), true, &NO_STOP).unwrap().len, 160_000);
 }
+
+#[test]
+fn a_boundary_on_the_specs_own_grid_scans_every_line_by_default() {
+    let scan_every = |b: serde_json::Value| {
+        let v =
+            json!({"axes": {"h_d": {"values": [0.004, 0.005]}, "theta0_deg": {"values": [0, 5, 10]}}, "boundary": b});
+        Spec::from_value(v).unwrap().boundary.unwrap().scan_every
+    };
+    // The coarse scan is the grid `sweep run` makes: scanned, at no run more.
+    assert_eq!(scan_every(json!({"tol": 0.1})), 1);
+    // Its own coarse points (min, max) or an explicit value: continuation, or as given.
+    assert_eq!(scan_every(json!({"tol": 0.1, "min": 0, "max": 10})), sweep::spec::SCAN_EVERY);
+    assert_eq!(scan_every(json!({"tol": 0.1, "scan_every": 4})), 4);
+    let v = json!({"axes": {"h_d": {"values": [0.004, 0.005]}}, "boundary": {"tol": 0.1, "min": 0, "max": 10}});
+    assert_eq!(Spec::from_value(v).unwrap().boundary.unwrap().scan_every, sweep::spec::SCAN_EVERY);
+}
