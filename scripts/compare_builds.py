@@ -65,7 +65,10 @@ def main():
     print(f"| both | {o:.2f} | {n:.2f} | {n / o:.3f} (speed-up {o / n:.2f}x) |")
 
     (ro, to), (rn, tn) = result["old"], result["new"]
-    key = [c for c in ("theta0_deg", "h_d", "mu_a", "mu_b", "mu_e") if c in ro.columns]
+    # A run is told apart by the spec's axes and the searched axis (the parameters that vary).
+    spec = json.loads(Path(a.spec).read_text())
+    searched = spec.get("boundary", {}).get("axis", "theta0_deg")
+    key = [c for c in dict.fromkeys([*spec.get("axes", {}), searched]) if c in ro.columns]
     # Runs both builds made (a boundary search's bisection runs may differ where brackets do).
     j = ro.select(key + ["status", "t_jump"]).join(rn.select(key + ["status", "t_jump"]), on=key, suffix="_new")
     changed = j.filter(pl.col("status") != pl.col("status_new"))

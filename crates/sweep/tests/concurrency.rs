@@ -38,7 +38,8 @@ fn spec() -> serde_json::Value {
             "theta0_deg": {"range": {"start": 4, "stop": 14, "step": 0.5}}
         },
         "span": {"seconds": 1.9},
-        "boundary": {"axis": "theta0_deg", "tol": 0.05}
+        // Continuation (one line scanned, one continued), not the scan of the own grid.
+        "boundary": {"axis": "theta0_deg", "tol": 0.05, "scan_every": 2}
     })
 }
 

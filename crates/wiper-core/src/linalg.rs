@@ -63,7 +63,10 @@ pub fn solve3<T: Real>(a: [[T; 3]; 3], b: [T; 3]) -> Option<[T; 3]> {
     // divisions and maxima there makes the 5° round trip 5% faster (52.1 → 49.6 ms side by side),
     // with the same results bit for bit.
     let prod = r[0] * r[1] * r[2];
-    let clearly_regular = prod > 0.0 && prod.is_finite() && det.re().abs() >= 1e-13 * prod;
+    // Normal magnitudes only: a subnormal row maximum, or a product so small that 1e-13 of it
+    // underflows, is left to the full test (an adversarial fuzz found those differ otherwise).
+    let threshold = 1e-13 * prod;
+    let clearly_regular = threshold.is_normal() && r.iter().all(|v| v.is_normal()) && det.re().abs() >= threshold;
     if !clearly_regular && singular(&a, &r, det.re()) {
         return None;
     }
@@ -105,6 +108,12 @@ mod tests {
             assert!((x[i] - y[i]).abs() < 1e-14 * y[i].abs().max(1.0), "{x:?} vs {y:?}");
         }
         assert!(solve3([[1.0, 2.0, 3.0], [2.0, 4.0, 6.0], [0.0, 1.0, 1.0]], [1.0, 2.0, 3.0]).is_none());
+        // Singular with tiny rows, where 1e-13 of the row maxima's product underflows to 0 and the
+        // fast path alone would take a zero determinant for regular (an adversarial fuzz's case).
+        let tiny = [[1e-250, 0.0, 0.0], [0.0, 1e-31, 1e-31], [0.0, 1e-31, 1e-31]];
+        assert!(solve3(tiny, [1.0, 1.0, 1.0]).is_none());
+        // A regular system with a subnormal row is left to the full test, which rejects it.
+        assert!(solve3([[1e-310, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], [1.0; 3]).is_none());
     }
 
     #[test]

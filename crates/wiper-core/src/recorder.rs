@@ -83,7 +83,7 @@ impl Recorder {
         true_n: impl FnOnce(f64) -> Result<f64, crate::error::SolveError>,
     ) -> Result<(), crate::error::SolveError> {
         if let Some((s, v)) = crate::detect::interior_min_at(h, start, end)
-            && v < self.summary.n_min.min(self.dip_min)
+            && v < self.summary.n_min.min(self.dip_min).min(end.0)
         {
             self.dip_min = self.dip_min.min(true_n(t0 + s * h)?);
         }
