@@ -50,7 +50,8 @@ pub fn solve<T: Real, const K: usize>(mut a: [[T; K]; K], mut b: [T; K]) -> Opti
 /// the determinant of the row- and column-equilibrated matrix is below 1e-13 (numerically singular).
 /// Hand-written rather than nalgebra's LU because it is twice as fast (1.06 µs against 2.1-2.8 µs
 /// per 64 systems, `benches/linalg.rs`) and generic over the dual numbers of the guards' rates.
-#[inline]
+/// Always inlined: the 5° round trip takes 36.0 ms against 38.8 ms with a call (side by side).
+#[inline(always)]
 pub fn solve3<T: Real>(a: [[T; 3]; 3], b: [T; 3]) -> Option<[T; 3]> {
     let row_max = |r: &[T; 3]| r[0].re().abs().max(r[1].re().abs()).max(r[2].re().abs());
     let r = [row_max(&a[0]), row_max(&a[1]), row_max(&a[2])];

@@ -136,13 +136,15 @@ impl Model {
     }
 
     /// The coefficients of Eqs. 2, 3 (corrected) and 4, and the tip kinematics Eqs. 6, 7.
-    #[inline]
+    #[inline(always)]
     pub fn rows<T: Real>(&self, contact: Contact, t: T, x: &[T; 4]) -> (Rows<T>, [T; 2], [T; 3]) {
         self.rows_with_holder(contact, self.holder(t), x)
     }
 
     /// [`Model::rows`] with the holder position, velocity and acceleration `[y, ẏ, ÿ]` given.
-    #[inline]
+    /// Always inlined, so that its rows stay in registers: the 5° round trip takes 39.3 ms
+    /// against 41.3 ms with a call that returns them through memory (side by side).
+    #[inline(always)]
     pub fn rows_with_holder<T: Real>(&self, contact: Contact, holder: [T; 3], x: &[T; 4]) -> (Rows<T>, [T; 2], [T; 3]) {
         let p = &self.p;
         let k = T::c;
