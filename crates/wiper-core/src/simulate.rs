@@ -140,15 +140,16 @@ fn run(
     })
 }
 
-/// A step whose interpolant's extra stages are computed when first needed.
-struct LazyStep<'f, const S: usize, F> {
+/// A step whose interpolant's extra stages are computed when first needed (into a copy; a
+/// method without extra stages uses the step itself, uncopied).
+struct LazyStep<'s, 'f, const S: usize, F> {
     step: std::cell::OnceCell<crate::integrate::rk::Step<4, S>>,
-    raw: crate::integrate::rk::Step<4, S>,
+    raw: &'s crate::integrate::rk::Step<4, S>,
     rhs: &'f F,
 }
 
-impl<'f, const S: usize, F: Fn(f64, &State) -> Result<State, SolveError>> LazyStep<'f, S, F> {
-    fn new(raw: crate::integrate::rk::Step<4, S>, eager: bool, rhs: &'f F) -> Result<Self, SolveError> {
+impl<'s, 'f, const S: usize, F: Fn(f64, &State) -> Result<State, SolveError>> LazyStep<'s, 'f, S, F> {
+    fn new(raw: &'s crate::integrate::rk::Step<4, S>, eager: bool, rhs: &'f F) -> Result<Self, SolveError> {
         let lazy = LazyStep { step: std::cell::OnceCell::new(), raw, rhs };
         if eager {
             lazy.prepared()?;
@@ -157,10 +158,13 @@ impl<'f, const S: usize, F: Fn(f64, &State) -> Result<State, SolveError>> LazySt
     }
     /// The step with its interpolant ready.
     fn prepared(&self) -> Result<&crate::integrate::rk::Step<4, S>, SolveError> {
+        if self.raw.dense_ready() {
+            return Ok(self.raw);
+        }
         if let Some(s) = self.step.get() {
             return Ok(s);
         }
-        let mut s = self.raw;
+        let mut s = *self.raw;
         s.prepare_dense(&mut |t, x: &State| (self.rhs)(t, x))?;
         Ok(self.step.get_or_init(|| s))
     }
@@ -299,7 +303,7 @@ impl<'a, const S: usize> Sim<'a, S> {
         let t1 = st.t1();
         let obs1 = flow.observe_with(mode, t1, &st.y1, &st.f1)?;
         // The interpolant, its extra stages computed when first used (or always, if observed).
-        let lazy = LazyStep::new(st, self.observed, &rhs)?;
+        let lazy = LazyStep::new(&st, self.observed, &rhs)?;
         let interior = &mut interior[..n_interior];
         interior.sort_by(|a, b| a.0.total_cmp(&b.0));
         let ends = Ends {

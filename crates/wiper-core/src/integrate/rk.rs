@@ -76,6 +76,11 @@ impl<const N: usize, const S: usize> Step<N, S> {
         self.t0 + self.h
     }
 
+    /// Whether the interpolant can be used: the method has no extra stages, or they are computed.
+    pub fn dense_ready(&self) -> bool {
+        self.extra_done
+    }
+
     /// Computes the extra stages of the interpolant, if the method has any and they are not
     /// computed yet. `f` is the right-hand side of the step.
     pub fn prepare_dense<E>(&mut self, f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>) -> Result<(), E> {
