@@ -93,6 +93,7 @@ impl Guard {
 
     /// The guard's value in state `mode`. A force guard given no forces, or the slip guard in
     /// stick, is inert (−1): neither is ever active there.
+    #[inline(always)]
     pub fn value<T: Real>(self, model: &Model, mode: Mode, i: &Inputs<T>) -> T {
         let rel = i.theta + i.theta0;
         let tc = T::c(model.theta_c);
