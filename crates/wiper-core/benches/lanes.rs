@@ -6,8 +6,8 @@
 //! branch decides the linear system, so it cannot be a per-lane constant as the contact branch
 //! could). `lanes_x4_unified` is the best mixed design: the rows once, both branches' systems
 //! assembled, each lane's picked, one 4-lane solve. Against `scalar_x4_mixed`, 2 runs in each
-//! state. Measured side by side (fastest, this 2-core machine): same state 1.7-1.9×, mixed
-//! 0.96×, unified 1.30×; MODEL.md ("Lanes across runs") has why that does not pay.
+//! state. Measured side by side (fastest, this 2-core machine): same state 1.6-1.7×, mixed
+//! 0.85×, unified 1.23×; MODEL.md ("Lanes across runs") has why that does not pay.
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 use wiper_core::model::Model;
