@@ -35,23 +35,8 @@ use wiper_core::{
     EventKind, Friction, MethodName, PARAMS, Params, Run, SolverOptions, Start, Status, StepView, simulate_observed,
 };
 
-/// SplitMix64, so the test needs no dependency.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E3779B97F4A7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, a: f64, b: f64) -> f64 {
-        a + (b - a) * self.next()
-    }
-    fn log_range(&mut self, a: f64, b: f64) -> f64 {
-        (a.ln() + (b.ln() - a.ln()) * self.next()).exp()
-    }
-}
+mod common;
+use common::Rng;
 
 /// Points of the brute-force scan inside each step.
 const SCAN: usize = 24;

@@ -5,20 +5,8 @@
 use wiper_core::model::Model;
 use wiper_core::{Contact, Friction, Mode, Params};
 
-/// Small deterministic generator (SplitMix64), so the test needs no dependency.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E3779B97F4A7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, a: f64, b: f64) -> f64 {
-        a + (b - a) * self.next()
-    }
-}
+mod common;
+use common::Rng;
 
 /// Largest relative imbalance of A1, A2, A8, A9 and of the closing relation (Eq. 11 in slip,
 /// Eq. 47 in stick) at one state.
