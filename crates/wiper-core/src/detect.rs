@@ -129,16 +129,23 @@ pub fn hermite_extrema(g0: f64, d0: f64, g1: f64, d1: f64) -> ([f64; 2], usize) 
     (out, n)
 }
 
+/// Bounds `(lower, upper)` of [`hermite`] on the whole of [0, 1]: min(g0, g1) − 4/27 (|d0| +
+/// |d1|) and max(g0, g1) + 4/27 (|d0| + |d1|) (its basis functions for the values are
+/// nonnegative and sum to 1, those for the slopes are at most 4/27 in magnitude), widened by a
+/// margin for the rounding of the cubic's evaluation. NaN if any input is.
+pub fn hermite_bounds(g0: f64, d0: f64, g1: f64, d1: f64) -> (f64, f64) {
+    let slopes = (4.0 / 27.0) * (d0.abs() + d1.abs());
+    let margin = 1e-12 * (g0.abs() + g1.abs() + d0.abs() + d1.abs());
+    (g0.min(g1) - slopes - margin, g0.max(g1) + slopes + margin)
+}
+
 /// Whether a guard's samples in a step stay below `threshold` (≤ 0), and so can neither cross
 /// nor be checked on the true guard: both ends and the interior samples, and the cubic Hermite
-/// interpolant everywhere on [0, 1], bounded by max(g0, g1) + 4/27 (|d0| + |d1|) (its basis
-/// functions for the values are nonnegative and sum to 1, those for the slopes are at most 4/27
-/// in magnitude), with a margin for rounding. This skips the extrema and the sort in most steps,
-/// and decides exactly as the full test would; NaN anywhere leaves it to the full test.
+/// interpolant everywhere on [0, 1] ([`hermite_bounds`]). This skips the extrema and the sort in
+/// most steps, and decides exactly as the full test would; NaN anywhere leaves it to the full
+/// test.
 fn clearly_below(g0: f64, d0: f64, g1: f64, d1: f64, threshold: f64, mut interior: impl Iterator<Item = f64>) -> bool {
-    let bound = g0.max(g1) + (4.0 / 27.0) * (d0.abs() + d1.abs());
-    let margin = 1e-12 * (g0.abs() + g1.abs() + d0.abs() + d1.abs());
-    bound + margin < threshold && interior.all(|v| v < threshold)
+    hermite_bounds(g0, d0, g1, d1).1 < threshold && interior.all(|v| v < threshold)
 }
 
 /// The first `(s_lo, g_lo, s_hi, g_hi)` with g_lo < 0 ≤ g_hi among samples in time order;
@@ -291,7 +298,7 @@ mod tests {
     const MODE: Mode = Mode { friction: Friction::Slip { dir: 1 }, contact: Contact::Free };
 
     #[test]
-    fn the_clearly_below_bound_holds_on_the_cubic_and_is_often_taken() {
+    fn the_cubic_bounds_hold_and_the_clearly_below_shortcut_is_often_taken() {
         // Random end values and slopes: where the shortcut says "below", the cubic is below
         // everywhere (dense samples, both extrema); the shortcut must also be taken often.
         let mut state = 0x2545f4914f6cdd1du64;
@@ -306,6 +313,12 @@ mod tests {
             let (g0, g1) = (-uniform().abs(), -uniform().abs());
             let (d0, d1) = (uniform() * 3.0, uniform() * 3.0);
             let threshold = -NEAR * g0.abs().max(g1.abs());
+            // Both bounds hold everywhere on the cubic.
+            let (lo, hi) = hermite_bounds(g0, d0, g1, d1);
+            for k in 0..=100 {
+                let v = hermite(g0, d0, g1, d1, k as f64 / 100.0);
+                assert!(lo <= v && v <= hi, "{lo} ≤ {v} ≤ {hi} for {g0} {d0} {g1} {d1}");
+            }
             if clearly_below(g0, d0, g1, d1, threshold, std::iter::empty()) {
                 taken += 1;
                 let (ext, n) = hermite_extrema(g0, d0, g1, d1);

@@ -83,13 +83,9 @@ impl Recorder {
         true_n: impl FnOnce(f64) -> Result<f64, crate::error::SolveError>,
     ) -> Result<(), crate::error::SolveError> {
         let lowest = self.summary.n_min.min(self.dip_min).min(end.0);
-        // The cubic stays above min(N0, N1) − 4/27 (|d0| + |d1|) (the bound of
-        // `detect::clearly_below`, mirrored): where that is not below the lowest N so far, no dip
-        // is, and its extrema are not sought (the same outcome; the 5° round trip 35.3 → 34.9 ms).
-        let (d0, d1) = (start.1 * h, end.1 * h);
-        let bound = start.0.min(end.0) - (4.0 / 27.0) * (d0.abs() + d1.abs());
-        let margin = 1e-12 * (start.0.abs() + end.0.abs() + d0.abs() + d1.abs());
-        if bound - margin >= lowest {
+        // Where the cubic's lower bound is not below the lowest N so far, no dip is, and its
+        // extrema are not sought (the same outcome; the 5° round trip 35.3 → 34.9 ms).
+        if crate::detect::hermite_bounds(start.0, start.1 * h, end.0, end.1 * h).0 >= lowest {
             return Ok(());
         }
         if let Some((s, v)) = crate::detect::interior_min_at(h, start, end)
