@@ -96,3 +96,20 @@ impl<'a> Flow<'a> {
         Ok(guard.value(self.model, mode, &Inputs { theta: x[0], theta0: self.model.attack_angle(t), v3d, forces }))
     }
 }
+
+impl crate::regime::Regime<4> for Flow<'_> {
+    fn rhs(&self, mode: Mode, t: f64, x: &State) -> Result<State, SolveError> {
+        self.eval(mode, t, x).map(|e| e.xdot)
+    }
+    fn guard(&self, guard: Guard, mode: Mode, t: f64, x: &State) -> Result<f64, SolveError> {
+        Flow::guard(self, guard, mode, t, x)
+    }
+    fn guard_rate(&self, guard: Guard, mode: Mode, t: f64, x: &State) -> Result<(State, f64, f64), SolveError> {
+        let o = self.observe(mode, t, x)?;
+        let (g, d) = o.of(guard);
+        Ok((o.ev.xdot, g, d))
+    }
+    fn scale(&self, guard: Guard) -> f64 {
+        guard.scale(self.model)
+    }
+}

@@ -9,11 +9,10 @@
 
 use crate::detect::Crossing;
 use crate::error::SolveError;
-use crate::flow::Flow;
-use crate::integrate::State;
 use crate::integrate::rk::{Method, Step};
 use crate::integrate::slack;
 use crate::mode::Mode;
+use crate::regime::Regime;
 
 /// Iterations of the Illinois root finder on the dense output.
 pub const ROOT_ITER: usize = 80;
@@ -30,9 +29,9 @@ pub const LAND_SMALL: f64 = 1e-3;
 
 /// A located event.
 #[derive(Clone, Copy, Debug)]
-pub struct Located {
+pub struct Located<const N: usize> {
     pub t: f64,
-    pub x: State,
+    pub x: [f64; N],
     /// The root on the dense output (s), before the landing.
     pub t_dense: f64,
     /// Slack steps taken (0: the dense-output root was kept).
@@ -40,10 +39,10 @@ pub struct Located {
 }
 
 /// Illinois root finding of `c.guard` along the dense output of `step` in (c.t_lo, c.t_hi].
-pub fn root_on_dense<const S: usize>(
-    flow: &Flow<'_>,
+pub fn root_on_dense<const N: usize, const S: usize>(
+    flow: &impl Regime<N>,
     mode: Mode,
-    step: &Step<4, S>,
+    step: &Step<N, S>,
     c: &Crossing,
 ) -> Result<f64, SolveError> {
     let (mut a, mut ga, mut b, mut gb) = (c.t_lo, c.g_lo, c.t_hi, c.g_hi);
@@ -81,10 +80,10 @@ pub fn root_on_dense<const S: usize>(
 }
 
 /// The crossing among `found` whose root on the dense output comes first, with that root.
-pub fn first_root<const S: usize>(
-    flow: &Flow<'_>,
+pub fn first_root<const N: usize, const S: usize>(
+    flow: &impl Regime<N>,
     mode: Mode,
-    step: &Step<4, S>,
+    step: &Step<N, S>,
     found: &[Crossing],
 ) -> Result<Option<(Crossing, f64)>, SolveError> {
     let mut best: Option<(Crossing, f64)> = None;
@@ -102,27 +101,23 @@ pub fn first_root<const S: usize>(
 
 /// Locates crossing `c` of `step` (taken with `k1` at its start), whose root on the dense output
 /// is `t_dense`; see the module docs.
-pub fn locate<const S: usize>(
-    flow: &Flow<'_>,
+pub fn locate<const N: usize, const M: usize, const S: usize>(
+    flow: &impl Regime<N>,
     method: &'static Method<S>,
     mode: Mode,
-    step: &Step<4, S>,
-    k1: &State,
+    step: &Step<N, S>,
+    k1: &[f64; N],
     c: &Crossing,
     t_dense: f64,
-) -> Result<Located, SolveError> {
-    let i = c.guard.index();
-    let land = |t: f64, x: &State| -> Result<(State, f64, f64), SolveError> {
-        let o = flow.observe(mode, t, x)?;
-        Ok((o.ev.xdot, o.g[i], o.gd[i]))
-    };
-    let scale = c.guard.scale(flow.model);
+) -> Result<Located<N>, SolveError> {
+    let land = |t: f64, x: &[f64; N]| flow.guard_rate(c.guard, mode, t, x);
+    let scale = flow.scale(c.guard);
     let tol = SLACK_TOL_ULPS * f64::EPSILON * scale;
     let inside = |t: f64| t >= step.t0 && t <= step.t1();
-    let fresh = |t: f64| -> Result<State, SolveError> {
+    let fresh = |t: f64| -> Result<[f64; N], SolveError> {
         let ha = t - step.t0;
         if ha > 0.0 {
-            Ok(method.step(&mut |t, x: &State| flow.eval(mode, t, x).map(|e| e.xdot), step.t0, &step.y0, k1, ha)?.y1)
+            Ok(method.step(&mut |t, x: &[f64; N]| flow.rhs(mode, t, x), step.t0, &step.y0, k1, ha)?.y1)
         } else {
             Ok(step.y0)
         }
@@ -133,7 +128,7 @@ pub fn locate<const S: usize>(
     let (mut guess, mut x_guess) = (t_dense, fresh(t_dense)?);
     let mut landed = None;
     for _ in 0..LOCATE_PASSES {
-        match slack::land(&land, guess, &x_guess, tol, SLACK_ITER)? {
+        match slack::land::<N, M, _>(&land, guess, &x_guess, tol, SLACK_ITER)? {
             Some(l) if inside(l.t) && l.x.iter().all(|v| v.is_finite()) => {
                 let moved = (l.t - guess).abs();
                 landed = Some((l.t, l.x, l.iterations));

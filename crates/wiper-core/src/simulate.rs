@@ -1,8 +1,9 @@
 //! The hybrid simulation loop: step → detect → locate → switch → record, until t_end, a jump,
-//! or a failure. Each part lives in its own module: the step and its controller
-//! (`integrate`), crossing detection (`detect`), location (`locate`), the switching rules of
-//! Section 4.2 (`switching`) and the recorder (`recorder`). What the loop guarantees is stated
-//! in MODEL.md ("Guarantees of the event machinery"); every loop below has a named bound.
+//! or a failure. Each part lives in its own module: the adaptive step (`integrate::stepper`),
+//! crossing detection (`detect`), location (`locate`), the switching rules of Section 4.2
+//! (`switching`), the recorder (`recorder`) and the jump margin's held flow (`margin`). What the
+//! loop guarantees is stated in MODEL.md ("Guarantees of the event machinery"); every loop
+//! below has a named bound.
 
 use crate::detect::{self, Crossing, Ends};
 use crate::equilibrium;
@@ -10,13 +11,16 @@ use crate::error::{ParamError, SolveError};
 use crate::events::{GUARDS, Guard, Inputs};
 use crate::flow::{Flow, Obs};
 use crate::integrate::State;
-use crate::integrate::controller::{Controller, step_error_norm};
 use crate::integrate::dop853::DOP853;
 use crate::integrate::dopri5::DP5;
-use crate::integrate::rk::Method;
+use crate::integrate::lazy::LazyStep;
+use crate::integrate::rk::Step;
+use crate::integrate::rk::{MAX_STAGES, Method};
+use crate::integrate::stepper::{Limits, Stages, Stepper};
 use crate::integrate::tsit5::TSIT5;
 use crate::integrate::vern6::VERN6;
 use crate::locate::{self, Located};
+use crate::margin::{self, normal};
 use crate::mode::{Contact, Friction, Mode};
 use crate::model::Model;
 use crate::options::{MethodName, SolverOptions};
@@ -31,24 +35,13 @@ pub const MAX_SWITCHES_AT_ONCE: u32 = 4;
 /// Events accumulate (Zeno) when this many fall within [`ZENO_SPAN`] time scales T.
 pub const ZENO_EVENTS: usize = 16;
 pub const ZENO_SPAN: f64 = 1e-3;
-/// A step that fails in a stage (a singular or non-finite system) is retried this much smaller.
-const SHRINK_ON_FAILURE: f64 = 0.25;
 /// The first step, in time scales T.
 const FIRST_STEP: f64 = 0.1;
-/// The smallest step, in ulps of max(|t|, T).
-const MIN_STEP_ULPS: f64 = 16.0;
 /// A step too long to show a guard leave its surface (a slip from rest begin, say), or to decide
 /// a grazing crossing, is retried this much smaller, down to [`REST_STEP_FLOOR`] time scales T;
 /// below that, the guard fires at the start, or the run fails as `event_not_located`.
 const SHRINK_FROM_REST: f64 = 0.25;
 const REST_STEP_FLOOR: f64 = 1e-6;
-/// Steps of the held flow after a jump (`Sim::held_min`) before its margin is given up.
-const HELD_STEPS: usize = 20_000;
-/// N and Ṅ (N, N/s) from the guards: the jump guard is −N.
-fn normal(obs: &Obs) -> (f64, f64) {
-    let (g, d) = obs.of(Guard::Jump);
-    (-g, -d)
-}
 
 /// N (N) of the model at one point.
 fn true_n(flow: &Flow<'_>, mode: Mode, t: f64, x: &State) -> Result<f64, SolveError> {
@@ -140,61 +133,80 @@ fn run(
     })
 }
 
-/// A step whose interpolant's extra stages are computed when first needed (into a copy; a
-/// method without extra stages uses the step itself, uncopied).
-struct LazyStep<'s, 'f, const S: usize, F> {
-    step: std::cell::OnceCell<crate::integrate::rk::Step<4, S>>,
-    raw: &'s crate::integrate::rk::Step<4, S>,
-    rhs: &'f F,
+/// The stages of a trial step in one mode, each also sampling the mode's guards at its point:
+/// free samples for detection (the stages evaluate the model there anyway; only the guards of
+/// the mode are sampled, as detection reads no others).
+struct Sampled<'f, const S: usize> {
+    flow: &'f Flow<'f>,
+    mode: Mode,
+    guards: &'f [Guard],
+    t0: f64,
+    h: f64,
+    /// (s in (0, 1), guard values) of the interior stages so far.
+    interior: [(f64, [f64; GUARDS]); S],
+    n: usize,
 }
 
-impl<'s, 'f, const S: usize, F: Fn(f64, &State) -> Result<State, SolveError>> LazyStep<'s, 'f, S, F> {
-    fn new(raw: &'s crate::integrate::rk::Step<4, S>, eager: bool, rhs: &'f F) -> Result<Self, SolveError> {
-        let lazy = LazyStep { step: std::cell::OnceCell::new(), raw, rhs };
-        if eager {
-            lazy.prepared()?;
-        }
-        Ok(lazy)
+impl<'f, const S: usize> Sampled<'f, S> {
+    fn new(flow: &'f Flow<'f>, mode: Mode, guards: &'f [Guard]) -> Self {
+        const { assert!(S <= MAX_STAGES) };
+        Sampled { flow, mode, guards, t0: 0.0, h: 0.0, interior: [(0.0, [0.0; GUARDS]); S], n: 0 }
     }
-    /// The step with its interpolant ready.
-    fn prepared(&self) -> Result<&crate::integrate::rk::Step<4, S>, SolveError> {
-        if self.raw.dense_ready() {
-            return Ok(self.raw);
-        }
-        if let Some(s) = self.step.get() {
-            return Ok(s);
-        }
-        let mut s = *self.raw;
-        s.prepare_dense(&mut |t, x: &State| (self.rhs)(t, x))?;
-        Ok(self.step.get_or_init(|| s))
-    }
-    fn dense(&self, t: f64) -> Result<State, SolveError> {
-        Ok(self.prepared()?.dense(t))
+
+    /// The samples of the last trial, in time order.
+    fn sorted(&mut self) -> &[(f64, [f64; GUARDS])] {
+        let interior = &mut self.interior[..self.n];
+        interior.sort_by(|a, b| a.0.total_cmp(&b.0));
+        interior
     }
 }
 
-/// How a run ended without failing.
-enum End {
-    Reached,
+impl<const S: usize> Stages<4> for Sampled<'_, S> {
+    fn begin(&mut self, t0: f64, h: f64) {
+        (self.t0, self.h, self.n) = (t0, h, 0);
+    }
+    fn eval(&mut self, t: f64, x: &State) -> Result<State, SolveError> {
+        let (flow, mode, model) = (self.flow, self.mode, self.flow.model);
+        let e = flow.eval(mode, t, x)?;
+        let s = (t - self.t0) / self.h;
+        if s > 0.0 && s < 1.0 {
+            let inputs = Inputs { theta: x[0], theta0: model.attack_angle(t), v3d: e.v3d, forces: Some((e.n, e.f)) };
+            let (at, values) = &mut self.interior[self.n];
+            *at = s;
+            for g in self.guards {
+                values[g.index()] = g.value(model, mode, &inputs);
+            }
+            self.n += 1;
+        }
+        Ok(e.xdot)
+    }
+}
+
+/// Where one step of the loop left the run.
+enum Stepped {
+    /// The run goes on (a step accepted or retried shorter, or an event switched).
+    On,
+    /// The blade jumped.
     Jumped,
+}
+
+/// What one trial step holds: no crossing, the first crossing located inside it, or a crossing
+/// it is too long to decide (to be retried shorter).
+enum Found {
+    None,
+    Event(Crossing, Located<4>),
+    TooLong,
 }
 
 /// The state of one run.
 struct Sim<'a, const S: usize> {
     flow: &'a Flow<'a>,
-    method: &'static Method<S>,
     opts: &'a SolverOptions,
-    atol: State,
-    h_max: f64,
     t_end: f64,
-    t: f64,
-    x: State,
+    stepper: Stepper<4, S>,
     mode: Mode,
-    /// f and the guards at the current point.
-    k1: State,
+    /// The guards and the evaluation at the current point.
     obs: Obs,
-    h: f64,
-    ctrl: Controller,
     rec: Recorder,
     /// Whether an observer sees every step's interpolant (which then is always prepared).
     observed: bool,
@@ -214,166 +226,92 @@ impl<'a, const S: usize> Sim<'a, S> {
     ) -> Self {
         let p = &flow.model.p;
         let ts = p.time_scale();
-        Sim {
-            flow,
-            method,
-            opts,
+        let limits = Limits {
+            rtol: opts.rtol,
             atol: [opts.atol, opts.atol / ts, opts.atol, opts.atol / ts],
             h_max: opts.h_max.unwrap_or(p.period() / 200.0),
+            max_steps: opts.max_steps,
+            time_scale: ts,
+            fail_on_stage_error: false,
+        };
+        Sim {
+            flow,
+            opts,
             t_end,
-            t: 0.0,
-            x: [0.0; 4],
+            stepper: Stepper::new(method, limits, 0.0, [0.0; 4], FIRST_STEP * ts),
             mode: Mode { friction: Friction::Stick { alpha: 0.0 }, contact: Contact::Free },
-            k1: [0.0; 4],
             obs: Obs::default(),
-            h: FIRST_STEP * ts,
-            ctrl: Controller::new(method.error_order),
             rec: Recorder::new(t_end, trace_dt),
             observed,
             armed: None,
         }
     }
 
-    fn run(&mut self, start: Start, observer: Observer<'_>) -> Result<End, SolveError> {
+    fn t(&self) -> f64 {
+        self.stepper.t
+    }
+
+    fn run(&mut self, start: Start, observer: Observer<'_>) -> Result<(), SolveError> {
         self.start(start)?;
         loop {
-            if !(self.t.is_finite() && self.x.iter().all(|v| v.is_finite())) {
-                return Err(SolveError::NonFinite { t: self.t, mode: self.mode });
+            let (t, x) = (self.stepper.t, self.stepper.x);
+            if !(t.is_finite() && x.iter().all(|v| v.is_finite())) {
+                return Err(SolveError::NonFinite { t, mode: self.mode });
             }
-            if self.t >= self.t_end {
-                return Ok(End::Reached);
+            if t >= self.t_end {
+                return Ok(());
             }
-            let s = &self.rec.summary;
-            if s.steps_accepted + s.steps_rejected >= self.opts.max_steps {
-                return Err(SolveError::TooManySteps { t: self.t, max: self.opts.max_steps });
-            }
-            if let End::Jumped = self.step(observer)? {
-                return Ok(End::Jumped);
+            if let Stepped::Jumped = self.step(observer)? {
+                self.rec.summary.status = Status::Jumped;
+                return Ok(());
             }
         }
     }
 
-    /// One attempted step: rejected, accepted to its end, or accepted up to an event there.
-    fn step(&mut self, observer: Observer<'_>) -> Result<End, SolveError> {
-        let ts = self.flow.model.p.time_scale();
-        let h = self.h.min(self.h_max).min(self.t_end - self.t);
-        if h.is_nan() || h <= MIN_STEP_ULPS * f64::EPSILON * self.t.abs().max(ts) {
-            return Err(SolveError::StepSizeTooSmall { t: self.t, h, mode: self.mode });
-        }
+    /// One step: a trial that passes the error test, then accepted to its end, up to an event
+    /// in it (which switches), or retried shorter where it is too long for its events.
+    fn step(&mut self, observer: Observer<'_>) -> Result<Stepped, SolveError> {
         let (flow, mode) = (self.flow, self.mode);
-        let rhs = |t: f64, x: &State| flow.eval(mode, t, x).map(|e| e.xdot);
-        // The stages' guard values at interior points: free samples for detection.
-        let (t0, model) = (self.t, flow.model);
-        const { assert!(S <= crate::integrate::rk::MAX_STAGES) };
-        let mut interior = [(0.0, [0.0; GUARDS]); S];
-        let mut n_interior = 0;
-        // Only the guards of this state are sampled (detection reads no others).
         let (guards, n_guards) = Guard::active(mode);
-        let mut sampled = |t: f64, x: &State| {
-            let e = flow.eval(mode, t, x)?;
-            let s = (t - t0) / h;
-            if s > 0.0 && s < 1.0 {
-                let inputs =
-                    Inputs { theta: x[0], theta0: model.attack_angle(t), v3d: e.v3d, forces: Some((e.n, e.f)) };
-                let (at, values) = &mut interior[n_interior];
-                *at = s;
-                for g in &guards[..n_guards] {
-                    values[g.index()] = g.value(model, mode, &inputs);
-                }
-                n_interior += 1;
-            }
-            Ok(e.xdot)
-        };
-        let st = match self.method.step(&mut sampled, self.t, &self.x, &self.k1, h) {
-            Ok(st) => st,
-            Err(SolveError::Singular { .. } | SolveError::NonFinite { .. }) => {
-                // A stage left the region where the system is solvable: a smaller step.
-                self.rec.summary.steps_rejected += 1;
-                self.h = h * SHRINK_ON_FAILURE;
-                return Ok(End::Reached);
-            }
-            Err(e) => return Err(e),
-        };
-        let err = step_error_norm(&st, self.opts.rtol, &self.atol);
-        if err.is_nan() || err > 1.0 {
-            self.rec.summary.steps_rejected += 1;
-            self.h = self.ctrl.reject(h, err);
-            return Ok(End::Reached);
-        }
-        let t1 = st.t1();
-        let obs1 = flow.observe_with(mode, t1, &st.y1, &st.f1)?;
+        let mut stages = Sampled::<S>::new(flow, mode, &guards[..n_guards]);
+        self.stepper.trial(&mut stages, self.t_end, mode)?;
+        let st = self.stepper.current();
+        let obs1 = flow.observe_with(mode, st.t1(), &st.y1, &st.f1)?;
         // The interpolant, its extra stages computed when first used (or always, if observed).
-        let lazy = LazyStep::new(&st, self.observed, &rhs)?;
-        let interior = &mut interior[..n_interior];
-        interior.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let ends = Ends {
-            t0: st.t0,
-            h,
-            g0: &self.obs.g,
-            d0: &self.obs.gd,
-            g1: &obs1.g,
-            d1: &obs1.gd,
-            interior,
-            armed: self.armed,
-        };
-        let found = detect::crossings(
-            &guards[..n_guards],
-            &ends,
-            mode,
-            |g| g.scale(model),
-            |g, t| flow.guard(g, mode, t, &lazy.dense(t)?),
-        )?;
-        if found.iter().any(|c| c.kind == detect::Kind::Unresolved) && h > REST_STEP_FLOOR * ts {
-            self.rec.summary.steps_rejected += 1;
-            self.h = h * SHRINK_FROM_REST;
-            return Ok(End::Reached);
-        }
-        self.rec.summary.steps_accepted += 1;
-        let first = if found.is_empty() { None } else { locate::first_root(flow, mode, lazy.prepared()?, &found)? };
-        match first {
-            None => {
+        let rhs = |t: f64, x: &State| flow.eval(mode, t, x).map(|e| e.xdot);
+        let lazy = LazyStep::new(st, self.observed, &rhs)?;
+        let found = self.find(&lazy, stages.sorted(), &obs1, &guards[..n_guards])?;
+        let (t0, t1) = (st.t0, st.t1());
+        match found {
+            Found::TooLong => {
+                self.stepper.retry_shorter(SHRINK_FROM_REST);
+                Ok(Stepped::On)
+            }
+            Found::None => {
                 if self.rec.traces() || self.observed {
                     let st = lazy.prepared()?;
                     let dense = |t: f64| st.dense(t);
-                    self.rec.segment(flow, mode, self.t, t1, &dense)?;
-                    observer(&StepView {
-                        t0: self.t,
-                        t1,
-                        mode,
-                        dense: &dense,
-                        event: None,
-                        t_dense: None,
-                        armed: self.armed,
-                    });
+                    self.rec.segment(flow, mode, t0, t1, &dense)?;
+                    let view = StepView { t0, t1, mode, dense: &dense, event: None, t_dense: None, armed: self.armed };
+                    observer(&view);
                 } else {
-                    self.rec.segment_time(mode, self.t, t1);
+                    self.rec.segment_time(mode, t0, t1);
                 }
                 self.rec.point(t1, &st.y1, mode, &obs1.ev, false);
                 let dense = |t: f64| lazy.dense(t);
-                self.rec.dips(self.t, h, normal(&self.obs), normal(&obs1), |t| true_n(flow, mode, t, &dense(t)?))?;
-                (self.t, self.x, self.k1, self.obs) = (t1, st.y1, st.f1, obs1);
-                self.h = self.ctrl.accept(h, err);
+                self.rec.dips(t0, st.h, normal(&self.obs), normal(&obs1), |t| true_n(flow, mode, t, &dense(t)?))?;
+                self.stepper.accept();
+                self.obs = obs1;
                 // The armed guard stays armed until it has left its surface.
                 self.armed = self.armed.filter(|&(g, band)| obs1.of(g).0 >= -band);
-                Ok(End::Reached)
+                Ok(Stepped::On)
             }
-            Some((c, t_dense)) => {
+            Found::Event(c, at) => {
                 let st = lazy.prepared()?;
-                let at = match self.locate(st, &c, t_dense) {
-                    // A crossing the re-integrated trajectory does not reach (a grazing touch
-                    // on the interpolant): the step is too coarse to decide it; retry it shorter.
-                    Err(SolveError::EventNotLocated { .. }) if h > REST_STEP_FLOOR * ts => {
-                        self.rec.summary.steps_accepted -= 1;
-                        self.rec.summary.steps_rejected += 1;
-                        self.h = h * SHRINK_FROM_REST;
-                        return Ok(End::Reached);
-                    }
-                    r => r?,
-                };
                 let dense = |t: f64| st.dense(t);
-                self.rec.segment(flow, mode, self.t, at.t.min(t1), &dense)?;
+                self.rec.segment(flow, mode, t0, at.t.min(t1), &dense)?;
                 let view = StepView {
-                    t0: self.t,
+                    t0,
                     t1: at.t,
                     mode,
                     dense: &dense,
@@ -382,21 +320,61 @@ impl<'a, const S: usize> Sim<'a, S> {
                     armed: self.armed,
                 };
                 observer(&view);
-                let t0 = self.t;
-                (self.t, self.x) = (at.t, at.x);
-                // The step size is kept across the event.
-                self.h = h;
-                self.switch(c.guard, &at, t0, &|t| st.dense(t))
+                // The event point's guards, and N's dips in the segment up to it.
+                let obs = flow.observe(mode, at.t, &at.x)?;
+                self.rec.dips(t0, at.t - t0, normal(&self.obs), normal(&obs), |t| true_n(flow, mode, t, &dense(t)))?;
+                self.stepper.accept_to(at.t, at.x);
+                self.switch(c.guard, &at, &obs)
             }
         }
     }
 
-    /// Locates a crossing; one found at the step's start switches there.
-    fn locate(&self, st: &crate::integrate::rk::Step<4, S>, c: &Crossing, t_dense: f64) -> Result<Located, SolveError> {
-        if c.kind != detect::Kind::Bracket {
-            return Ok(Located { t: st.t0, x: st.y0, t_dense: st.t0, iterations: 0 });
+    /// The first crossing of the mode's `guards` in a trial, located; or that the trial is too
+    /// long to decide one (a guard rising from its surface with no sample below it, or a
+    /// grazing crossing the re-integrated trajectory does not reach), above the step floor.
+    fn find<F>(
+        &self,
+        lazy: &LazyStep<'_, '_, 4, S, F>,
+        interior: &[(f64, [f64; GUARDS])],
+        obs1: &Obs,
+        guards: &[Guard],
+    ) -> Result<Found, SolveError>
+    where
+        F: Fn(f64, &State) -> Result<State, SolveError>,
+    {
+        let (flow, mode, model) = (self.flow, self.mode, self.flow.model);
+        let st: &Step<4, S> = lazy.raw();
+        let long = st.h > REST_STEP_FLOOR * model.p.time_scale();
+        let ends = Ends {
+            t0: st.t0,
+            h: st.h,
+            g0: &self.obs.g,
+            d0: &self.obs.gd,
+            g1: &obs1.g,
+            d1: &obs1.gd,
+            interior,
+            armed: self.armed,
+        };
+        let found =
+            detect::crossings(guards, &ends, mode, |g| g.scale(model), |g, t| flow.guard(g, mode, t, &lazy.dense(t)?))?;
+        if found.iter().any(|c| c.kind == detect::Kind::Unresolved) && long {
+            return Ok(Found::TooLong);
         }
-        locate::locate(self.flow, self.method, self.mode, st, &self.k1, c, t_dense)
+        let first = if found.is_empty() { None } else { locate::first_root(flow, mode, lazy.prepared()?, &found)? };
+        let Some((c, t_dense)) = first else { return Ok(Found::None) };
+        let st = lazy.prepared()?;
+        let at = if c.kind != detect::Kind::Bracket {
+            // Past its surface at the step's start: it switches there.
+            Located { t: st.t0, x: st.y0, t_dense: st.t0, iterations: 0 }
+        } else {
+            match locate::locate::<4, 5, S>(flow, self.stepper.method, mode, st, &self.stepper.k1, &c, t_dense) {
+                // A crossing the re-integrated trajectory does not reach (a grazing touch on the
+                // interpolant): the step is too coarse to decide it; retry it shorter.
+                Err(SolveError::EventNotLocated { .. }) if long => return Ok(Found::TooLong),
+                r => r?,
+            }
+        };
+        Ok(Found::Event(c, at))
     }
 
     /// The initial state in stick (by default the static equilibrium), then whatever switches
@@ -410,27 +388,24 @@ impl<'a, const S: usize> Sim<'a, S> {
             }
             Start::Stuck { theta, phi } => (theta, phi, Contact::of(theta + model.p.theta0(), model.theta_c)),
         };
-        self.x = [theta, 0.0, phi, 0.0];
-        let alpha = model.rows(contact, 0.0, &self.x).2[0];
+        let x = [theta, 0.0, phi, 0.0];
+        self.stepper.x = x;
+        let alpha = model.rows(contact, 0.0, &x).2[0];
         self.mode = Mode { friction: Friction::Stick { alpha }, contact };
-        self.rec.summary.n_initial = self.flow.eval(self.mode, 0.0, &self.x)?.n;
-        if let End::Jumped = self.settle(0, false)? {
+        self.rec.summary.n_initial = self.flow.eval(self.mode, 0.0, &x)?.n;
+        if let Stepped::Jumped = self.settle(0, false)? {
             return Err(SolveError::InitialState { reason: "the blade jumps at t = 0".into() });
         }
         // The first trace point is the state after any switch at t = 0.
-        self.rec.start_trace(&self.x, self.mode, &self.obs.ev);
+        self.rec.start_trace(&self.stepper.x, self.mode, &self.obs.ev);
         Ok(())
     }
 
-    /// Fires `guard` at the located point (the end of a segment from `t0`), records the event,
-    /// then settles.
-    fn switch(&mut self, guard: Guard, at: &Located, t0: f64, dense: &dyn Fn(f64) -> State) -> Result<End, SolveError> {
-        let (flow, mode) = (self.flow, self.mode);
-        let obs = flow.observe(mode, self.t, &self.x)?;
-        self.rec.dips(t0, self.t - t0, normal(&self.obs), normal(&obs), |t| true_n(flow, mode, t, &dense(t)))?;
-        let from_rest = self.apply(guard, &obs, at.t_dense, at.iterations)?;
-        match from_rest {
-            None => Ok(End::Jumped),
+    /// Fires `guard` at the located point, whose guards are `obs`, records the event, then
+    /// settles.
+    fn switch(&mut self, guard: Guard, at: &Located<4>, obs: &Obs) -> Result<Stepped, SolveError> {
+        match self.apply(guard, obs, at.t_dense, at.iterations)? {
+            None => Ok(Stepped::Jumped),
             Some(from_rest) => self.settle(1, from_rest),
         }
     }
@@ -438,8 +413,8 @@ impl<'a, const S: usize> Sim<'a, S> {
     /// Applies the rule for `guard` at the current point and records the event. `None` when the
     /// blade jumped; otherwise whether the new state is a slip from rest.
     fn apply(&mut self, guard: Guard, obs: &Obs, t_dense: f64, iterations: u32) -> Result<Option<bool>, SolveError> {
-        let before = self.mode;
-        let fired = switching::fire(self.flow, self.mode, guard, self.t, &self.x, obs)?;
+        let (before, t, x) = (self.mode, self.stepper.t, self.stepper.x);
+        let fired = switching::fire(self.flow, self.mode, guard, t, &x, obs)?;
         let (kind, after) = match fired {
             Fired::Jump => (EventKind::Jump, before),
             Fired::Switch(m, k) => (k, m),
@@ -448,12 +423,12 @@ impl<'a, const S: usize> Sim<'a, S> {
         let (v, d) = obs.of(guard);
         let scale = guard.scale(self.flow.model);
         // Located by the landing, or switched at once where the guard was already violated.
-        let located = iterations > 0 || t_dense != self.t;
+        let located = iterations > 0 || t_dense != t;
         let event = Event {
             kind,
             guard,
-            t: self.t,
-            x: self.x,
+            t,
+            x,
             before,
             after,
             residual: v.abs() / scale,
@@ -466,15 +441,16 @@ impl<'a, const S: usize> Sim<'a, S> {
             self.check_accumulation()?;
         }
         if kind == EventKind::Jump {
-            let [y, yd, _] = self.flow.model.holder(self.t);
+            let model = self.flow.model;
+            let [y, yd, _] = model.holder(t);
             let s = &mut self.rec.summary;
-            s.t_jump = Some(self.t);
+            s.t_jump = Some(t);
             s.y_jump = Some(y);
             s.dir_jump = Some(if yd >= 0.0 { 1 } else { -1 });
-            s.theta_jump_deg = Some(self.x[0].to_degrees());
-            s.phi_jump_deg = Some(self.x[2].to_degrees());
-            s.theta0_jump_deg = Some(self.flow.model.attack_angle(self.t).to_degrees());
-            self.rec.point(self.t, &self.x, self.mode, &obs.ev, true);
+            s.theta_jump_deg = Some(x[0].to_degrees());
+            s.phi_jump_deg = Some(x[2].to_degrees());
+            s.theta0_jump_deg = Some(model.attack_angle(t).to_degrees());
+            self.rec.point(t, &x, self.mode, &obs.ev, true);
             return Ok(None);
         }
         Ok(Some(matches!(kind, EventKind::StickToSlip | EventKind::SlipRest | EventKind::SlipReversal)))
@@ -483,29 +459,31 @@ impl<'a, const S: usize> Sim<'a, S> {
     /// Too many events, or events accumulating in a short span, end the run.
     fn check_accumulation(&self) -> Result<(), SolveError> {
         let ev = &self.rec.events;
+        let t = self.t();
         if ev.len() as u64 > self.opts.max_events {
-            return Err(SolveError::TooManyEvents { t: self.t, max: self.opts.max_events });
+            return Err(SolveError::TooManyEvents { t, max: self.opts.max_events });
         }
         let span = ZENO_SPAN * self.flow.model.p.time_scale();
-        if ev.len() >= ZENO_EVENTS && self.t - ev[ev.len() - ZENO_EVENTS].t < span {
-            return Err(SolveError::Zeno { t: self.t, count: ZENO_EVENTS, span, mode: self.mode });
+        if ev.len() >= ZENO_EVENTS && t - ev[ev.len() - ZENO_EVENTS].t < span {
+            return Err(SolveError::Zeno { t, count: ZENO_EVENTS, span, mode: self.mode });
         }
         Ok(())
     }
 
     /// Switches while a guard of the current state must fire at the current point, at most
     /// [`MAX_SWITCHES_AT_ONCE`] times in all; then restarts the integrator there.
-    fn settle(&mut self, mut count: u32, mut from_rest: bool) -> Result<End, SolveError> {
+    fn settle(&mut self, mut count: u32, mut from_rest: bool) -> Result<Stepped, SolveError> {
         loop {
-            let obs = self.flow.observe(self.mode, self.t, &self.x)?;
+            let (t, x) = (self.stepper.t, self.stepper.x);
+            let obs = self.flow.observe(self.mode, t, &x)?;
             let armed = if from_rest { switching::armed_from_rest(self.flow, self.mode, &obs) } else { None };
             if let Some(g) = switching::violated(self.flow, self.mode, &obs, armed, |_| true) {
                 count += 1;
                 if count > MAX_SWITCHES_AT_ONCE {
-                    return Err(SolveError::Chattering { t: self.t, count, mode: self.mode });
+                    return Err(SolveError::Chattering { t, count, mode: self.mode });
                 }
                 let (before, recorded) = (self.mode, self.rec.events.len());
-                let Some(rest) = self.apply(g, &obs, self.t, 0)? else { return Ok(End::Jumped) };
+                let Some(rest) = self.apply(g, &obs, t, 0)? else { return Ok(Stepped::Jumped) };
                 if self.mode != before {
                     from_rest = rest;
                     continue;
@@ -514,73 +492,41 @@ impl<'a, const S: usize> Sim<'a, S> {
                 // drift, slips on the same way): the state is settled.
                 self.rec.events.truncate(recorded);
             }
-            self.k1 = obs.ev.xdot;
+            self.stepper.restart(obs.ev.xdot);
             self.obs = obs;
             self.armed = armed;
-            self.rec.point(self.t, &self.x, self.mode, &obs.ev, self.t > 0.0);
-            return Ok(End::Reached);
+            self.rec.point(t, &x, self.mode, &obs.ev, t > 0.0);
+            return Ok(Stepped::On);
         }
     }
 
-    /// The jump side of the margin: from the jump, the blade held on the glass without friction
-    /// (friction needs a compressive N; the slip flow with f = −μ_d N and N < 0 blows up) until
-    /// N has passed its first minimum, or the span ends; the smallest N on the way (≤ 0, N).
-    /// None if that flow fails or does not get there in [`HELD_STEPS`] steps. MODEL.md, "The
-    /// jump margin".
-    fn held_min(&self) -> Option<f64> {
-        let mut p = self.flow.model.p.clone();
-        (p.mu_a, p.mu_e) = (0.0, 0.0);
-        let model = crate::model::Model::new(&p);
-        let flow = Flow::new(&model);
-        let mode = Mode { friction: Friction::Slip { dir: 1 }, contact: self.mode.contact };
-        let method = self.method;
-        let (mut t, mut x) = (self.t, self.x);
-        let obs = flow.observe(mode, t, &x).ok()?;
-        let (mut k1, mut n) = (obs.ev.xdot, normal(&obs));
-        let mut lowest = n.0.min(0.0);
-        let mut ctrl = Controller::new(method.error_order);
-        let mut h = self.h;
-        let mut rhs = |t: f64, x: &State| flow.eval(mode, t, x).map(|e| e.xdot);
-        for _ in 0..HELD_STEPS {
-            if t >= self.t_end {
-                return Some(lowest);
-            }
-            let h_try = h.min(self.h_max).min(self.t_end - t);
-            let st = method.step(&mut rhs, t, &x, &k1, h_try).ok()?;
-            let err = step_error_norm(&st, self.opts.rtol, &self.atol);
-            if err.is_nan() || err > 1.0 {
-                h = ctrl.reject(h_try, err);
-                continue;
-            }
-            let n1 = normal(&flow.observe_with(mode, st.t1(), &st.y1, &st.f1).ok()?);
-            lowest = lowest.min(detect::interior_min(h_try, n, n1)).min(n1.0);
-            if n1.1 >= 0.0 {
-                return Some(lowest);
-            }
-            (t, x, k1, n) = (st.t1(), st.y1, st.f1, n1);
-            h = ctrl.accept(h_try, err);
-        }
-        None
-    }
-
-    fn finish(mut self, outcome: Result<End, SolveError>) -> Run {
+    fn finish(mut self, outcome: Result<(), SolveError>) -> Run {
         let (stick_time, dip_min) = (self.rec.stick_time(), self.rec.dip_min());
         // After the counts: the held flow is not part of the run.
         let counts = self.flow.counts();
-        let held = if matches!(outcome, Ok(End::Jumped)) { self.held_min() } else { None };
+        let jumped = outcome.is_ok() && self.rec.summary.status == Status::Jumped;
+        let held = if jumped {
+            let (p, st) = (&self.flow.model.p, &self.stepper);
+            let at = (st.t, st.x, st.h);
+            margin::held_min(p, self.mode.contact, st.method, st.limits, at, self.t_end)
+        } else {
+            None
+        };
+        let t = self.t();
         let s = &mut self.rec.summary;
         match outcome {
-            Ok(End::Reached) => s.status = Status::NoJump,
-            Ok(End::Jumped) => s.status = Status::Jumped,
+            Ok(()) if jumped => {}
+            Ok(()) => s.status = Status::NoJump,
             Err(e) => {
                 s.status = Status::Failed;
                 s.error_kind = Some(e.kind());
                 s.error = Some(e.to_string());
             }
         }
-        s.t_reached = self.t;
-        s.stick_fraction = if self.t > 0.0 { stick_time / self.t } else { 0.0 };
+        s.t_reached = t;
+        s.stick_fraction = if t > 0.0 { stick_time / t } else { 0.0 };
         (s.rhs_evals, s.dual_evals) = counts;
+        (s.steps_accepted, s.steps_rejected) = (self.stepper.accepted, self.stepper.rejected);
         let margin = s.n_min.min(dip_min);
         s.jump_margin = match s.status {
             Status::NoJump => Some(margin).filter(|m| m.is_finite()),

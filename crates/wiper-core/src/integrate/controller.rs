@@ -3,8 +3,6 @@
 //! `dopri5.f` (Hairer, Nørsett & Wanner I, II.4; Hairer & Wanner II, IV.2). The integral term
 //! damps the step-size oscillations of stability-limited stretches, where most rejections occur.
 
-use super::State;
-
 /// Safety factor of the step-size update.
 pub const SAFETY: f64 = 0.9;
 /// Largest decrease of the step in one update.
@@ -15,7 +13,7 @@ pub const FAC_MAX: f64 = 5.0;
 pub const BETA: f64 = 0.04;
 
 /// Weighted RMS norm of the error estimate: `sqrt(mean((err_i / (atol_i + rtol max|y_i|))²))`.
-pub fn error_norm(err: &State, y0: &State, y1: &State, rtol: f64, atol: &State) -> f64 {
+pub fn error_norm<const N: usize>(err: &[f64; N], y0: &[f64; N], y1: &[f64; N], rtol: f64, atol: &[f64; N]) -> f64 {
     let s: f64 = (0..err.len())
         .map(|i| {
             let sc = atol[i] + rtol * y0[i].abs().max(y1[i].abs());
@@ -27,10 +25,10 @@ pub fn error_norm(err: &State, y0: &State, y1: &State, rtol: f64, atol: &State) 
 
 /// The error norm of a step: [`error_norm`] of its estimate, or Hairer's combined norm of
 /// DOP853 where the method has a second estimate.
-pub fn step_error_norm<const S: usize>(st: &super::rk::Step<4, S>, rtol: f64, atol: &State) -> f64 {
+pub fn step_error_norm<const N: usize, const S: usize>(st: &super::rk::Step<N, S>, rtol: f64, atol: &[f64; N]) -> f64 {
     match &st.err3 {
         Some(err3) => {
-            let scale: State = std::array::from_fn(|i| atol[i] + rtol * st.y0[i].abs().max(st.y1[i].abs()));
+            let scale: [f64; N] = std::array::from_fn(|i| atol[i] + rtol * st.y0[i].abs().max(st.y1[i].abs()));
             super::dop853::combined_error_norm(&st.err, err3, &scale)
         }
         None => error_norm(&st.err, &st.y0, &st.y1, rtol, atol),

@@ -5,8 +5,10 @@
 pub mod controller;
 pub mod dop853;
 pub mod dopri5;
+pub mod lazy;
 pub mod rk;
 pub mod slack;
+pub mod stepper;
 pub mod tsit5;
 pub mod vern6;
 

@@ -135,7 +135,23 @@ impl<const S: usize> Method<S> {
         k1: &[f64; N],
         h: f64,
     ) -> Result<Step<N, S>, E> {
-        let mut k = [[0.0; N]; S];
+        let mut st = Step::empty(self);
+        self.step_into(f, t, y, k1, h, &mut st)?;
+        Ok(st)
+    }
+
+    /// [`Method::step`] into `out` (no copy of the stages; on an error `out` holds a partial
+    /// step). The extra stages of the interpolant are left to [`Step::prepare_dense`].
+    pub fn step_into<const N: usize, E>(
+        &'static self,
+        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
+        t: f64,
+        y: &[f64; N],
+        k1: &[f64; N],
+        h: f64,
+        out: &mut Step<N, S>,
+    ) -> Result<(), E> {
+        let k = &mut out.k;
         k[0] = *k1;
         let last = if self.fsal { self.stages - 1 } else { self.stages };
         for s in 1..last {
@@ -145,12 +161,31 @@ impl<const S: usize> Method<S> {
         let y1: [f64; N] = std::array::from_fn(|i| y[i] + h * (0..last).map(|j| self.b[j] * k[j][i]).sum::<f64>());
         let f1 = f(t + h, &y1)?;
         k[self.f1_index()] = f1;
-        let err: [f64; N] =
-            std::array::from_fn(|i| h * (0..=self.f1_index()).map(|j| self.e[j] * k[j][i]).sum::<f64>());
-        let err3 =
+        out.err = std::array::from_fn(|i| h * (0..=self.f1_index()).map(|j| self.e[j] * k[j][i]).sum::<f64>());
+        out.err3 =
             self.e3.map(|e3| std::array::from_fn(|i| h * (0..=self.f1_index()).map(|j| e3[j] * k[j][i]).sum::<f64>()));
-        let extra_done = !self.has_extra_stages();
-        Ok(Step { t0: t, h, y0: *y, y1, f1, err, err3, k, method: self, extra_done })
+        (out.t0, out.h, out.y0, out.y1, out.f1) = (t, h, *y, y1, f1);
+        out.method = self;
+        out.extra_done = !self.has_extra_stages();
+        Ok(())
+    }
+}
+
+impl<const N: usize, const S: usize> Step<N, S> {
+    /// A step of `method` with nothing computed yet.
+    pub fn empty(method: &'static Method<S>) -> Self {
+        Step {
+            t0: 0.0,
+            h: 0.0,
+            y0: [0.0; N],
+            y1: [0.0; N],
+            f1: [0.0; N],
+            err: [0.0; N],
+            err3: None,
+            k: [[0.0; N]; S],
+            method,
+            extra_done: false,
+        }
     }
 }
 

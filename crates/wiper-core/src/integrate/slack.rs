@@ -6,9 +6,9 @@ use super::dopri5::DP5;
 
 /// Result of landing on a surface.
 #[derive(Clone, Copy, Debug)]
-pub struct Landing {
+pub struct Landing<const N: usize> {
     pub t: f64,
-    pub x: [f64; 4],
+    pub x: [f64; N],
     /// R at the landed point.
     pub r: f64,
     /// Number of slack steps taken.
@@ -17,28 +17,32 @@ pub struct Landing {
 
 /// Lands on R = 0 from `(t, x)`. `flow(t, x)` returns `(ẋ, R, Ṙ)` (Ṙ along the flow).
 /// Stops when |R| ≤ `tol` or when a step no longer reduces |R|; `None` if Ṙ vanishes or the
-/// first step fails, in which case the caller keeps its dense-output estimate.
-pub fn land<E>(
-    flow: &impl Fn(f64, &[f64; 4]) -> Result<([f64; 4], f64, f64), E>,
+/// first step fails, in which case the caller keeps its dense-output estimate. `M` is the size
+/// of the augmented state (t, x), N + 1.
+pub fn land<const N: usize, const M: usize, E>(
+    flow: &impl Fn(f64, &[f64; N]) -> Result<([f64; N], f64, f64), E>,
     t: f64,
-    x: &[f64; 4],
+    x: &[f64; N],
     tol: f64,
     max_iter: u32,
-) -> Result<Option<Landing>, E> {
+) -> Result<Option<Landing<N>>, E> {
+    const { assert!(M == N + 1, "the augmented state is (t, x)") };
     let (_, r0, _) = flow(t, x)?;
     let mut best = Landing { t, x: *x, r: r0, iterations: 0 };
+    let split = |z: &[f64; M]| -> (f64, [f64; N]) { (z[0], std::array::from_fn(|i| z[i + 1])) };
+    let join = |t: f64, x: &[f64; N]| -> [f64; M] { std::array::from_fn(|i| if i == 0 { t } else { x[i - 1] }) };
     // Augmented state z = (t, x) with s as independent variable, Eq. 55.
-    let mut rhs = |_s: f64, z: &[f64; 5]| -> Result<[f64; 5], E> {
-        let x = [z[1], z[2], z[3], z[4]];
-        let (xd, _, rd) = flow(z[0], &x)?;
+    let mut rhs = |_s: f64, z: &[f64; M]| -> Result<[f64; M], E> {
+        let (t, x) = split(z);
+        let (xd, _, rd) = flow(t, &x)?;
         let inv = 1.0 / rd;
-        Ok([inv, xd[0] * inv, xd[1] * inv, xd[2] * inv, xd[3] * inv])
+        Ok(std::array::from_fn(|i| if i == 0 { inv } else { xd[i - 1] * inv }))
     };
     for it in 1..=max_iter {
         if best.r.abs() <= tol {
             break;
         }
-        let z0 = [best.t, best.x[0], best.x[1], best.x[2], best.x[3]];
+        let z0 = join(best.t, &best.x);
         let k1 = rhs(best.r, &z0)?;
         if !k1.iter().all(|v| v.is_finite()) {
             return Ok(if it == 1 { None } else { Some(best) });
@@ -48,12 +52,12 @@ pub fn land<E>(
         if !z.iter().all(|v| v.is_finite()) {
             break;
         }
-        let xn = [z[1], z[2], z[3], z[4]];
-        let (_, rn, _) = flow(z[0], &xn)?;
+        let (tn, xn) = split(&z);
+        let (_, rn, _) = flow(tn, &xn)?;
         if rn.abs() >= best.r.abs() {
             break;
         }
-        best = Landing { t: z[0], x: xn, r: rn, iterations: it };
+        best = Landing { t: tn, x: xn, r: rn, iterations: it };
     }
     Ok(Some(best))
 }
@@ -69,7 +73,7 @@ mod tests {
         // Started near the root, as the solver does (from the dense-output estimate), the landing
         // is exact to round-off; from far away it is as accurate as one step of that size.
         for (t0, t_tol) in [(1.5706, 1e-15), (1.55, 1e-13), (1.3, 1e-6)] {
-            let l = land(&flow, t0, &[t0.cos(), -t0.sin(), 0.0, 0.0], 1e-16, 4).unwrap().unwrap();
+            let l = land::<4, 5, _>(&flow, t0, &[t0.cos(), -t0.sin(), 0.0, 0.0], 1e-16, 4).unwrap().unwrap();
             let dt = (l.t - std::f64::consts::FRAC_PI_2).abs();
             assert!(dt < t_tol, "from {t0}: t error {dt:e}");
             assert!(l.r.abs() < 1e-16, "from {t0}: R = {:e}", l.r);

@@ -1,0 +1,20 @@
+//! What the generic parts of the hybrid loop (detection and location of events) need of a smooth
+//! regime of the system with N continuous states: the blade on the glass (`flow::Flow`, the
+//! angles and their rates) or in free flight (`flight::FlightFlow`, with the head's axial
+//! position and rate besides).
+
+use crate::error::SolveError;
+use crate::events::Guard;
+use crate::mode::Mode;
+
+/// A smooth regime: its right-hand side and guards in each of its discrete modes.
+pub trait Regime<const N: usize> {
+    /// The right-hand side ẋ at (t, x) in `mode`.
+    fn rhs(&self, mode: Mode, t: f64, x: &[f64; N]) -> Result<[f64; N], SolveError>;
+    /// The value of one guard.
+    fn guard(&self, guard: Guard, mode: Mode, t: f64, x: &[f64; N]) -> Result<f64, SolveError>;
+    /// ẋ, and the value and exact time derivative of one guard (the slack-variable landing).
+    fn guard_rate(&self, guard: Guard, mode: Mode, t: f64, x: &[f64; N]) -> Result<([f64; N], f64, f64), SolveError>;
+    /// A natural magnitude of the guard, to state tolerances relative to it.
+    fn scale(&self, guard: Guard) -> f64;
+}
