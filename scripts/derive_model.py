@@ -258,6 +258,90 @@ check("moving glass: v3'' adds Vx to Eq. (57), and b41, b42 are those of A33, A3
       + sp.simplify(v3ddm.coeff(Tdd) - l1 * sp.cos(T + Q) / sp.cos(Q))
       + sp.simplify(v3ddm.coeff(Pdd) - l2 * sp.cos(P + Q) / sp.cos(Q)))
 
+# Beyond the paper: free flight (MODEL.md, "After the lift-off"). Off the glass the tip constraint
+# A15 is released: the head's position r along its (turning) axis from the holder, the spring's
+# length, is a third coordinate, with the same kinematics as above: holder at H = (C0 - L cos q, y),
+# axis e = (cos q, -sin q), head at H + r e. The free-body equations A1-A9 are the same, with N and
+# f kept (they vanish in flight) to show that with the gap held at zero they are the contact ones.
+r = sp.Function("r")(t)
+uf = C0 - L * sp.cos(q) + r * sp.cos(q)
+vf = y - r * sp.sin(q)
+u1f, v1f = uf + lg1 * sp.cos(th), vf + lg1 * sp.sin(th)
+u2f, v2f = uf + l1 * sp.cos(th) + lg2 * sp.cos(ph), vf + l1 * sp.sin(th) + lg2 * sp.sin(ph)
+gapf = C0 - (uf + l1 * sp.cos(th) + l2 * sp.cos(ph))
+check("free flight: the gap is (L - r) cos q - l1 cos(theta) - l2 cos(phi)", sp.expand(gapf - ((L - r) * sp.cos(q) - S_)))
+Fsf, Fdf = k0 * (r - l0), c0 * D(r, t)
+check("free flight: the spring's change A11 is r - l0 on the glass (r = L - S/cos q)",
+      sp.simplify((r - l0).subs(r, L - S_ / sp.cos(q)) - dlm))
+Fu2f, Fv2f = -N - m2 * D(u2f, t, 2), f - m2 * D(v2f, t, 2)
+Fu1f, Fv1f = Fu2f - m1 * D(u1f, t, 2), Fv2f - m1 * D(v1f, t, 2)
+A1f = m0 * D(uf, t, 2) - (Fu1f - (Fsf + Fdf) * sp.cos(q) + F0 * sp.sin(q))
+A2f = m0 * D(vf, t, 2) - (Fv1f + (Fsf + Fdf) * sp.sin(q) + F0 * sp.cos(q))
+headf = sp.expand(A1f * sp.cos(q) - A2f * sp.sin(q))
+check("free flight: the projection on the head's axis eliminates F0", sp.diff(headf, F0))
+A8f = (I1 * D(th, t, 2) - (-Fu1f * lg1 * sp.sin(th) + Fv1f * lg1 * sp.cos(th)
+                           - Fu2f * (l1 - lg1) * sp.sin(th) + Fv2f * (l1 - lg1) * sp.cos(th)
+                           + Mk1 - c1 * (D(th, t) + D(q, t)) + k2 * (ph - th) + c2 * (D(ph, t) - D(th, t))))
+A9f = (I2 * D(ph, t, 2) - (-Fu2f * lg2 * sp.sin(ph) + Fv2f * lg2 * sp.cos(ph)
+                           + N * (l2 - lg2) * sp.sin(ph) + f * (l2 - lg2) * sp.cos(ph)
+                           - k2 * (ph - th) - c2 * (D(ph, t) - D(th, t))))
+Rr, Rd, Rdd, Ydd = sp.symbols("r rd rdd ydd", real=True)
+subs_f = [(D(r, t, 2), Rdd), (D(r, t), Rd), (r, Rr)]
+
+
+def plain_f(e):
+    return sp.expand(plain_m(e.subs(subs_f)).subs(sp.cos(w * t), Ydd / (a * w**2)))
+
+
+# The compact form that flight.rs implements: M (theta'', phi'', r'') = R + G N + T f.
+Lf = l0 + l1 + l2 - hd
+st_, ct_, sp2, cp2, sq, cq = sp.sin(T), sp.cos(T), sp.sin(P), sp.cos(P), sp.sin(Q), sp.cos(Q)
+s_t, c_t, s_p, c_p = sp.sin(T + Q), sp.cos(T + Q), sp.sin(P + Q), sp.cos(P + Q)
+s_pt, c_pt = sp.sin(P - T), sp.cos(P - T)
+me = m1 * lg1 + m2 * l1
+Mm = sp.Matrix([[m1 * lg1**2 + m2 * l1**2 + I1, m2 * l1 * lg2 * c_pt, -me * s_t],
+                [m2 * l1 * lg2 * c_pt, m2 * lg2**2 + I2, -m2 * lg2 * s_p],
+                [-me * s_t, -m2 * lg2 * s_p, M]])
+kh = Lf * (Qdd * sq + Qd**2 * cq)
+pe, wq = 2 * Rd * Qd + Rr * Qdd, Rr * Qd**2
+a0_e = kh * cq - Ydd * sq - wq
+a0_n1 = -kh * st_ + Ydd * ct_ - pe * c_t + wq * s_t
+a0_n2 = -kh * sp2 + Ydd * cp2 - pe * c_p + wq * s_p
+m_theta = Mk1 - c1 * (Td + Qd) + k2 * (P - T) + c2 * (Pd - Td)
+m_phi = -k2 * (P - T) - c2 * (Pd - Td)
+Rvec = sp.Matrix([m_theta - me * a0_n1 + m2 * l1 * lg2 * Pd**2 * s_pt,
+                  m_phi - m2 * lg2 * a0_n2 - m2 * l1 * lg2 * Td**2 * s_pt,
+                  -k0 * (Rr - l0) - c0 * Rd - M * a0_e + me * Td**2 * c_t + m2 * lg2 * Pd**2 * c_p])
+Gvec = sp.Matrix([l1 * st_, l2 * sp2, -cq])
+Tvec = sp.Matrix([l1 * ct_, l2 * cp2, -sq])
+acc = sp.Matrix([Tdd, Pdd, Rdd])
+compact = Mm * acc - Rvec - Gvec * N - Tvec * f
+for label, derived, row in [("rotation of link 1 (A8)", A8f, 0), ("rotation of link 2 (A9)", A9f, 1),
+                            ("head along its axis (A1, A2)", headf, 2)]:
+    check(f"free flight: {label} is row {row} of M q'' = R + G N + T f (flight.rs)",
+          sp.expand_trig(plain_f(derived) - compact[row]))
+# G and T are the gap's and the tip's gradients: the generalized forces of N and f.
+gap_p = plain_f(gapf)
+v3f = plain_f(vf + l1 * sp.sin(th) + l2 * sp.sin(ph))
+check("free flight: G = d gap / d(theta, phi, r)",
+      sum((sp.diff(gap_p, v) - Gvec[i])**2 for i, v in enumerate((T, P, Rr))))
+check("free flight: T = d v3 / d(theta, phi, r)",
+      sum((sp.diff(v3f, v) - Tvec[i])**2 for i, v in enumerate((T, P, Rr))))
+# With the gap held at zero (r = L - S/cos q and its derivatives) they are the contact equations.
+r_c = L - S_ / sp.cos(q)
+for label, derived, contact in [("head", headf, headm), ("link 1", A8f, A8m), ("link 2", A9f, A9m)]:
+    check(f"free flight: the {label} equation with the gap held at zero is the contact one",
+          sp.expand_trig(plain_m(derived.subs(r, r_c).doit()) - plain_m(contact)))
+# Energy: with the holder at rest (y and q constant), no damping and no tip force, the rates times
+# the equations are the time derivative of T + V; so flight conserves energy.
+fixed = {Qd: 0, Qdd: 0, Ydd: 0, c0: 0, c1: 0, c2: 0, N: 0, f: 0, Mk1: -k11 * (T + Q)}
+Tk = sp.Rational(1, 2) * (sp.Matrix([Td, Pd, Rd]).T * Mm * sp.Matrix([Td, Pd, Rd]))[0]
+V = sp.Rational(1, 2) * k0 * (Rr - l0)**2 + sp.Rational(1, 2) * k11 * (T + Q)**2 + sp.Rational(1, 2) * k2 * (P - T)**2
+Edot = sum(sp.diff(Tk + V, v) * dv for v, dv in [(T, Td), (P, Pd), (Rr, Rd), (Td, Tdd), (Pd, Pdd), (Rd, Rdd)])
+power = Td * compact[0] + Pd * compact[1] + Rd * compact[2]
+check("free flight: with the holder at rest and no damping, rates x equations = d(T + V)/dt",
+      sp.expand_trig(sp.expand((Edot - power).subs(fixed))))
+
 if __name__ == "__main__":
     argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter).parse_args()
     print(f"\n{len(failures)} failed check(s)" + (": " + ", ".join(failures) if failures else ""))

@@ -8,6 +8,7 @@ pub mod detect;
 pub mod equilibrium;
 pub mod error;
 pub mod events;
+pub mod flight;
 pub mod flow;
 pub mod friction;
 pub mod integrate;
