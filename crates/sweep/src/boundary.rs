@@ -297,8 +297,8 @@ pub fn run_boundary(
             for x in search.pending() {
                 let mut p = line.base.clone();
                 p.set(b.axis, x).expect("checked axis");
-                let t_end = spec.span.t_end(&p);
-                let id = run_id(&p, &spec.solver, t_end);
+                let span = spec.span.of(&p);
+                let id = run_id(&p, &spec.solver, span);
                 let index = match layout.grid_index(line, x) {
                     Some(i) => i,
                     None => {
@@ -306,7 +306,7 @@ pub fn run_boundary(
                         EXTRA_INDEX + line.o as u64 * EXTRA_STRIDE + line.extra - 1
                     }
                 };
-                asks.push((li, PlannedRun { index, params: p, t_end, run_id: id }));
+                asks.push((li, PlannedRun { index, params: p, span, run_id: id }));
             }
         }
         if asks.is_empty() {
@@ -385,7 +385,7 @@ pub fn run_boundary(
     let lookup = |line: &Line, x: f64| -> Option<Seen> {
         let mut p = line.base.clone();
         p.set(b.axis, x).ok()?;
-        cache.get(&parse_id(&run_id(&p, &spec.solver, spec.span.t_end(&p)))?).copied()
+        cache.get(&parse_id(&run_id(&p, &spec.solver, spec.span.of(&p)))?).copied()
     };
     let mut rows: Vec<(usize, usize, Transition, Option<Seen>)> = Vec::new();
     for (li, line) in lines.iter().enumerate() {

@@ -5,7 +5,7 @@
 
 use std::sync::OnceLock;
 
-use wiper_core::{ErrorKind, PARAMS, ParamInfo, Params, SolverOptions, Status, Summary};
+use wiper_core::{AfterJump, ErrorKind, FlightSummary, PARAMS, ParamInfo, Params, SolverOptions, Status, Summary};
 
 /// One finished run.
 #[derive(Clone, Debug, PartialEq)]
@@ -16,6 +16,8 @@ pub struct RunRow {
     pub index: u64,
     pub params: Params,
     pub options: SolverOptions,
+    /// What the run did after a lift-off (part of its span).
+    pub after_jump: AfterJump,
     pub summary: Summary,
 }
 
@@ -27,6 +29,7 @@ impl RunRow {
             index: 0,
             params: Params::table1(),
             options: SolverOptions::default(),
+            after_jump: AfterJump::Stop,
             summary: Summary::new(0.0),
         }
     }
@@ -183,6 +186,16 @@ impl Cell for wiper_core::MethodName {
         wiper_core::MethodName::parse(v.str()?)
     }
 }
+impl Cell for AfterJump {
+    const KIND: Kind = Kind::Str;
+    const NULLABLE: bool = false;
+    fn to_value(&self) -> Value {
+        Value::Str(Some(self.as_str().into()))
+    }
+    fn from_value(v: &Value) -> Option<Self> {
+        AfterJump::parse(v.str()?)
+    }
+}
 impl Cell for Option<ErrorKind> {
     const KIND: Kind = Kind::Str;
     const NULLABLE: bool = true;
@@ -286,6 +299,46 @@ macro_rules! nan_field {
     };
 }
 
+/// A column of the flight metrics (null with `after_jump: stop`), from a value of the
+/// summary's [`FlightSummary`]: `$get` reads it (an `Option`), `$put` writes a non-null one.
+macro_rules! flight {
+    ($name:literal, $unit:literal, $doc:literal, $kind:expr, $get:expr, $put:expr) => {
+        Column {
+            name: $name,
+            unit: $unit,
+            doc: $doc,
+            kind: $kind,
+            nullable: true,
+            access: Access::Field {
+                get: |r| {
+                    let get: fn(&FlightSummary) -> Value = $get;
+                    r.summary.flight.as_ref().map_or(null_of($kind), get)
+                },
+                set: |r, v| {
+                    if is_null(v) {
+                        return Some(());
+                    }
+                    let put: fn(&mut FlightSummary, &Value) -> Option<()> = $put;
+                    put(r.summary.flight.get_or_insert_with(FlightSummary::default), v)
+                },
+            },
+        }
+    };
+}
+
+fn null_of(kind: Kind) -> Value {
+    match kind {
+        Kind::F64 => Value::F64(None),
+        Kind::I64 => Value::I64(None),
+        Kind::Bool => Value::Bool(None),
+        Kind::Str => Value::Str(None),
+    }
+}
+
+fn is_null(v: &Value) -> bool {
+    matches!(v, Value::F64(None) | Value::I64(None) | Value::Bool(None) | Value::Str(None))
+}
+
 fn build() -> Vec<Column> {
     let mut c = vec![
         field!("run_id", "", "stable hash of parameters, solver options, span and results version", run_id),
@@ -315,6 +368,12 @@ fn build() -> Vec<Column> {
         field!("rtol", "1", "relative tolerance of the integrator", options.rtol),
         field!("atol", "rad", "absolute tolerance on the angles", options.atol),
         field!("t_end", "s", "end of the simulated span", summary.t_end),
+        field!(
+            "after_jump",
+            "",
+            "what the run did after the first lift-off: stop (the paper's mode) or continue (flight, landing, chatter)",
+            after_jump
+        ),
         field!("status", "", "no_jump, jumped or failed", summary.status),
         Column {
             name: "jumped",
@@ -370,6 +429,78 @@ fn build() -> Vec<Column> {
         field!("stick_fraction", "1", "fraction of t_reached spent in stick", summary.stick_fraction),
         field!("max_stick_drift", "m", "largest |v3 - α| in stick (Baumgarte drift)", summary.max_stick_drift),
         field!("max_event_residual", "1", "largest |R|/scale at located events", summary.max_event_residual),
+        flight!(
+            "lift_offs",
+            "",
+            "times the tip left the glass (at N = 0, or at once after an impact); null with after_jump stop",
+            Kind::I64,
+            |f| Value::I64(Some(f.lift_offs as i64)),
+            |f, v| Some(f.lift_offs = u64::try_from(v.i64()?).ok()?)
+        ),
+        flight!(
+            "bounces",
+            "",
+            "impacts after which the tip left the glass at once (a rebound, or a free tip accelerating away)",
+            Kind::I64,
+            |f| Value::I64(Some(f.bounces as i64)),
+            |f, v| Some(f.bounces = u64::try_from(v.i64()?).ok()?)
+        ),
+        flight!(
+            "airborne_time",
+            "s",
+            "time spent off the glass",
+            Kind::F64,
+            |f| Value::F64(Some(f.airborne_time)),
+            |f, v| Some(f.airborne_time = v.f64()?)
+        ),
+        flight!(
+            "airborne_fraction",
+            "1",
+            "airborne_time / t_reached",
+            Kind::F64,
+            |f| Value::F64(Some(f.airborne_fraction)),
+            |f, v| Some(f.airborne_fraction = v.f64()?)
+        ),
+        flight!(
+            "max_gap",
+            "m",
+            "largest gap between tip and glass (0 without a flight)",
+            Kind::F64,
+            |f| Value::F64(Some(f.max_gap)),
+            |f, v| Some(f.max_gap = v.f64()?)
+        ),
+        flight!(
+            "max_landing_speed",
+            "m/s",
+            "largest normal speed of the tip at an impact (null without one)",
+            Kind::F64,
+            |f| Value::F64(f.max_landing_speed),
+            |f, v| Some(f.max_landing_speed = Some(v.f64()?))
+        ),
+        flight!(
+            "t_last_landing",
+            "s",
+            "when the tip last landed to stay on the glass (null if it never did)",
+            Kind::F64,
+            |f| Value::F64(f.t_last_landing),
+            |f, v| Some(f.t_last_landing = Some(v.f64()?))
+        ),
+        flight!(
+            "chatter_rate",
+            "1/s",
+            "lift-offs per second over the episodes in which they repeat (less than period/20 apart); null without one",
+            Kind::F64,
+            |f| Value::F64(f.chatter_rate),
+            |f, v| Some(f.chatter_rate = Some(v.f64()?))
+        ),
+        flight!(
+            "ends_in_contact",
+            "",
+            "whether the tip is on the glass at t_reached (null if the run failed)",
+            Kind::Bool,
+            |f| Value::Bool(f.ends_in_contact),
+            |f, v| Some(f.ends_in_contact = Some(v.bool()?))
+        ),
         field!("steps_accepted", "", "accepted integrator steps", summary.steps_accepted),
         field!("steps_rejected", "", "rejected integrator steps", summary.steps_rejected),
         field!("rhs_evals", "", "right-hand-side evaluations", summary.rhs_evals),
@@ -471,6 +602,28 @@ mod tests {
         r.summary.max_stick_drift = f64::INFINITY;
         r.summary.rhs_evals = 12345;
         r
+    }
+
+    #[test]
+    fn flight_columns_round_trip_and_are_null_when_stopped() {
+        let mut r = sample();
+        assert!(["lift_offs", "max_gap", "ends_in_contact"].iter().all(|c| to_json(&r)[c].is_null()));
+        r.after_jump = AfterJump::Continue;
+        r.summary.flight = Some(FlightSummary {
+            lift_offs: 3,
+            bounces: 1,
+            airborne_time: 0.01,
+            airborne_fraction: 0.004,
+            max_gap: 1e-4,
+            max_landing_speed: Some(0.15),
+            t_last_landing: None,
+            chatter_rate: Some(58.0),
+            ends_in_contact: Some(false),
+        });
+        let j = to_json(&r);
+        assert_eq!((j["lift_offs"].as_i64(), j["after_jump"].as_str()), (Some(3), Some("continue")));
+        assert!(j["t_last_landing"].is_null());
+        assert_eq!(from_json(&j).unwrap().summary.flight, r.summary.flight);
     }
 
     #[test]

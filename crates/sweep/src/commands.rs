@@ -6,7 +6,7 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
-use wiper_core::{PARAMS, Params, SolverOptions};
+use wiper_core::{AfterJump, PARAMS, Params, SolverOptions};
 
 use crate::columns::{RunRow, to_json};
 use crate::dataset::compact::{self, Report as CompactReport};
@@ -48,16 +48,21 @@ pub fn span(p: &Params, t_end: Option<f64>, cycles: Option<f64>) -> Result<f64, 
     })
 }
 
+/// What `sweep simulate` runs: parameter overrides, the span, the trace, the solver.
+pub struct SimulateArgs<'a> {
+    pub sets: &'a [String],
+    pub profile: Option<&'a str>,
+    pub t_end: Option<f64>,
+    pub cycles: Option<f64>,
+    pub after_jump: AfterJump,
+    pub trace: Option<&'a Path>,
+    pub dt: f64,
+    pub opts: SolverOptions,
+}
+
 /// `sweep simulate`: one run; the summary as pretty JSON, and the trace if asked.
-pub fn simulate(
-    sets: &[String],
-    profile: Option<&str>,
-    t_end: Option<f64>,
-    cycles: Option<f64>,
-    trace: Option<&Path>,
-    dt: f64,
-    opts: SolverOptions,
-) -> Result<String, SweepError> {
+pub fn simulate(a: SimulateArgs<'_>) -> Result<String, SweepError> {
+    let SimulateArgs { sets, profile, t_end, cycles, after_jump, trace, dt, opts } = a;
     let mut p = Params::table1();
     crate::overrides::apply(&mut p, sets)?;
     if let Some(text) = profile {
@@ -67,6 +72,9 @@ pub fn simulate(
         p.profile = crate::spec::parse_profile(&v, "--profile")?;
     }
     p.validate()?;
+    if p.restitution != 0.0 && after_jump == AfterJump::Stop {
+        return Err(SweepError::Usage("restitution acts only after a lift-off: add --after-jump continue".into()));
+    }
     if let Some(path) = trace {
         crate::trace::output_path(path)?;
     }
@@ -74,12 +82,14 @@ pub fn simulate(
     if !(dt > 0.0 && dt.is_finite()) {
         return Err(SweepError::Usage(format!("--dt must be a positive number, got {dt}")));
     }
-    let run = wiper_core::simulate(&p, &opts, t_end, trace.map(|_| dt))?;
+    let span = wiper_core::Span { t_end, after_jump };
+    let run = wiper_core::simulate(&p, &opts, span, trace.map(|_| dt))?;
     let row = RunRow {
-        run_id: crate::id::run_id(&p, &opts, t_end),
+        run_id: crate::id::run_id(&p, &opts, span),
         index: 0,
         params: p,
         options: opts,
+        after_jump,
         summary: run.summary.clone(),
     };
     let json = to_json(&row);
@@ -113,7 +123,7 @@ pub fn plan(spec_path: &Path, force: bool, jobs: Option<usize>, stop: &AtomicBoo
             "  run {:>5} {}  t_end = {:.4} s  id {}",
             r.index,
             describe(&r.params, &plan.dims),
-            r.t_end,
+            r.span.t_end,
             r.run_id
         );
     }

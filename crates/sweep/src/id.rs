@@ -1,7 +1,8 @@
 //! Stable run ids: a 64-bit FNV-1a hash of everything that determines a run's results, bit for
-//! bit: every parameter, the solver options, the span and [`wiper_core::RESULTS_VERSION`].
+//! bit: every parameter, the solver options, the span (with what happens after a jump) and
+//! [`wiper_core::RESULTS_VERSION`].
 
-use wiper_core::{PARAMS, Params, RESULTS_VERSION, SolverOptions};
+use wiper_core::{AfterJump, PARAMS, Params, RESULTS_VERSION, SolverOptions, Span};
 
 /// FNV-1a 64-bit hash, stable across platforms and versions.
 pub fn fnv1a(bytes: &[u8]) -> u64 {
@@ -13,10 +14,13 @@ fn bits(v: f64) -> u64 {
     if v == 0.0 { 0 } else { v.to_bits() }
 }
 
-/// The stable id of a run, as 16 hex digits.
-pub fn run_id(p: &Params, o: &SolverOptions, t_end: f64) -> String {
+/// The stable id of a run, as 16 hex digits. `restitution` acts only after a lift-off: in the
+/// paper's mode (`AfterJump::Stop`) it is no input of the run, and the id is the one without it.
+pub fn run_id(p: &Params, o: &SolverOptions, span: Span) -> String {
+    let continued = span.after_jump == AfterJump::Continue;
+    let t_end = span.t_end;
     let mut s = format!("results={RESULTS_VERSION};");
-    for info in PARAMS {
+    for info in PARAMS.iter().filter(|i| continued || i.name != "restitution") {
         s.push_str(&format!("{}={:016x};", info.name, bits(info.get(p))));
     }
     // The attack-angle table, when there is one (ids without one are unchanged by it).
@@ -33,6 +37,9 @@ pub fn run_id(p: &Params, o: &SolverOptions, t_end: f64) -> String {
         o.max_events,
         bits(t_end)
     ));
+    if continued {
+        s.push_str(";after_jump=continue");
+    }
     format!("{:016x}", fnv1a(s.as_bytes()))
 }
 
@@ -51,21 +58,28 @@ mod tests {
         let mut b = a.clone();
         a.theta0_deg = 0.0;
         b.theta0_deg = -0.0;
-        assert_eq!(run_id(&a, &o, 2.5), run_id(&b, &o, 2.5));
+        assert_eq!(run_id(&a, &o, 2.5.into()), run_id(&b, &o, 2.5.into()));
         b.theta0_deg = 1e-300;
-        assert_ne!(run_id(&a, &o, 2.5), run_id(&b, &o, 2.5));
-        assert_ne!(run_id(&a, &o, 2.5), run_id(&a, &o, 2.5000000000000004));
+        assert_ne!(run_id(&a, &o, 2.5.into()), run_id(&b, &o, 2.5.into()));
+        assert_ne!(run_id(&a, &o, 2.5.into()), run_id(&a, &o, 2.5000000000000004.into()));
         let mut shaped = a.clone();
         shaped.profile = wiper_core::Profile::new(&[(0.0, 0.0), (0.5, 1.0), (1.0, 0.0)]).unwrap();
         let mut other_shape = a.clone();
         other_shape.profile = wiper_core::Profile::new(&[(0.0, 0.0), (0.5, 1.0 + 1e-15), (1.0, 0.0)]).unwrap();
-        assert_ne!(run_id(&a, &o, 2.5), run_id(&shaped, &o, 2.5));
-        assert_ne!(run_id(&shaped, &o, 2.5), run_id(&other_shape, &o, 2.5));
+        assert_ne!(run_id(&a, &o, 2.5.into()), run_id(&shaped, &o, 2.5.into()));
+        assert_ne!(run_id(&shaped, &o, 2.5.into()), run_id(&other_shape, &o, 2.5.into()));
         let tight = SolverOptions { rtol: o.rtol * 0.1, ..o.clone() };
-        assert_ne!(run_id(&a, &o, 2.5), run_id(&a, &tight, 2.5));
+        assert_ne!(run_id(&a, &o, 2.5.into()), run_id(&a, &tight, 2.5.into()));
         for m in wiper_core::MethodName::ALL.into_iter().filter(|&m| m != o.method) {
             let other = SolverOptions { method: m, ..o.clone() };
-            assert_ne!(run_id(&a, &o, 2.5), run_id(&a, &other, 2.5), "{m:?}");
+            assert_ne!(run_id(&a, &o, 2.5.into()), run_id(&a, &other, 2.5.into()), "{m:?}");
         }
+        // After a jump: continuing is another run, and only then does restitution count.
+        let go_on = Span { t_end: 2.5, after_jump: AfterJump::Continue };
+        let mut bouncy = a.clone();
+        bouncy.restitution = 0.5;
+        assert_ne!(run_id(&a, &o, 2.5.into()), run_id(&a, &o, go_on));
+        assert_eq!(run_id(&a, &o, 2.5.into()), run_id(&bouncy, &o, 2.5.into()));
+        assert_ne!(run_id(&a, &o, go_on), run_id(&bouncy, &o, go_on));
     }
 }

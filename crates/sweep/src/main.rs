@@ -39,6 +39,10 @@ enum Cmd {
         /// Span in holder round trips.
         #[arg(long)]
         cycles: Option<f64>,
+        /// What happens when the blade lifts off: stop (the paper's mode) or continue (free
+        /// flight, landing and chatter, with the parameter `restitution`).
+        #[arg(long, default_value = "stop", value_parser = parse_after_jump)]
+        after_jump: wiper_core::AfterJump,
         /// Write the trace (every --dt and every event) to this Parquet file.
         #[arg(long, value_name = "FILE.parquet")]
         trace: Option<PathBuf>,
@@ -112,6 +116,10 @@ enum Cmd {
         #[arg(long, default_value_t = 200_000)]
         max_rows: usize,
     },
+}
+
+fn parse_after_jump(s: &str) -> Result<wiper_core::AfterJump, String> {
+    wiper_core::AfterJump::parse(s).ok_or_else(|| "not a choice; one of stop, continue".to_string())
 }
 
 fn parse_method(s: &str) -> Result<wiper_core::MethodName, String> {
@@ -188,9 +196,18 @@ fn run(cli: Cli) -> Result<ExitCode, SweepError> {
     let done = |interrupted: bool| if interrupted { ExitCode::from(1) } else { ExitCode::SUCCESS };
     match cli.cmd {
         Cmd::Params => print_out(&commands::params()),
-        Cmd::Simulate { set, profile, t_end, cycles, trace, dt, rtol, atol, method } => {
+        Cmd::Simulate { set, profile, t_end, cycles, after_jump, trace, dt, rtol, atol, method } => {
             let opts = SolverOptions { method, rtol, atol, ..SolverOptions::default() };
-            print_out(&commands::simulate(&set, profile.as_deref(), t_end, cycles, trace.as_deref(), dt, opts)?)
+            print_out(&commands::simulate(commands::SimulateArgs {
+                sets: &set,
+                profile: profile.as_deref(),
+                t_end,
+                cycles,
+                after_jump,
+                trace: trace.as_deref(),
+                dt,
+                opts,
+            })?)
         }
         Cmd::Plan { spec, force, jobs } => {
             stop_on_signal(stop.clone())?;

@@ -37,7 +37,8 @@ impl Dim {
 pub struct PlannedRun {
     pub index: u64,
     pub params: Params,
-    pub t_end: f64,
+    /// Its span: end time and what happens after a lift-off.
+    pub span: wiper_core::Span,
     pub run_id: String,
 }
 
@@ -141,9 +142,9 @@ impl Plan {
     /// Run `i` of the plan.
     pub fn run(&self, i: usize) -> PlannedRun {
         let p = point(&self.spec.base, &self.dims, i);
-        let t_end = self.spec.span.t_end(&p);
-        let run_id = run_id(&p, &self.spec.solver, t_end);
-        PlannedRun { index: i as u64, params: p, t_end, run_id }
+        let span = self.spec.span.of(&p);
+        let run_id = run_id(&p, &self.spec.solver, span);
+        PlannedRun { index: i as u64, params: p, span, run_id }
     }
 
     /// The run indices of shard `k` of `n` (0-based): every n-th run starting at k, so that

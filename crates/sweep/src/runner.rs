@@ -15,20 +15,27 @@ use crate::writer::{Halt, Skip};
 
 /// Runs one planned simulation; never panics.
 pub fn execute(run: &PlannedRun, opts: &SolverOptions) -> RunRow {
-    let outcome = catch_unwind(AssertUnwindSafe(|| simulate(&run.params, opts, run.t_end, None)));
+    let outcome = catch_unwind(AssertUnwindSafe(|| simulate(&run.params, opts, run.span, None)));
     let summary = match outcome {
         Ok(Ok(r)) => r.summary,
-        Ok(Err(e)) => Summary::failed(run.t_end, ErrorKind::InvalidInput, e.to_string()),
+        Ok(Err(e)) => Summary::failed(run.span.t_end, ErrorKind::InvalidInput, e.to_string()),
         Err(panic) => {
             let msg = panic
                 .downcast_ref::<&str>()
                 .map(|s| s.to_string())
                 .or_else(|| panic.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown panic".into());
-            Summary::failed(run.t_end, ErrorKind::Panic, format!("solver panicked: {msg}"))
+            Summary::failed(run.span.t_end, ErrorKind::Panic, format!("solver panicked: {msg}"))
         }
     };
-    RunRow { run_id: run.run_id.clone(), index: run.index, params: run.params.clone(), options: opts.clone(), summary }
+    RunRow {
+        run_id: run.run_id.clone(),
+        index: run.index,
+        params: run.params.clone(),
+        options: opts.clone(),
+        after_jump: run.span.after_jump,
+        summary,
+    }
 }
 
 /// What happened to one run of [`run_many`].

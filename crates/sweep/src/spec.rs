@@ -3,7 +3,7 @@
 //! names its JSON path (`axes.h_d.linspace.num must be ≥ 1`).
 
 use serde_json::{Map, Value};
-use wiper_core::{Params, SolverOptions, closest_name, param_info};
+use wiper_core::{AfterJump, Params, SolverOptions, closest_name, param_info};
 
 use crate::error::SweepError;
 
@@ -65,30 +65,70 @@ pub struct Axis {
     pub values: AxisValues,
 }
 
-/// Time span of each run.
+/// How long each run is.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
-pub enum Span {
+pub enum Length {
     /// Round trips of the holder, 2π/ω each (ω may be swept).
     Cycles(f64),
     Seconds(f64),
 }
 
+/// The span of each run: its length, and what happens after a lift-off (`after_jump`:
+/// `stop`, the paper's mode and the default, or `continue`). Stored in a dataset's study as
+/// `{"cycles": 1}` or `{"seconds": 2.5, "after_jump": "continue"}`.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Span {
+    #[serde(flatten)]
+    pub length: Length,
+    #[serde(default, skip_serializing_if = "is_stop", with = "after_jump_text")]
+    pub after_jump: AfterJump,
+}
+
+fn is_stop(a: &AfterJump) -> bool {
+    *a == AfterJump::Stop
+}
+
+/// `after_jump` as its name in JSON.
+mod after_jump_text {
+    use wiper_core::AfterJump;
+    pub fn serialize<S: serde::Serializer>(a: &AfterJump, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(a.as_str())
+    }
+    pub fn deserialize<'de, D: serde::Deserializer<'de>>(d: D) -> Result<AfterJump, D::Error> {
+        let s = <String as serde::Deserialize>::deserialize(d)?;
+        AfterJump::parse(&s)
+            .ok_or_else(|| serde::de::Error::custom(format!("after_jump `{s}` is not stop or continue")))
+    }
+}
+
 impl std::fmt::Display for Span {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match *self {
-            Span::Cycles(c) => write!(f, "{c} round trip{}", if c == 1.0 { "" } else { "s" }),
-            Span::Seconds(s) => write!(f, "{s} s"),
+        match self.length {
+            Length::Cycles(c) => write!(f, "{c} round trip{}", if c == 1.0 { "" } else { "s" })?,
+            Length::Seconds(s) => write!(f, "{s} s")?,
         }
+        if self.after_jump == AfterJump::Continue {
+            write!(f, ", continued after a jump")?;
+        }
+        Ok(())
     }
 }
 
 impl Span {
+    /// One round trip in the paper's mode.
+    pub const DEFAULT: Span = Span { length: Length::Cycles(1.0), after_jump: AfterJump::Stop };
+
     pub fn t_end(&self, p: &Params) -> f64 {
-        match *self {
-            Span::Cycles(c) => c * p.period(),
-            Span::Seconds(s) => s,
+        match self.length {
+            Length::Cycles(c) => c * p.period(),
+            Length::Seconds(s) => s,
         }
+    }
+
+    /// The run's span for the solver, with the parameters `p`.
+    pub fn of(&self, p: &Params) -> wiper_core::Span {
+        wiper_core::Span { t_end: self.t_end(p), after_jump: self.after_jump }
     }
 }
 
@@ -338,24 +378,45 @@ fn parse_solver(v: &Value, path: &str) -> R<SolverOptions> {
 
 fn parse_span(v: &Value, path: &str) -> R<Span> {
     let m = object(v, path)?;
-    check_keys(m, path, &["cycles", "seconds"])?;
-    match (m.get("cycles"), m.get("seconds")) {
+    check_keys(m, path, &["cycles", "seconds", "after_jump"])?;
+    let length = match (m.get("cycles"), m.get("seconds")) {
         (Some(c), None) => {
             let c = num(c, &format!("{path}.cycles"))?;
             if c <= 0.0 {
                 return err(&format!("{path}.cycles"), format!("must be > 0, got {c}"));
             }
-            Ok(Span::Cycles(c))
+            Length::Cycles(c)
         }
         (None, Some(s)) => {
             let s = num(s, &format!("{path}.seconds"))?;
             if s <= 0.0 {
                 return err(&format!("{path}.seconds"), format!("must be > 0, got {s}"));
             }
-            Ok(Span::Seconds(s))
+            Length::Seconds(s)
         }
-        _ => err(path, "must have exactly one of `cycles`, `seconds`"),
+        _ => return err(path, "must have exactly one of `cycles`, `seconds`"),
+    };
+    let after_jump = match m.get("after_jump") {
+        None => AfterJump::Stop,
+        Some(a) => a.as_str().and_then(AfterJump::parse).ok_or_else(|| {
+            SweepError::spec(format!("{path}.after_jump"), format!("must be \"stop\" or \"continue\", got {a}"))
+        })?,
+    };
+    Ok(Span { length, after_jump })
+}
+
+/// `restitution` acts only after a lift-off, so a spec that sets or sweeps it must continue
+/// after the jump (in the paper's mode it would only split identical runs).
+fn check_restitution(base: &Params, axes: &[Axis], span: &Span) -> R<()> {
+    if span.after_jump == AfterJump::Continue {
+        return Ok(());
     }
+    let swept = axes.iter().any(|a| a.name == "restitution");
+    if swept || base.restitution != 0.0 {
+        let path = if swept { "axes.restitution" } else { "base.restitution" };
+        return err(path, "acts only after a lift-off: set span.after_jump to \"continue\"");
+    }
+    Ok(())
 }
 
 fn parse_boundary(v: &Value, path: &str, axes: &[Axis], zip: &[Vec<&'static str>]) -> R<BoundarySpec> {
@@ -549,9 +610,10 @@ impl Spec {
             }
         }
         let span = match m.get("span") {
-            None => Span::Cycles(1.0),
+            None => Span::DEFAULT,
             Some(s) => parse_span(s, "span")?,
         };
+        check_restitution(&base, &axes, &span)?;
         let solver = match m.get("solver") {
             None => SolverOptions::default(),
             Some(s) => parse_solver(s, "solver")?,

@@ -23,12 +23,19 @@ const NUMERIC: &[(&str, &str, Extract)] = &[
     ("v3", "m", |p| p.v3),
     ("v3_dot", "m/s", |p| p.v3d),
     ("v3_ddot", "m/s^2", |p| p.v3dd),
+    ("gap", "m", |p| p.gap),
+    ("head_r", "m", |p| p.head_r),
+    ("head_r_dot", "m/s", |p| p.head_r_dot),
 ];
 
 /// Column names and units of the trace, for the README.
 pub fn trace_columns() -> Vec<(&'static str, &'static str)> {
     let mut v: Vec<_> = NUMERIC.iter().map(|(n, u, _)| (*n, *u)).collect();
-    v.extend([("friction", "slip+ | slip- | stick"), ("contact", "free | contact+ | contact-"), ("event", "bool")]);
+    v.extend([
+        ("state", "stick | slip+ | slip- | flight"),
+        ("contact", "free | contact+ | contact-"),
+        ("event", "bool"),
+    ]);
     v
 }
 
@@ -38,8 +45,8 @@ pub fn write_trace(run: &Run, path: &Path, meta_json: String) -> Result<(), Swee
     let mut fields: Vec<Field> = NUMERIC.iter().map(|(n, _, _)| Field::new(*n, DataType::Float64, false)).collect();
     let mut arrays: Vec<ArrayRef> =
         NUMERIC.iter().map(|(_, _, f)| Arc::new(pts.iter().map(f).collect::<Float64Array>()) as ArrayRef).collect();
-    fields.push(Field::new("friction", DataType::Utf8, false));
-    arrays.push(Arc::new(pts.iter().map(|p| Some(p.mode.friction.as_str())).collect::<StringArray>()));
+    fields.push(Field::new("state", DataType::Utf8, false));
+    arrays.push(Arc::new(pts.iter().map(|p| Some(p.mode.tip.as_str())).collect::<StringArray>()));
     fields.push(Field::new("contact", DataType::Utf8, false));
     arrays.push(Arc::new(pts.iter().map(|p| Some(p.mode.contact.as_str())).collect::<StringArray>()));
     fields.push(Field::new("event", DataType::Boolean, false));

@@ -67,7 +67,7 @@ fn base_overrides_and_spans() {
     let p = plan(json!({"base": {"h_d": 0.004, "omega": 3.0}, "span": {"cycles": 2}}));
     assert_eq!(p.len, 1);
     assert_eq!(p.run(0).params.h_d, 0.004);
-    assert!((p.run(0).t_end - 2.0 * 2.0 * std::f64::consts::PI / 3.0).abs() < 1e-12);
+    assert!((p.run(0).span.t_end - 2.0 * 2.0 * std::f64::consts::PI / 3.0).abs() < 1e-12);
 }
 
 #[test]

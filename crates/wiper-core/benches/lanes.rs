@@ -12,7 +12,7 @@ use std::ops::{Add, Div, Mul, Neg, Sub};
 
 use wiper_core::model::Model;
 use wiper_core::real::Real;
-use wiper_core::{Contact, Friction, Mode, Params};
+use wiper_core::{Contact, Mode, Params, Tip};
 
 /// Four lanes of f64.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -74,8 +74,8 @@ fn main() {
 #[divan::bench(args = ["slip", "stick"])]
 fn scalar_x4(b: divan::Bencher, state: &str) {
     let m = Model::new(&Params::table1());
-    let friction = if state == "slip" { Friction::Slip { dir: 1 } } else { Friction::Stick { alpha: 0.0 } };
-    let mode = Mode { friction, contact: Contact::Free };
+    let tip = if state == "slip" { Tip::Slip { dir: 1 } } else { Tip::Stick { alpha: 0.0 } };
+    let mode = Mode { tip, contact: Contact::Free };
     let (xs, ts) = states();
     b.bench(|| {
         let mut acc = 0.0;
@@ -89,8 +89,8 @@ fn scalar_x4(b: divan::Bencher, state: &str) {
 #[divan::bench(args = ["slip", "stick"])]
 fn lanes_x4(b: divan::Bencher, state: &str) {
     let m = Model::new(&Params::table1());
-    let friction = if state == "slip" { Friction::Slip { dir: 1 } } else { Friction::Stick { alpha: 0.0 } };
-    let mode = Mode { friction, contact: Contact::Free };
+    let tip = if state == "slip" { Tip::Slip { dir: 1 } } else { Tip::Stick { alpha: 0.0 } };
+    let mode = Mode { tip, contact: Contact::Free };
     let (xs, ts) = states();
     let x: [X4; 4] = std::array::from_fn(|i| X4([xs[0][i], xs[1][i], xs[2][i], xs[3][i]]));
     let t = X4(ts);
@@ -100,8 +100,8 @@ fn lanes_x4(b: divan::Bencher, state: &str) {
 #[divan::bench]
 fn scalar_x4_mixed(b: divan::Bencher) {
     let m = Model::new(&Params::table1());
-    let (stick, slip) = (Friction::Stick { alpha: 0.0 }, Friction::Slip { dir: 1 });
-    let modes = [stick, slip, stick, slip].map(|friction| Mode { friction, contact: Contact::Free });
+    let (stick, slip) = (Tip::Stick { alpha: 0.0 }, Tip::Slip { dir: 1 });
+    let modes = [stick, slip, stick, slip].map(|tip| Mode { tip, contact: Contact::Free });
     let (xs, ts) = states();
     b.bench(|| {
         let mut acc = 0.0;
@@ -115,8 +115,8 @@ fn scalar_x4_mixed(b: divan::Bencher) {
 #[divan::bench]
 fn lanes_x4_mixed(b: divan::Bencher) {
     let m = Model::new(&Params::table1());
-    let stick = Mode { friction: Friction::Stick { alpha: 0.0 }, contact: Contact::Free };
-    let slip = Mode { friction: Friction::Slip { dir: 1 }, contact: Contact::Free };
+    let stick = Mode { tip: Tip::Stick { alpha: 0.0 }, contact: Contact::Free };
+    let slip = Mode { tip: Tip::Slip { dir: 1 }, contact: Contact::Free };
     let in_stick = [true, false, true, false];
     let (xs, ts) = states();
     let x: [X4; 4] = std::array::from_fn(|i| X4([xs[0][i], xs[1][i], xs[2][i], xs[3][i]]));

@@ -293,9 +293,9 @@ pub fn crossings(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mode::{Contact, Friction};
+    use crate::mode::{Contact, Tip};
 
-    const MODE: Mode = Mode { friction: Friction::Slip { dir: 1 }, contact: Contact::Free };
+    const MODE: Mode = Mode { tip: Tip::Slip { dir: 1 }, contact: Contact::Free };
 
     #[test]
     fn the_cubic_bounds_hold_and_the_clearly_below_shortcut_is_often_taken() {

@@ -38,6 +38,10 @@ pub enum SolveError {
         "no consistent friction state at t = {t} s: stick needs |f| = {f_needed:e} N > μ_max N = {f_max:e} N, and slip in either direction decelerates to rest"
     )]
     InconsistentFriction { t: f64, f_needed: f64, f_max: f64 },
+    #[error(
+        "no consistent contact state at the {at} at t = {t} s: with friction, N changes the gap's acceleration by D = {d:e} per newton (not > 0), so contact and free flight are not exclusive (Painlevé)"
+    )]
+    InconsistentContact { t: f64, at: &'static str, d: f64 },
     #[error("no static equilibrium of the stuck blade at t = 0: {reason}")]
     InitialState { reason: String },
     #[error("the event {guard:?} at t = {t} s could not be located: |R|/scale = {residual:e} after the landing")]
@@ -57,6 +61,7 @@ impl SolveError {
             SolveError::TooManyEvents { .. } => ErrorKind::TooManyEvents,
             SolveError::Chattering { .. } => ErrorKind::Chattering,
             SolveError::InconsistentFriction { .. } => ErrorKind::InconsistentFriction,
+            SolveError::InconsistentContact { .. } => ErrorKind::InconsistentContact,
             SolveError::InitialState { .. } => ErrorKind::InitialState,
             SolveError::EventNotLocated { .. } => ErrorKind::EventNotLocated,
             SolveError::Zeno { .. } => ErrorKind::Zeno,
@@ -68,6 +73,8 @@ impl SolveError {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum ErrorKind {
     InconsistentFriction,
+    /// At a lift-off or a landing neither contact nor flight, or both, are consistent.
+    InconsistentContact,
     Chattering,
     StepSizeTooSmall,
     Singular,
@@ -85,8 +92,9 @@ pub enum ErrorKind {
 
 impl ErrorKind {
     /// Every kind, in the order the README lists them.
-    pub const ALL: [ErrorKind; 12] = [
+    pub const ALL: [ErrorKind; 13] = [
         ErrorKind::InconsistentFriction,
+        ErrorKind::InconsistentContact,
         ErrorKind::Chattering,
         ErrorKind::StepSizeTooSmall,
         ErrorKind::Singular,
@@ -103,6 +111,7 @@ impl ErrorKind {
     pub fn as_str(self) -> &'static str {
         match self {
             ErrorKind::InconsistentFriction => "inconsistent_friction",
+            ErrorKind::InconsistentContact => "inconsistent_contact",
             ErrorKind::Chattering => "chattering",
             ErrorKind::StepSizeTooSmall => "step_size_too_small",
             ErrorKind::Singular => "singular",

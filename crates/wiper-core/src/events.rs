@@ -1,9 +1,10 @@
 //! Event functions ("guards") of each discrete state, each defined once here. A guard is
 //! negative while its state is valid and crosses zero upwards at the transition: slip→stick
 //! (v̇3 = 0, Eq. 56), stick→slip (|f| = μ_max N, Eq. 58), shoulder contact on/off
-//! (θ+θ0 = ±θ_c, Eq. 60 corrected to agree with Eq. 1), and the jump (N = 0).
+//! (θ+θ0 = ±θ_c, Eq. 60 corrected to agree with Eq. 1), the jump (N = 0), and in flight the
+//! landing (the gap between tip and glass closes).
 
-use crate::mode::{Contact, Friction, Mode};
+use crate::mode::{Contact, Mode, Tip};
 use crate::model::Model;
 use crate::real::Real;
 
@@ -24,12 +25,33 @@ pub enum Guard {
     ContactOffPlus = 5,
     /// In negative contact: (θ+θ0) + θ_c.
     ContactOffMinus = 6,
-    /// Always: −N, zero when the normal force vanishes and the blade jumps.
+    /// On the glass: −N, zero when the normal force vanishes and the blade jumps.
     Jump = 7,
+    /// In flight: −gap, zero when the tip lands on the glass.
+    Landing = 8,
 }
 
 /// Number of guards.
-pub const GUARDS: usize = 8;
+pub const GUARDS: usize = 9;
+
+/// The guards of one state, in a fixed order (at most five: the jump or the landing, the
+/// friction state's, the shoulder's).
+#[derive(Clone, Copy, Debug)]
+pub struct ActiveGuards {
+    list: [Guard; 5],
+    len: usize,
+}
+
+impl ActiveGuards {
+    fn push(&mut self, g: Guard) {
+        self.list[self.len] = g;
+        self.len += 1;
+    }
+    /// The guards.
+    pub fn as_slice(&self) -> &[Guard] {
+        &self.list[..self.len]
+    }
+}
 
 /// What the guards are functions of: θ, the tip velocity v̇3 (Eq. 7), and, for the force
 /// guards, N and f from the solve of the current state.
@@ -41,6 +63,8 @@ pub struct Inputs<T> {
     pub v3d: T,
     /// (N, f), when the solve was done.
     pub forces: Option<(T, T)>,
+    /// The gap between tip and glass (m): zero on the glass.
+    pub gap: T,
 }
 
 impl Guard {
@@ -53,6 +77,7 @@ impl Guard {
         Guard::ContactOffPlus,
         Guard::ContactOffMinus,
         Guard::Jump,
+        Guard::Landing,
     ];
 
     /// The guard's index in [`Guard::ALL`].
@@ -60,30 +85,28 @@ impl Guard {
         self as usize
     }
 
-    /// The guards that can end the given state.
-    pub fn active(mode: Mode) -> ([Guard; 5], usize) {
-        let mut g = [Guard::Jump; 5];
-        let mut n = 1;
-        let mut push = |x| {
-            g[n] = x;
-            n += 1;
-        };
-        match mode.friction {
-            Friction::Slip { .. } => push(Guard::SlipToStick),
-            Friction::Stick { .. } => {
-                push(Guard::StickToSlipNeg);
-                push(Guard::StickToSlipPos);
+    /// The guards that can end the given state (the jump or the landing first).
+    pub fn active(mode: Mode) -> ActiveGuards {
+        let first = if mode.tip.is_flight() { Guard::Landing } else { Guard::Jump };
+        let mut set = ActiveGuards { list: [first; 5], len: 1 };
+        match mode.tip {
+            Tip::Slip { .. } => set.push(Guard::SlipToStick),
+            Tip::Stick { .. } => {
+                set.push(Guard::StickToSlipNeg);
+                set.push(Guard::StickToSlipPos);
             }
+            // Off the glass N is no guard: the landing takes its place.
+            Tip::Flight => {}
         }
         match mode.contact {
             Contact::Free => {
-                push(Guard::ContactOnPlus);
-                push(Guard::ContactOnMinus);
+                set.push(Guard::ContactOnPlus);
+                set.push(Guard::ContactOnMinus);
             }
-            Contact::Plus => push(Guard::ContactOffPlus),
-            Contact::Minus => push(Guard::ContactOffMinus),
+            Contact::Plus => set.push(Guard::ContactOffPlus),
+            Contact::Minus => set.push(Guard::ContactOffMinus),
         }
-        (g, n)
+        set
     }
 
     /// Whether the guard needs N and f (a solve of the state's linear system).
@@ -100,9 +123,9 @@ impl Guard {
         let mu = T::c(model.mu_max);
         let forces = |g: fn(T, T, T) -> T| i.forces.map_or(T::c(-1.0), |(n, f)| g(n, f, mu));
         match self {
-            Guard::SlipToStick => match mode.friction {
-                Friction::Slip { dir } => -(T::c(f64::from(dir)) * i.v3d),
-                Friction::Stick { .. } => T::c(-1.0),
+            Guard::SlipToStick => match mode.tip {
+                Tip::Slip { dir } => -(T::c(f64::from(dir)) * i.v3d),
+                Tip::Stick { .. } | Tip::Flight => T::c(-1.0),
             },
             Guard::StickToSlipNeg => forces(|n, f, mu| f - mu * n),
             Guard::StickToSlipPos => forces(|n, f, mu| -f - mu * n),
@@ -111,6 +134,7 @@ impl Guard {
             Guard::ContactOffPlus => tc - rel,
             Guard::ContactOffMinus => rel + tc,
             Guard::Jump => forces(|n, _, _| -n),
+            Guard::Landing => -i.gap,
         }
     }
 
@@ -120,6 +144,7 @@ impl Guard {
         match self {
             Guard::SlipToStick => p.amplitude * p.omega,
             Guard::StickToSlipNeg | Guard::StickToSlipPos | Guard::Jump => p.k0 * p.h_d,
+            Guard::Landing => p.l2,
             _ => 1.0,
         }
     }

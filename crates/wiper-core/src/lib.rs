@@ -29,16 +29,16 @@ pub mod summary;
 pub mod switching;
 
 pub use error::{ErrorKind, ParamError, SolveError};
-pub use mode::{Contact, Friction, Mode};
-pub use options::{MethodName, SolverOptions};
+pub use mode::{Contact, Mode, Tip};
+pub use options::{AfterJump, MethodName, SolverOptions, Span};
 pub use params::{PARAMS, ParamInfo, Params, Range, closest_name, param_info};
 pub use profile::Profile;
 pub use record::{Event, EventKind, Run, TracePoint};
 pub use recorder::{Observer, StepView};
 pub use simulate::{Start, simulate, simulate_from, simulate_observed};
-pub use summary::{Status, Summary};
+pub use summary::{FlightSummary, Status, Summary};
 
 /// The version of the results: bumped whenever a change alters any value a run produces, bit
 /// for bit (`tests/results_version.rs` fails until it is). It is part of every run id, and a
 /// dataset refuses runs of another version.
-pub const RESULTS_VERSION: u32 = 9;
+pub const RESULTS_VERSION: u32 = 10;

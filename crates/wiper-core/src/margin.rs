@@ -7,7 +7,7 @@ use crate::flow::{Flow, Obs};
 use crate::integrate::State;
 use crate::integrate::rk::Method;
 use crate::integrate::stepper::{Limits, Stages, Stepper};
-use crate::mode::{Contact, Friction, Mode};
+use crate::mode::{Contact, Mode, Tip};
 use crate::model::Model;
 use crate::params::Params;
 
@@ -50,7 +50,7 @@ pub fn held_min<const S: usize>(
     (p.mu_a, p.mu_e) = (0.0, 0.0);
     let model = Model::new(&p);
     let flow = Flow::new(&model);
-    let mode = Mode { friction: Friction::Slip { dir: 1 }, contact };
+    let mode = Mode { tip: Tip::Slip { dir: 1 }, contact };
     let obs = flow.observe(mode, t, &x).ok()?;
     let mut n = normal(&obs);
     let mut lowest = n.0.min(0.0);

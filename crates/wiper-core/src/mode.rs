@@ -1,16 +1,19 @@
-//! The discrete state of the hybrid system: friction state (slip in a direction, or stick) and
-//! shoulder-contact state (Eq. 1's three branches).
+//! The discrete state of the hybrid system: the tip's state (slip in a direction, stick, or free
+//! flight off the glass) and the shoulder-contact state (Eq. 1's three branches).
 
 use std::fmt;
 
-/// Friction state at the tip (Section 2.3).
+/// The state of the tip: on the glass in slip or stick (Section 2.3), or off it.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Friction {
+pub enum Tip {
     /// Slip with sign(v̇3) = `dir` (±1), dynamic friction Eq. 8-11.
     Slip { dir: i8 },
     /// Stick, the tip held at v3 = `alpha` (m) by the Baumgarte-stabilised constraint
     /// (Eqs. 46-51): α is where the tip came to rest.
     Stick { alpha: f64 },
+    /// Off the glass after a lift-off (N = 0), until it lands (beyond the paper: MODEL.md,
+    /// "After the lift-off").
+    Flight,
 }
 
 /// Which branch of the restoring moment Eq. 1 is active.
@@ -44,29 +47,42 @@ impl Contact {
     }
 }
 
-impl Friction {
+impl Tip {
     pub fn as_str(self) -> &'static str {
         match self {
-            Friction::Slip { dir } if dir > 0 => "slip+",
-            Friction::Slip { .. } => "slip-",
-            Friction::Stick { .. } => "stick",
+            Tip::Slip { dir } if dir > 0 => "slip+",
+            Tip::Slip { .. } => "slip-",
+            Tip::Stick { .. } => "stick",
+            Tip::Flight => "flight",
+        }
+    }
+    /// The state without its direction: `stick`, `slip` or `flight`.
+    pub fn state(self) -> &'static str {
+        match self {
+            Tip::Slip { .. } => "slip",
+            Tip::Stick { .. } => "stick",
+            Tip::Flight => "flight",
         }
     }
     /// Whether this is the stick state.
     pub fn is_stick(self) -> bool {
-        matches!(self, Friction::Stick { .. })
+        matches!(self, Tip::Stick { .. })
+    }
+    /// Whether the tip is off the glass.
+    pub fn is_flight(self) -> bool {
+        matches!(self, Tip::Flight)
     }
 }
 
 /// The full discrete state.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Mode {
-    pub friction: Friction,
+    pub tip: Tip,
     pub contact: Contact,
 }
 
 impl fmt::Display for Mode {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}/{}", self.friction.as_str(), self.contact.as_str())
+        write!(f, "{}/{}", self.tip.as_str(), self.contact.as_str())
     }
 }

@@ -7,7 +7,7 @@
 use crate::error::SolveError;
 use crate::friction;
 use crate::linalg::solve3;
-use crate::mode::{Contact, Friction, Mode};
+use crate::mode::{Contact, Mode, Tip};
 use crate::params::Params;
 use crate::real::Real;
 
@@ -275,11 +275,12 @@ impl Model {
 
     /// Evaluates the right-hand side, forces and tip kinematics in the given state (in stick,
     /// with the stuck tip position α of Eq. 46 that the state carries).
+    #[inline(always)]
     pub fn eval<T: Real>(&self, mode: Mode, t: T, x: &[T; 4]) -> Result<Eval<T>, SolveError> {
         let (rw, [b41, b42], [v3, v3d, v3dd_rest]) = self.rows(mode.contact, t, x);
         let singular = |what| SolveError::Singular { t: t.re(), mode, what };
-        let (thdd, phdd, n, f) = match mode.friction {
-            Friction::Slip { dir } => {
+        let (thdd, phdd, n, f) = match mode.tip {
+            Tip::Slip { dir } => {
                 // Eqs. 18-20 with f = −μ_d N (Eq. 11): unknowns θ̈, φ̈, N, solved without the
                 // division by l2 G2 of Eqs. 33-44 (which vanishes when tan φ = μ_d).
                 let mu = friction::mu_dynamic(&self.p, dir, v3d);
@@ -287,7 +288,7 @@ impl Model {
                 let [thdd, phdd, n] = solve3(a, rw.r).ok_or_else(|| singular("slip"))?;
                 (thdd, phdd, n, -mu * n)
             }
-            Friction::Stick { alpha } => {
+            Tip::Stick { alpha } => {
                 // Eq. 49 with unknowns θ̈, φ̈, N, f (the print's Ṅ is a typo), rows A21-A38.
                 let phi = v3 - T::c(alpha);
                 // Φ̈ + β1 Φ̇ + β2 Φ = 0 (Eq. 47) with Φ̈ = b41 θ̈ + b42 φ̈ + v3dd_rest (Eq. 57): Q4 of A38.
@@ -305,6 +306,7 @@ impl Model {
                 let (thdd, phdd) = if swap { (other, first) } else { (first, other) };
                 (thdd, phdd, n, f)
             }
+            Tip::Flight => unreachable!("the contact equations are not evaluated in flight"),
         };
         let v3dd = b41 * thdd + b42 * phdd + v3dd_rest;
         let out = Eval { xdot: [x[1], thdd, x[3], phdd], n, f, v3, v3d, v3dd };

@@ -35,6 +35,47 @@ impl MethodName {
     }
 }
 
+/// What a run does when the blade lifts off the glass (N = 0).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum AfterJump {
+    /// The run ends at the first lift-off, as in the paper.
+    #[default]
+    Stop,
+    /// The run goes on: free flight, landing and chatter (MODEL.md, "After the lift-off").
+    Continue,
+}
+
+impl AfterJump {
+    pub const ALL: [AfterJump; 2] = [AfterJump::Stop, AfterJump::Continue];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            AfterJump::Stop => "stop",
+            AfterJump::Continue => "continue",
+        }
+    }
+
+    /// The choice named `s` (the inverse of [`AfterJump::as_str`]).
+    pub fn parse(s: &str) -> Option<AfterJump> {
+        AfterJump::ALL.into_iter().find(|m| m.as_str() == s)
+    }
+}
+
+/// The span of one run: its end, and what happens after a lift-off. A bare `f64` is a span to
+/// that end in the paper's mode (`AfterJump::Stop`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Span {
+    /// End of the run (s).
+    pub t_end: f64,
+    pub after_jump: AfterJump,
+}
+
+impl From<f64> for Span {
+    fn from(t_end: f64) -> Span {
+        Span { t_end, after_jump: AfterJump::Stop }
+    }
+}
+
 /// Tolerances and limits of the integrator.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SolverOptions {

@@ -146,6 +146,11 @@ params! {
     /// position, so θ0 + swing at the far end (degrees, default 0: constant; not in the paper,
     /// MODEL.md "An attack angle along the stroke").
     theta0_swing_deg: "theta0_swing_deg", "deg", 0.0, Range::closed(-120.0, 120.0);
+    /// Coefficient of restitution e of the tip at an impact on the glass, energetic: the rebound
+    /// returns e² of the normal work of compression, so without friction the gap's rate after is
+    /// −e times the rate before (1, default 0: a rubber lip that does not bounce; acts only with
+    /// `after_jump: continue`; not in the paper, MODEL.md "Landing").
+    restitution: "restitution", "1", 0.0, Range::closed(0.0, 1.0);
 }
 
 /// Looks a parameter up by its interface name.

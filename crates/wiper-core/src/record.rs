@@ -16,7 +16,12 @@ pub enum EventKind {
     SlipRest,
     ContactOn,
     ContactOff,
+    /// N = 0: the blade leaves the glass (the run ends there, or flies on).
     Jump,
+    /// The tip lands on the glass and stays (an impact without rebound).
+    Landing,
+    /// The tip hits the glass and rebounds (restitution > 0).
+    Bounce,
 }
 
 impl EventKind {
@@ -29,6 +34,8 @@ impl EventKind {
             EventKind::ContactOn => "contact_on",
             EventKind::ContactOff => "contact_off",
             EventKind::Jump => "jump",
+            EventKind::Landing => "landing",
+            EventKind::Bounce => "bounce",
         }
     }
 }
@@ -39,6 +46,7 @@ pub struct Event {
     pub kind: EventKind,
     pub guard: Guard,
     pub t: f64,
+    /// θ, θ̇, φ, φ̇ at the event (after an impact: before its impulse).
     pub x: State,
     pub before: Mode,
     pub after: Mode,
@@ -65,6 +73,12 @@ pub struct TracePoint {
     pub mode: Mode,
     /// Whether the point is an event (recorded in the state after the switch).
     pub event: bool,
+    /// The gap between tip and glass (m): 0 on the glass.
+    pub gap: f64,
+    /// The head's position r along its axis from the holder (m; l0 − h_d with the blade straight
+    /// on the glass) and its rate (m/s).
+    pub head_r: f64,
+    pub head_r_dot: f64,
 }
 
 /// Everything one run produces.

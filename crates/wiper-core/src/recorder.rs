@@ -1,13 +1,17 @@
 //! What a run records as it goes: the summary metrics, the located events and, if asked, the
 //! trace (a point every `dt` and at every event), and what an observer of each step sees.
 
+use crate::error::SolveError;
 use crate::events::Guard;
-use crate::flow::Flow;
+use crate::flight::{FlightEval, FlightState};
 use crate::integrate::State;
-use crate::mode::{Friction, Mode};
-use crate::model::Eval;
+use crate::mode::{Mode, Tip};
+use crate::model::{Eval, Model};
 use crate::record::{Event, EventKind, TracePoint};
-use crate::summary::Summary;
+use crate::summary::{FlightSummary, Summary};
+
+/// Lift-offs less than this many holder periods apart belong to one chatter episode.
+pub const CHATTER_WINDOW: f64 = 0.05;
 
 /// What an observer sees of each accepted step (or of the part of it before an event).
 pub struct StepView<'a> {
@@ -15,8 +19,10 @@ pub struct StepView<'a> {
     /// The end of the segment: the step's end, or the located event inside it.
     pub t1: f64,
     pub mode: Mode,
-    /// The state along the step (the integrator's dense output).
+    /// The angles and their rates along the step (the integrator's dense output).
     pub dense: &'a dyn Fn(f64) -> State,
+    /// In flight, the whole flight state [θ, θ̇, φ, φ̇, r, ṙ] along the step.
+    pub flight: Option<&'a dyn Fn(f64) -> FlightState>,
     /// The event that ends the segment, if any, and its root on the dense output: the event
     /// itself is landed on the trajectory re-integrated from the step's start (`locate`).
     pub event: Option<Guard>,
@@ -38,6 +44,51 @@ pub struct Recorder {
     stick_time: f64,
     /// The smallest interior minimum of N inside a step (N).
     dip_min: f64,
+    /// Off the glass: the time, the largest gap, the lift-offs' times, the impacts.
+    airborne_time: f64,
+    max_gap: f64,
+    lift_offs: Vec<f64>,
+    bounces: u64,
+    max_landing_speed: Option<f64>,
+    t_last_landing: Option<f64>,
+}
+
+/// A point of the trace on the glass (the head where the tip on the glass puts it).
+pub fn glass_point(model: &Model, t: f64, x: &State, mode: Mode, ev: &Eval<f64>, event: bool) -> TracePoint {
+    let (head_r, head_r_dot) = model.head_on_glass(t, x);
+    TracePoint {
+        t,
+        x: *x,
+        n: ev.n,
+        f: ev.f,
+        v3: ev.v3,
+        v3d: ev.v3d,
+        v3dd: ev.v3dd,
+        mode,
+        event,
+        gap: 0.0,
+        head_r,
+        head_r_dot,
+    }
+}
+
+/// A point of the trace in flight (N = f = 0).
+pub fn flight_point(t: f64, z: &FlightState, mode: Mode, ev: &FlightEval<f64>, event: bool) -> TracePoint {
+    let x = [z[0], z[1], z[2], z[3]];
+    TracePoint {
+        t,
+        x,
+        n: 0.0,
+        f: 0.0,
+        v3: ev.v3,
+        v3d: ev.v3d,
+        v3dd: ev.v3dd,
+        mode,
+        event,
+        gap: ev.gap,
+        head_r: z[4],
+        head_r_dot: z[5],
+    }
 }
 
 impl Recorder {
@@ -50,21 +101,39 @@ impl Recorder {
             next_trace: 0.0,
             stick_time: 0.0,
             dip_min: f64::INFINITY,
+            airborne_time: 0.0,
+            max_gap: 0.0,
+            lift_offs: Vec::new(),
+            bounces: 0,
+            max_landing_speed: None,
+            t_last_landing: None,
         }
     }
 
-    /// A state reached (a step end, an event, the start): extremes, and a trace point at events.
-    pub fn point(&mut self, t: f64, x: &State, mode: Mode, ev: &Eval<f64>, event: bool) {
+    /// A state reached on the glass (a step end, an event, the start): extremes, and a trace
+    /// point at events.
+    pub fn point(&mut self, model: &Model, t: f64, x: &State, mode: Mode, ev: &Eval<f64>, event: bool) {
         let s = &mut self.summary;
         s.n_min = s.n_min.min(ev.n);
         s.n_max = s.n_max.max(ev.n);
         s.max_abs_theta_deg = s.max_abs_theta_deg.max(x[0].abs().to_degrees());
         s.max_abs_phi_deg = s.max_abs_phi_deg.max(x[2].abs().to_degrees());
         if event && self.trace_dt.is_some() {
-            self.trace.push(trace_point(t, x, mode, ev, true));
+            self.trace.push(glass_point(model, t, x, mode, ev, true));
         }
-        if let Friction::Stick { alpha } = mode.friction {
+        if let Tip::Stick { alpha } = mode.tip {
             s.max_stick_drift = s.max_stick_drift.max((ev.v3 - alpha).abs());
+        }
+    }
+
+    /// A state reached in flight: extremes of the angles and the gap, and a trace point at events.
+    pub fn flight_point(&mut self, t: f64, z: &FlightState, mode: Mode, ev: &FlightEval<f64>, event: bool) {
+        let s = &mut self.summary;
+        s.max_abs_theta_deg = s.max_abs_theta_deg.max(z[0].abs().to_degrees());
+        s.max_abs_phi_deg = s.max_abs_phi_deg.max(z[2].abs().to_degrees());
+        self.max_gap = self.max_gap.max(ev.gap);
+        if event && self.trace_dt.is_some() {
+            self.trace.push(flight_point(t, z, mode, ev, true));
         }
     }
 
@@ -80,8 +149,8 @@ impl Recorder {
         h: f64,
         start: (f64, f64),
         end: (f64, f64),
-        true_n: impl FnOnce(f64) -> Result<f64, crate::error::SolveError>,
-    ) -> Result<(), crate::error::SolveError> {
+        true_n: impl FnOnce(f64) -> Result<f64, SolveError>,
+    ) -> Result<(), SolveError> {
         let lowest = self.summary.n_min.min(self.dip_min).min(end.0);
         // Where the cubic's lower bound is not below the lowest N so far, no dip is, and its
         // extrema are not sought (the same outcome; the 5° round trip 35.3 → 34.9 ms).
@@ -96,27 +165,48 @@ impl Recorder {
         Ok(())
     }
 
+    /// A flight segment from `t0` of length `h` with the gap and its rate at its ends: the
+    /// gap's peaks inside it, as [`Recorder::dips`] finds N's (the gap itself from `true_gap`
+    /// where the cubic of the ends peaks above the largest gap so far).
+    pub fn gap_peaks(
+        &mut self,
+        t0: f64,
+        h: f64,
+        (g0, r0): (f64, f64),
+        (g1, r1): (f64, f64),
+        true_gap: impl FnOnce(f64) -> Result<f64, SolveError>,
+    ) -> Result<(), SolveError> {
+        let highest = self.max_gap.max(g1);
+        if crate::detect::hermite_bounds(g0, r0 * h, g1, r1 * h).1 <= highest {
+            return Ok(());
+        }
+        if let Some((s, v)) = crate::detect::interior_min_at(h, (-g0, -r0), (-g1, -r1))
+            && -v > highest
+        {
+            self.max_gap = self.max_gap.max(true_gap(t0 + s * h)?);
+        }
+        Ok(())
+    }
+
     /// The smallest minimum of N inside a step so far (N; infinite if none).
     pub fn dip_min(&self) -> f64 {
         self.dip_min
     }
 
-    /// Time spent in `mode` from t0 to t1, and the trace points of the dense output in (t0, t1].
+    /// Time spent in `mode` from t0 to t1, and the trace points in (t0, t1], each from
+    /// `point_at(t)` (the state on the dense output).
     pub fn segment(
         &mut self,
-        flow: &Flow<'_>,
         mode: Mode,
         t0: f64,
         t1: f64,
-        dense: &dyn Fn(f64) -> State,
-    ) -> Result<(), crate::error::SolveError> {
+        mut point_at: impl FnMut(f64) -> Result<TracePoint, SolveError>,
+    ) -> Result<(), SolveError> {
         self.segment_time(mode, t0, t1);
         let Some(dt) = self.trace_dt else { return Ok(()) };
         while self.next_trace <= t1 {
             let t = self.next_trace;
-            let x = dense(t);
-            let ev = flow.eval(mode, t, &x)?;
-            self.trace.push(trace_point(t, &x, mode, &ev, false));
+            self.trace.push(point_at(t)?);
             self.next_trace = dt * ((t / dt).round() + 1.0);
         }
         Ok(())
@@ -124,8 +214,10 @@ impl Recorder {
 
     /// Time spent in `mode` from t0 to t1, without a trace.
     pub fn segment_time(&mut self, mode: Mode, t0: f64, t1: f64) {
-        if mode.friction.is_stick() {
-            self.stick_time += t1 - t0;
+        match mode.tip {
+            Tip::Stick { .. } => self.stick_time += t1 - t0,
+            Tip::Flight => self.airborne_time += t1 - t0,
+            Tip::Slip { .. } => {}
         }
     }
 
@@ -135,9 +227,9 @@ impl Recorder {
     }
 
     /// The first trace point, at t = 0, and where the next one goes.
-    pub fn start_trace(&mut self, x: &State, mode: Mode, ev: &Eval<f64>) {
+    pub fn start_trace(&mut self, point: TracePoint) {
         if let Some(dt) = self.trace_dt {
-            self.trace.push(trace_point(0.0, x, mode, ev, false));
+            self.trace.push(point);
             self.next_trace = dt;
         }
     }
@@ -152,7 +244,13 @@ impl Recorder {
             EventKind::SlipReversal => s.slip_reversals += 1,
             EventKind::ContactOn => s.contact_on += 1,
             EventKind::ContactOff => s.contact_off += 1,
-            EventKind::SlipRest | EventKind::Jump => {}
+            EventKind::Jump => self.lift_offs.push(e.t),
+            EventKind::Bounce => {
+                self.bounces += 1;
+                self.lift_offs.push(e.t);
+            }
+            EventKind::Landing => self.t_last_landing = Some(e.t),
+            EventKind::SlipRest => {}
         }
         if located {
             s.max_event_residual = s.max_event_residual.max(e.residual);
@@ -160,12 +258,64 @@ impl Recorder {
         self.events.push(e);
     }
 
+    /// An impact of the tip on the glass with normal approach speed `speed` (m/s).
+    pub fn impact(&mut self, speed: f64) {
+        self.max_landing_speed = Some(self.max_landing_speed.map_or(speed, |m| m.max(speed)));
+    }
+
     /// The time spent in stick so far.
     pub fn stick_time(&self) -> f64 {
         self.stick_time
     }
+
+    /// What the flights did, over a run that reached `t_reached` (on the glass or not there;
+    /// `None` if it failed), with holder period `period`.
+    pub fn flight_summary(&self, t_reached: f64, on_glass: Option<bool>, period: f64) -> FlightSummary {
+        FlightSummary {
+            lift_offs: self.lift_offs.len() as u64,
+            bounces: self.bounces,
+            airborne_time: self.airborne_time,
+            airborne_fraction: if t_reached > 0.0 { self.airborne_time / t_reached } else { 0.0 },
+            max_gap: self.max_gap,
+            max_landing_speed: self.max_landing_speed,
+            t_last_landing: self.t_last_landing,
+            chatter_rate: chatter_rate(&self.lift_offs, CHATTER_WINDOW * period),
+            ends_in_contact: on_glass,
+        }
+    }
 }
 
-fn trace_point(t: f64, x: &State, mode: Mode, ev: &Eval<f64>, event: bool) -> TracePoint {
-    TracePoint { t, x: *x, n: ev.n, f: ev.f, v3: ev.v3, v3d: ev.v3d, v3dd: ev.v3dd, mode, event }
+/// Lift-offs per second over the episodes in which they repeat: lift-offs (times, rising) less
+/// than `window` apart form an episode; Σ (k − 1) / Σ (last − first) over episodes of k ≥ 2.
+pub fn chatter_rate(lift_offs: &[f64], window: f64) -> Option<f64> {
+    let (mut intervals, mut span) = (0u64, 0.0);
+    let mut first = 0;
+    for i in 1..=lift_offs.len() {
+        if i == lift_offs.len() || lift_offs[i] - lift_offs[i - 1] >= window {
+            if i - first >= 2 {
+                intervals += (i - first - 1) as u64;
+                span += lift_offs[i - 1] - lift_offs[first];
+            }
+            first = i;
+        }
+    }
+    (intervals > 0 && span > 0.0).then(|| intervals as f64 / span)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chatter_rate_counts_only_repeating_episodes() {
+        // One isolated lift-off, then an episode of 5 at 100 Hz, then one of 3 at 50 Hz.
+        let mut t = vec![0.1];
+        t.extend((0..5).map(|k| 1.0 + 0.01 * k as f64));
+        t.extend((0..3).map(|k| 2.0 + 0.02 * k as f64));
+        let r = chatter_rate(&t, 0.125).unwrap();
+        assert!((r - 6.0 / (0.04 + 0.04)).abs() < 1e-9, "{r}");
+        assert_eq!(chatter_rate(&[0.1, 0.5, 0.9], 0.125), None);
+        assert_eq!(chatter_rate(&[], 0.125), None);
+        assert!((chatter_rate(&[1.0, 1.05], 0.125).unwrap() - 20.0).abs() < 1e-9);
+    }
 }

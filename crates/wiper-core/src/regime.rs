@@ -4,11 +4,21 @@
 //! position and rate besides).
 
 use crate::error::SolveError;
-use crate::events::Guard;
+use crate::events::{GUARDS, Guard};
 use crate::mode::Mode;
 
 /// A smooth regime: its right-hand side and guards in each of its discrete modes.
 pub trait Regime<const N: usize> {
+    /// ẋ at a stage of a step, writing the values of `guards` there into `out` (free samples
+    /// for detection: the stage evaluates the model there anyway).
+    fn rhs_sampled(
+        &self,
+        mode: Mode,
+        t: f64,
+        x: &[f64; N],
+        guards: &[Guard],
+        out: &mut [f64; GUARDS],
+    ) -> Result<[f64; N], SolveError>;
     /// The right-hand side ẋ at (t, x) in `mode`.
     fn rhs(&self, mode: Mode, t: f64, x: &[f64; N]) -> Result<[f64; N], SolveError>;
     /// The value of one guard.

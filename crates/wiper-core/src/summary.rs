@@ -7,7 +7,8 @@ use crate::error::ErrorKind;
 pub enum Status {
     /// Reached the end of the span with N > 0 throughout.
     NoJump,
-    /// N reached zero: the blade leaves the glass; the run ends there, as in the paper.
+    /// N reached zero: the blade leaves the glass; the run ends there, as in the paper (or, with
+    /// `after_jump: continue`, flies on).
     Jumped,
     /// The solver could not continue; see `error`.
     Failed,
@@ -79,6 +80,36 @@ pub struct Summary {
     /// Reason of failure, and its kind.
     pub error: Option<String>,
     pub error_kind: Option<ErrorKind>,
+    /// After the lift-off (`after_jump: continue` only; None with `stop`): what the flights did.
+    pub flight: Option<FlightSummary>,
+}
+
+/// What a run with `after_jump: continue` did off the glass (MODEL.md, "After the lift-off").
+/// Times in s, lengths in m, speeds in m/s.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct FlightSummary {
+    /// Times the tip left the glass: at N = 0 from contact (the first at `t_jump`), or right
+    /// after an impact (a bounce).
+    pub lift_offs: u64,
+    /// Impacts after which the tip left the glass at once: a rebound (restitution > 0), or a
+    /// free tip accelerating away from the glass.
+    pub bounces: u64,
+    /// Time spent off the glass.
+    pub airborne_time: f64,
+    /// airborne_time / t_reached.
+    pub airborne_fraction: f64,
+    /// The largest gap between tip and glass (0 without a flight).
+    pub max_gap: f64,
+    /// The largest normal approach speed of the tip at an impact (None without one).
+    pub max_landing_speed: Option<f64>,
+    /// When the tip last landed to stay (None if it never did).
+    pub t_last_landing: Option<f64>,
+    /// Lift-offs per second over the episodes in which they repeat (lift-offs less than
+    /// `CHATTER_WINDOW` periods apart): Σ (k − 1) / Σ (last − first lift-off) over episodes of
+    /// k ≥ 2 lift-offs; None without such an episode.
+    pub chatter_rate: Option<f64>,
+    /// Whether the tip is on the glass at t_reached (None if the run failed).
+    pub ends_in_contact: Option<bool>,
 }
 
 impl Summary {
@@ -114,6 +145,7 @@ impl Summary {
             dual_evals: 0,
             error: None,
             error_kind: None,
+            flight: None,
         }
     }
 

@@ -1,7 +1,11 @@
 //! The switching rules of Section 4.2, as functions of the model, the discrete state, the guard
 //! that fired and the continuous state, each in one place:
 //!
-//! * **Jump** (N = 0, Section 4.3): the run ends.
+//! * **Jump** (N = 0, Section 4.3): the run ends, or (`after_jump: continue`) the tip lifts
+//!   off where free flight is consistent ([`contact_compliance`]).
+//! * **Landing** (the gap closes, beyond the paper): an impact (`flight::impact`), then the
+//!   tip slips the way it moves along the glass, or, landing at rest, the slip→stick rule
+//!   decides ([`landed`]).
 //! * **Shoulder contact** (Eq. 60 corrected, Eq. 1): θ+θ0 = ±θ_c switches the branch of M_k1.
 //! * **Slip → stick** (Eq. 56, v̇3 = 0): stick at α = v3 if the static friction it needs is
 //!   within μ_max N (Eqs. 12-13) and not on that bound and rising; otherwise the tip slips on
@@ -26,7 +30,8 @@ use crate::error::SolveError;
 use crate::events::Guard;
 use crate::flow::{Flow, Obs};
 use crate::integrate::State;
-use crate::mode::{Contact, Friction, Mode};
+use crate::mode::{Contact, Mode, Tip};
+use crate::model::Model;
 use crate::record::EventKind;
 
 /// The tip counts as at rest when a slip starts from rest if |v̇3| is within this fraction of
@@ -43,40 +48,50 @@ pub enum Fired {
     Switch(Mode, EventKind),
 }
 
-/// The rule for `guard` firing in `mode` at (t, x), whose observation is `obs`.
-pub fn fire(flow: &Flow<'_>, mode: Mode, guard: Guard, t: f64, x: &State, obs: &Obs) -> Result<Fired, SolveError> {
-    let contact = |c| {
-        Fired::Switch(
-            Mode { contact: c, ..mode },
-            if c == Contact::Free { EventKind::ContactOff } else { EventKind::ContactOn },
-        )
+/// The shoulder-contact branch a contact guard switches to (on the glass or in flight), with
+/// its event; `None` for the other guards.
+pub fn shoulder(mode: Mode, guard: Guard) -> Option<(Mode, EventKind)> {
+    let c = match guard {
+        Guard::ContactOnPlus => Contact::Plus,
+        Guard::ContactOnMinus => Contact::Minus,
+        Guard::ContactOffPlus | Guard::ContactOffMinus => Contact::Free,
+        _ => return None,
     };
+    Some((Mode { contact: c, ..mode }, if c == Contact::Free { EventKind::ContactOff } else { EventKind::ContactOn }))
+}
+
+/// The rule for `guard` firing in `mode` on the glass at (t, x), whose observation is `obs`.
+pub fn fire(flow: &Flow<'_>, mode: Mode, guard: Guard, t: f64, x: &State, obs: &Obs) -> Result<Fired, SolveError> {
+    if let Some((m, k)) = shoulder(mode, guard) {
+        return Ok(Fired::Switch(m, k));
+    }
     Ok(match guard {
         Guard::Jump => Fired::Jump,
-        Guard::ContactOnPlus => contact(Contact::Plus),
-        Guard::ContactOnMinus => contact(Contact::Minus),
-        Guard::ContactOffPlus | Guard::ContactOffMinus => contact(Contact::Free),
+        Guard::Landing => unreachable!("the landing guard is active only in flight"),
+        Guard::ContactOnPlus | Guard::ContactOnMinus | Guard::ContactOffPlus | Guard::ContactOffMinus => {
+            unreachable!("handled above")
+        }
         Guard::StickToSlipNeg | Guard::StickToSlipPos => {
             // Eq. 58: the friction saturates; f = +μ_max N acts in +y, so the tip is pushed −y
             // (and the other way round).
             let pushed = if guard == Guard::StickToSlipNeg { -1 } else { 1 };
             let dir = slip_at_saturation(flow, mode, t, x, pushed, (obs.ev.f, obs.ev.n))?;
-            Fired::Switch(Mode { friction: Friction::Slip { dir }, ..mode }, EventKind::StickToSlip)
+            Fired::Switch(Mode { tip: Tip::Slip { dir }, ..mode }, EventKind::StickToSlip)
         }
         Guard::SlipToStick => {
-            let Friction::Slip { dir: old } = mode.friction else {
+            let Tip::Slip { dir: old } = mode.tip else {
                 unreachable!("the slip-to-stick guard is active only in slip")
             };
             // v̇3 = 0 (Eq. 56): stick at α = v3 if the friction it needs is admissible (Eqs. 12-13).
-            let stick = Mode { friction: Friction::Stick { alpha: obs.ev.v3 }, ..mode };
+            let stick = Mode { tip: Tip::Stick { alpha: obs.ev.v3 }, ..mode };
             let o = flow.observe(stick, t, x)?;
             let friction = |g| matches!(g, Guard::StickToSlipNeg | Guard::StickToSlipPos);
-            if violated(flow, stick, &o, None, friction).is_none() {
+            if violated(flow.model, stick, &o, None, friction).is_none() {
                 Fired::Switch(stick, EventKind::SlipToStick)
             } else {
                 let first: i8 = if o.ev.f > 0.0 { -1 } else { 1 };
                 let slip = slip_from_rest(flow, mode, t, x, first, (o.ev.f, o.ev.n))?;
-                let Friction::Slip { dir } = slip.friction else { unreachable!("a slip state") };
+                let Tip::Slip { dir } = slip.tip else { unreachable!("a slip state") };
                 Fired::Switch(slip, if dir == old { EventKind::SlipRest } else { EventKind::SlipReversal })
             }
         }
@@ -123,7 +138,7 @@ pub fn slip_from_rest(
     let p = &flow.model.p;
     let acc_tol = ON_SURFACE * p.amplitude * p.omega / p.time_scale();
     for dir in [first, -first] {
-        let slip = Mode { friction: Friction::Slip { dir }, ..mode };
+        let slip = Mode { tip: Tip::Slip { dir }, ..mode };
         let e = flow.eval(slip, t, x)?;
         if f64::from(dir) * e.v3dd >= -acc_tol {
             return Ok(slip);
@@ -138,23 +153,21 @@ pub fn armed_from_rest(flow: &Flow<'_>, mode: Mode, obs: &Obs) -> Option<(Guard,
     let g = Guard::SlipToStick;
     let sc = g.scale(flow.model);
     let v = obs.of(g).0.abs();
-    (matches!(mode.friction, Friction::Slip { .. }) && v <= REST_LIMIT * sc).then_some((g, v.max(ON_SURFACE * sc)))
+    (matches!(mode.tip, Tip::Slip { .. }) && v <= REST_LIMIT * sc).then_some((g, v.max(ON_SURFACE * sc)))
 }
 
 /// The first guard of `mode` (among those `which` selects) that must fire at once at the point
-/// of `obs`: past its surface, or on it and moving outwards. The `armed` guard within its band
-/// (see [`armed_from_rest`]) is not fired.
-pub fn violated(
-    flow: &Flow<'_>,
+/// of `obs` (on the glass or in flight): past its surface, or on it and moving outwards. The
+/// `armed` guard within its band (see [`armed_from_rest`]) is not fired.
+pub fn violated<E>(
+    model: &Model,
     mode: Mode,
-    obs: &Obs,
+    obs: &Obs<E>,
     armed: Option<(Guard, f64)>,
     which: impl Fn(Guard) -> bool,
 ) -> Option<Guard> {
-    let (guards, n) = Guard::active(mode);
-    let model = flow.model;
     let ts = model.p.time_scale();
-    guards[..n].iter().copied().filter(|&g| which(g)).find(|&g| {
+    Guard::active(mode).as_slice().iter().copied().filter(|&g| which(g)).find(|&g| {
         let (v, d) = obs.of(g);
         let sc = g.scale(model);
         let d_tol = ON_SURFACE * sc / ts;
@@ -163,4 +176,48 @@ pub fn violated(
         }
         v > ON_SURFACE * sc || (v > -ON_SURFACE * sc && d > d_tol)
     })
+}
+
+/// How strongly N opens the gap where the tip is on the glass at (t, x) in `mode`: with the
+/// contact released, the gap's acceleration is g̈ = g̈_free + w_N N + w_T f (w_N = G M⁻¹ Gᵀ > 0 and
+/// w_T = G M⁻¹ Tᵀ from the flight mass matrix), and in slip f = −μ_d N, so g̈ = g̈_free + D N with
+/// D = w_N − μ_d w_T (in stick, with the tip held, D = w_N). Contact (g̈ = 0, N ≥ 0) and free
+/// flight (N = 0, g̈ ≥ 0) then exclude each other and one of them holds exactly when D > 0; where
+/// D ≤ 0 (Painlevé's case: friction pulls the tip onto the glass harder than N pushes it off)
+/// neither or both do. D/w_N = 1 + μ_d ∂N/∂f of `Model::friction_response`.
+pub fn contact_compliance(flow: &Flow<'_>, mode: Mode, t: f64, x: &State) -> Result<f64, SolveError> {
+    let m = flow.model;
+    let rw = m.flight_rows(mode.contact, m.holder(t), &m.lift(t, x));
+    let per_unit = crate::linalg::solve3(rw.m, rw.g).ok_or(SolveError::Singular { t, mode, what: "flight" })?;
+    let dot = |a: &[f64; 3]| a[0] * per_unit[0] + a[1] * per_unit[1] + a[2] * per_unit[2];
+    let (w_n, w_t) = (dot(&rw.g), dot(&rw.tng));
+    Ok(match mode.tip {
+        Tip::Slip { dir } => w_n - crate::friction::mu_dynamic(&m.p, dir, rw.v3d) * w_t,
+        Tip::Stick { .. } | Tip::Flight => w_n,
+    })
+}
+
+/// Fails where contact and flight are not exclusive at (t, x) in `mode` ([`contact_compliance`]
+/// ≤ 0): at a lift-off or a landing, the run reports it instead of guessing.
+pub fn check_exclusive(flow: &Flow<'_>, mode: Mode, t: f64, x: &State, at: &'static str) -> Result<(), SolveError> {
+    let d = contact_compliance(flow, mode, t, x)?;
+    if d > 0.0 { Ok(()) } else { Err(SolveError::InconsistentContact { t, at, d }) }
+}
+
+/// The state of the tip on the glass after a landing without rebound at (t, x), its rates those
+/// after the impulse: slip the way the tip moves along the glass; or, where it moves within
+/// [`REST_LIMIT`] of aω, the slip→stick rule (stick where the static friction it needs is
+/// admissible, else a slip from rest). Whether that is a slip from rest.
+pub fn landed(flow: &Flow<'_>, contact: Contact, t: f64, x: &State) -> Result<(Mode, bool), SolveError> {
+    let p = &flow.model.p;
+    let v3d = flow.model.tip_velocity(t, x);
+    let slip = Mode { tip: Tip::Slip { dir: if v3d >= 0.0 { 1 } else { -1 } }, contact };
+    if v3d.abs() > REST_LIMIT * p.amplitude * p.omega {
+        return Ok((slip, false));
+    }
+    let obs = flow.observe(slip, t, x)?;
+    match fire(flow, slip, Guard::SlipToStick, t, x, &obs)? {
+        Fired::Switch(m, _) => Ok((m, !m.tip.is_stick())),
+        Fired::Jump => unreachable!("the slip-to-stick rule does not jump"),
+    }
 }

@@ -32,7 +32,7 @@ use wiper_core::events::{Guard, Inputs};
 use wiper_core::integrate::dop853::DOP853;
 use wiper_core::model::Model;
 use wiper_core::{
-    EventKind, Friction, MethodName, PARAMS, Params, Run, SolverOptions, Start, Status, StepView, simulate_observed,
+    EventKind, MethodName, PARAMS, Params, Run, SolverOptions, Start, Status, StepView, Tip, simulate_observed,
 };
 
 mod common;
@@ -70,6 +70,8 @@ fn draw(rng: &mut Rng, wide: bool) -> Params {
             "h_d" => rng.range(1e-3, 1e-2),
             // From a side stream, so that the other draws are the ones the ratchets were set on.
             "theta0_swing_deg" => Rng(rng.0 ^ 0x0053_5749_4e47).range(-20.0, 20.0),
+            // Acts only after a lift-off; drawn apart by the flight tests (no draw consumed here).
+            "restitution" => continue,
             "omega" | "amplitude" if !wide => info.default,
             _ if wide => rng.log_range(info.range.min, info.range.max),
             _ => info.default * rng.log_range(1.0 / 3.0, 3.0),
@@ -107,9 +109,9 @@ const SUBSTEPS: usize = 8;
 fn check(m: &Model, p: &Params, v: &StepView<'_>, t: f64, x: &[f64; 4]) -> (Vec<String>, Vec<String>, f64) {
     let (mut missed, mut friction, mut top) = (Vec::new(), Vec::new(), f64::NEG_INFINITY);
     let Ok(e) = m.eval(v.mode, t, x) else { return (missed, friction, top) };
-    let inputs = Inputs { theta: x[0], theta0: m.attack_angle(t), v3d: e.v3d, forces: Some((e.n, e.f)) };
-    let (guards, n) = Guard::active(v.mode);
-    for &g in &guards[..n] {
+    let inputs = Inputs { theta: x[0], theta0: m.attack_angle(t), v3d: e.v3d, forces: Some((e.n, e.f)), gap: 0.0 };
+    let guards = Guard::active(v.mode);
+    for &g in guards.as_slice() {
         let sc = g.scale(m);
         let band = v.armed.filter(|a| a.0 == g).map_or(0.0, |a| a.1 / sc);
         let r = g.value(m, v.mode, &inputs) / sc;
@@ -125,11 +127,11 @@ fn check(m: &Model, p: &Params, v: &StepView<'_>, t: f64, x: &[f64; 4]) -> (Vec<
             ));
         }
     }
-    match v.mode.friction {
-        Friction::Stick { .. } if e.f.abs() > m.mu_max * e.n * (1.0 + PAST) + PAST * p.k0 * p.h_d => {
+    match v.mode.tip {
+        Tip::Stick { .. } if e.f.abs() > m.mu_max * e.n * (1.0 + PAST) + PAST * p.k0 * p.h_d => {
             friction.push(format!("stick |f| = {:e} > μ_max N = {:e} at t = {t}", e.f.abs(), m.mu_max * e.n))
         }
-        Friction::Slip { dir } => {
+        Tip::Slip { dir } => {
             let d = f64::from(dir);
             let mu_d = d * (p.mu_a * (-p.mu_b * d * e.v3d).exp() + p.mu_e);
             if (e.f + mu_d * e.n).abs() > 1e-12 * e.n.abs() || d * e.f > PAST * p.k0 * p.h_d && e.n > 0.0 {

@@ -3,7 +3,7 @@
 //! independently, and check that every equation balances to round-off, in slip and in stick.
 
 use wiper_core::model::Model;
-use wiper_core::{Contact, Friction, Mode, Params};
+use wiper_core::{Contact, Mode, Params, Tip};
 
 mod common;
 use common::Rng;
@@ -107,18 +107,19 @@ fn imbalance(p: &Params, mode: Mode, t: f64, x: [f64; 4]) -> f64 {
     let v3 = y - g * tan + p.l1 * th.sin() + p.l2 * ph.sin();
     let v3d = vd + p.l1 * th.cos() * thd + p.l2 * ph.cos() * phd;
     let v3dd = vdd + dd_sin(p.l1, th, thd, thdd) + dd_sin(p.l2, ph, phd, phdd);
-    match mode.friction {
-        Friction::Slip { dir } => {
+    match mode.tip {
+        Tip::Slip { dir } => {
             let sp = f64::from(dir) * v3d;
             assert!(sp > 0.0, "slip state with the tip moving against its direction");
             let mu = f64::from(dir) * (p.mu_a * (-p.mu_b * sp).exp() + p.mu_e);
             worst = worst.max((f + mu * n).abs() / big(&[f, n]));
         }
-        Friction::Stick { alpha } => {
+        Tip::Stick { alpha } => {
             let ts = p.time_scale();
             let baum = v3dd + p.beta1 / ts * v3d + p.beta2 / (ts * ts) * (v3 - alpha);
             worst = worst.max(baum.abs() / big(&[v3dd, vdd, p.l1 * thdd, p.l2 * phdd, p.l2 * phd * phd]));
         }
+        Tip::Flight => unreachable!("the contact equations"),
     }
     worst
 }
@@ -158,11 +159,11 @@ fn balance(swing: f64) {
         let contact = Contact::of(rel, p.theta_c());
         let v3d = m.rows(contact, t, &x).2[1];
         let alpha = rng.range(-1e-3, 1e-3);
-        let friction = match count % 2 {
-            0 => Friction::Slip { dir: if v3d > 0.0 { 1 } else { -1 } },
-            _ => Friction::Stick { alpha },
+        let tip = match count % 2 {
+            0 => Tip::Slip { dir: if v3d > 0.0 { 1 } else { -1 } },
+            _ => Tip::Stick { alpha },
         };
-        worst = worst.max(imbalance(&p, Mode { friction, contact }, t, x));
+        worst = worst.max(imbalance(&p, Mode { tip, contact }, t, x));
         count += 1;
     }
     assert!(worst < 1e-11, "largest relative imbalance {worst:e}");
@@ -186,6 +187,6 @@ fn slip_state_is_regular_where_the_printed_elimination_divides_by_zero() {
     let v3d = m.rows(Contact::Free, 0.7, &x).2[1];
     let mu = v3d.signum() * (p.mu_a * (-p.mu_b * v3d.abs()).exp() + p.mu_e);
     assert!((ph.sin() - mu * ph.cos()).abs() < 1e-12, "G2 is not zero here");
-    let mode = Mode { friction: Friction::Slip { dir: v3d.signum() as i8 }, contact: Contact::Free };
+    let mode = Mode { tip: Tip::Slip { dir: v3d.signum() as i8 }, contact: Contact::Free };
     assert!(imbalance(&p, mode, 0.7, x) < 1e-9);
 }

@@ -4,18 +4,22 @@
 //! platform (x86_64 Linux; sin and cos come from the `libm` crate, exp and powf from glibc);
 //! another platform's exp may need its own fingerprint.
 
-use wiper_core::{Params, RESULTS_VERSION, SolverOptions, simulate};
+use wiper_core::{AfterJump, Params, RESULTS_VERSION, SolverOptions, Span, simulate};
 
 /// (version, fingerprint) as last recorded.
-const RECORDED: (u32, u64) = (9, 0xd2a5b46a036967d7);
+const RECORDED: (u32, u64) = (10, 0x0d9924ef4fb5145a);
 
 fn fingerprint() -> u64 {
     let mut text = String::new();
-    for (theta0, h_d, cycles) in [(5.0, 0.005, 1.0), (10.0, 0.005, 1.0), (2.0, 0.0025, 0.5)] {
+    let (stop, go_on) = (AfterJump::Stop, AfterJump::Continue);
+    for (theta0, h_d, cycles, after_jump) in
+        [(5.0, 0.005, 1.0, stop), (10.0, 0.005, 1.0, stop), (2.0, 0.0025, 0.5, stop), (10.0, 0.005, 1.0, go_on)]
+    {
         let mut p = Params::table1();
         p.theta0_deg = theta0;
         p.h_d = h_d;
-        let s = simulate(&p, &SolverOptions::default(), cycles * p.period(), None).unwrap().summary;
+        let span = Span { t_end: cycles * p.period(), after_jump };
+        let s = simulate(&p, &SolverOptions::default(), span, None).unwrap().summary;
         // Debug prints every float in its shortest exact form: equal text, equal bits.
         text.push_str(&format!("{s:?}\n"));
     }

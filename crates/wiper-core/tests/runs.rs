@@ -209,7 +209,7 @@ fn switches_at_the_start_are_events_and_the_trace_starts_after_them() {
             found_switch = true;
             assert_eq!(first.mode, last.after, "θ0 = {theta0}: the trace starts before the switch");
         }
-        if first.mode.friction.is_stick() {
+        if first.mode.tip.is_stick() {
             assert!(
                 first.f.abs() <= p.mu_max() * first.n * (1.0 + 1e-10),
                 "θ0 = {theta0}: stuck with |f| = {} > μ_max N = {}",
