@@ -39,9 +39,10 @@ pub const MAX_SWITCHES_AT_ONCE: u32 = 4;
 /// Events accumulate (Zeno) when this many fall within [`ZENO_SPAN`] time scales T.
 pub const ZENO_EVENTS: usize = 16;
 pub const ZENO_SPAN: f64 = 1e-3;
-/// An impact whose normal approach speed is below this fraction of aω does not rebound, whatever
-/// the restitution: bounces that accumulate end in contact (30 times the accuracy of the tip's
-/// speed at the default tolerances, atol/T times the links' length).
+/// An impact whose normal approach speed is below this fraction of aω is a landing at rest: no
+/// rebound, whatever the restitution, and the tip stays on the glass where contact is
+/// consistent, so bounces and hops that accumulate end in contact (30 times the accuracy of the
+/// tip's speed at the default tolerances, atol/T times the links' length).
 pub const REST_IMPACT: f64 = 1e-5;
 /// The first step, in time scales T.
 const FIRST_STEP: f64 = 0.1;
@@ -64,6 +65,9 @@ pub enum Start {
     Equilibrium,
     /// In stick at these angles (rad), at rest, with the tip held where it is.
     Stuck { theta: f64, phi: f64 },
+    /// In flight, at rest, the links along the head's axis (θ = φ = −θ0) and the tip `gap` (m)
+    /// above the glass: the blade dropped onto it (a test of landings and bounces).
+    Dropped { gap: f64 },
 }
 
 /// Runs one simulation over the span (an end time, in the paper's mode, or a [`Span`]) from
@@ -122,6 +126,11 @@ fn run(
         && !(theta.is_finite() && phi.is_finite())
     {
         return Err(ParamError::Option { name: "start", value: theta + phi, range: "finite angles" });
+    }
+    if let Start::Dropped { gap } = start
+        && !(gap > 0.0 && gap < p.l0 - p.h_d)
+    {
+        return Err(ParamError::Option { name: "start gap", value: gap, range: "(0, l0 - h_d) m" });
     }
     let model = Model::new(p);
     let flow = Flow::new(&model);
@@ -213,9 +222,12 @@ enum Found<const N: usize> {
 enum Applied {
     /// A new state on the glass; whether it is a slip from rest.
     Switched(bool),
-    /// N reached zero: the run ends (the paper's mode), or the blade lifts off.
+    /// N reached zero: the run ends (the paper's mode), or the blade lifts off; `release` where
+    /// no friction state is consistent and the free tip leaves the glass.
     Jumped,
-    LiftOff,
+    LiftOff {
+        release: bool,
+    },
 }
 
 /// The guard samples of a trial's ends.
@@ -462,7 +474,7 @@ impl<'a, const S: usize> Sim<'a, S> {
                 self.glass.accept_to(at.t, at.x);
                 match self.apply(c.guard, &obs, at.t_dense, at.iterations)? {
                     Applied::Jumped => Ok(Stepped::Jumped),
-                    Applied::LiftOff => self.lift_off(1),
+                    Applied::LiftOff { release } => self.lift_off(1, release),
                     Applied::Switched(from_rest) => self.settle(1, from_rest),
                 }
             }
@@ -557,12 +569,25 @@ impl<'a, const S: usize> Sim<'a, S> {
     /// it needs at t = 0.
     fn start(&mut self, start: Start) -> Result<(), SolveError> {
         let model = self.model();
+        if let Start::Dropped { gap } = start {
+            let q = model.p.theta0();
+            let mut z = model.lift(0.0, &[-q, 0.0, -q, 0.0]);
+            z[4] -= gap / q.cos();
+            self.air.x = z;
+            self.mode = Mode { tip: Tip::Flight, contact: Contact::Free };
+            self.rec.summary.n_initial = 0.0;
+            self.settle_in_flight(0)?;
+            let ev = self.flight.eval(self.mode, 0.0, &z)?;
+            self.rec.start_trace(recorder::flight_point(0.0, &z, self.mode, &ev, false));
+            return Ok(());
+        }
         let (theta, phi, contact) = match start {
             Start::Equilibrium => {
                 let eq = equilibrium::press(&model.p)?;
                 (eq.theta, eq.phi, eq.contact)
             }
             Start::Stuck { theta, phi } => (theta, phi, Contact::of(theta + model.p.theta0(), model.theta_c)),
+            Start::Dropped { .. } => unreachable!("started above"),
         };
         let x = [theta, 0.0, phi, 0.0];
         self.glass.x = x;
@@ -583,7 +608,19 @@ impl<'a, const S: usize> Sim<'a, S> {
     /// Applies the rule for `guard` on the glass at the current point and records the event.
     fn apply(&mut self, guard: Guard, obs: &Obs, t_dense: f64, iterations: u32) -> Result<Applied, SolveError> {
         let (before, t, x, model) = (self.mode, self.glass.t, self.glass.x, self.model());
-        let fired = switching::fire(self.flow, self.mode, guard, t, &x, obs)?;
+        let (fired, release) = match switching::fire(self.flow, self.mode, guard, t, &x, obs) {
+            // After the first lift-off, where no friction state is consistent but the free tip
+            // would accelerate away from the glass, it leaves it (MODEL.md, "After the lift-off").
+            Err(e @ SolveError::InconsistentFriction { .. })
+                if self.span.after_jump == AfterJump::Continue && self.rec.summary.t_jump.is_some() =>
+            {
+                if !self.leaves_glass(t, &x)? {
+                    return Err(e);
+                }
+                (Fired::Jump, true)
+            }
+            r => (r?, false),
+        };
         let (kind, after) = match fired {
             Fired::Jump => (EventKind::Jump, before),
             Fired::Switch(m, k) => (k, m),
@@ -625,8 +662,15 @@ impl<'a, const S: usize> Sim<'a, S> {
         self.rec.point(model, t, &x, self.mode, &obs.ev, true);
         Ok(match self.span.after_jump {
             AfterJump::Stop => Applied::Jumped,
-            AfterJump::Continue => Applied::LiftOff,
+            AfterJump::Continue => Applied::LiftOff { release },
         })
+    }
+
+    /// Whether the free tip at (t, x) on the glass would accelerate away from it.
+    fn leaves_glass(&self, t: f64, x: &State) -> Result<bool, SolveError> {
+        let p = &self.model().p;
+        let free = self.flight.eval(Mode { tip: Tip::Flight, ..self.mode }, t, &self.model().lift(t, x))?;
+        Ok(free.gap_acc > ON_SURFACE * p.l2 / (p.time_scale() * p.time_scale()))
     }
 
     /// Records an event; too many events, or events accumulating in a short span, end the run.
@@ -663,7 +707,7 @@ impl<'a, const S: usize> Sim<'a, S> {
                 let (before, recorded) = (self.mode, self.rec.events.len());
                 match self.apply(g, &obs, t, 0)? {
                     Applied::Jumped => return Ok(Stepped::Jumped),
-                    Applied::LiftOff => return self.lift_off(count),
+                    Applied::LiftOff { release } => return self.lift_off(count, release),
                     Applied::Switched(rest) if self.mode != before => {
                         from_rest = rest;
                         continue;
@@ -683,11 +727,14 @@ impl<'a, const S: usize> Sim<'a, S> {
 
     /// The blade leaves the glass at the current point (N = 0, `after_jump: continue`): the
     /// flight starts with the head where the tip on the glass put it, where flight and contact
-    /// are exclusive there (`switching::check_exclusive`); `count` switches so far at this
+    /// are exclusive there (`switching::check_exclusive`; a `release` from a state with no
+    /// consistent friction is checked by `leaves_glass`); `count` switches so far at this
     /// instant.
-    fn lift_off(&mut self, count: u32) -> Result<Stepped, SolveError> {
+    fn lift_off(&mut self, count: u32, release: bool) -> Result<Stepped, SolveError> {
         let (t, x) = (self.glass.t, self.glass.x);
-        switching::check_exclusive(self.flow, self.mode, t, &x, "lift-off")?;
+        if !release {
+            switching::check_exclusive(self.flow, self.mode, t, &x, "lift-off")?;
+        }
         self.air = Stepper::carry_on(&self.glass, self.air.limits, self.model().lift(t, &x));
         self.mode = Mode { tip: Tip::Flight, contact: self.mode.contact };
         self.armed = None;
@@ -742,16 +789,21 @@ impl<'a, const S: usize> Sim<'a, S> {
             return self.settle_in_flight(count);
         }
         debug_assert_eq!(guard, Guard::Landing);
-        // The impact (Routh's process, energetic restitution), without a rebound where the tip
-        // comes in too slowly to resolve one. After it the tip leaves the glass again where it
-        // rebounds, or, without a rebound, where the free tip would accelerate away from the
-        // glass (the limit of a vanishing restitution: MODEL.md, "Landing"); else it stays.
+        // The impact (Routh's process, energetic restitution). After it the tip leaves the glass
+        // again where it rebounds, or, without a rebound, where the free tip would accelerate
+        // away from the glass (the limit of a vanishing restitution: MODEL.md, "Landing"). A
+        // landing at rest (slower than REST_IMPACT) does not rebound and stays on the glass
+        // where contact is consistent: there bounces and hops accumulate, and they end in
+        // contact.
         let p = &model.p;
         let speed = -obs.ev.gap_dot;
-        let e = if speed > REST_IMPACT * p.amplitude * p.omega { p.restitution } else { 0.0 };
+        let at_rest = speed <= REST_IMPACT * p.amplitude * p.omega;
+        let e = if at_rest { 0.0 } else { p.restitution };
         let impact = flight::impact(model, before, t, &z, e, model.mu_max)?;
         self.rec.impact(speed.max(0.0));
-        let leaves = if e > 0.0 && impact.gap_dot_after > 0.0 {
+        let leaves = if at_rest {
+            false
+        } else if e > 0.0 && impact.gap_dot_after > 0.0 {
             true
         } else {
             let free = self.flight.eval(before, t, &impact.after)?;

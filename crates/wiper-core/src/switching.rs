@@ -221,3 +221,59 @@ pub fn landed(flow: &Flow<'_>, contact: Contact, t: f64, x: &State) -> Result<(M
         Fired::Jump => unreachable!("the slip-to-stick rule does not jump"),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::Params;
+
+    /// D from the flight mass matrix agrees with the contact equations' own friction response:
+    /// D / w_N = 1 + μ_d ∂N/∂f (∂N/∂f from `Model::friction_response`, an independent solve of
+    /// Eqs. 2-4), and where it is not positive a lift-off is refused as `inconsistent_contact`.
+    #[test]
+    fn contact_compliance_agrees_with_the_friction_response_and_refuses_painleve() {
+        let mut p = Params::table1();
+        (p.theta0_deg, p.mu_a, p.mu_e) = (15.0, 1.5, 0.5);
+        let model = Model::new(&p);
+        let flow = Flow::new(&model);
+        let mut seed = 0x9e3779b97f4a7c15u64;
+        let mut u = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let (mut refused, mut checked) = (0, 0);
+        for k in 0..400 {
+            let x = [0.6 * u(), 30.0 * u(), 0.6 * u(), 30.0 * u()];
+            let t = 0.01 * k as f64;
+            let contact = Contact::of(x[0] + model.attack_angle(t), model.theta_c);
+            let dir = if k % 2 == 0 { 1 } else { -1 };
+            let mode = Mode { tip: Tip::Slip { dir }, contact };
+            let Some((_, _, _, n_f)) = model.friction_response(contact, t, &x) else { continue };
+            let v3d = model.tip_velocity(t, &x);
+            let mu_d = crate::friction::mu_dynamic(&p, dir, v3d);
+            let d = contact_compliance(&flow, mode, t, &x).unwrap();
+            let rw = model.flight_rows(contact, model.holder(t), &model.lift(t, &x));
+            let u_n = crate::linalg::solve3(rw.m, rw.g).unwrap();
+            let w_n: f64 = (0..3).map(|i| rw.g[i] * u_n[i]).sum();
+            assert!(
+                ((d / w_n) - (1.0 + mu_d * n_f)).abs() < 1e-8 * (1.0 + (mu_d * n_f).abs()),
+                "{} vs {}",
+                d / w_n,
+                1.0 + mu_d * n_f
+            );
+            let r = check_exclusive(&flow, mode, t, &x, "lift-off");
+            assert_eq!(r.is_err(), d <= 0.0);
+            if let Err(e) = r {
+                assert!(
+                    matches!(e, SolveError::InconsistentContact { at: "lift-off", .. })
+                        && e.to_string().contains("Painlevé")
+                );
+                refused += 1;
+            }
+            checked += 1;
+        }
+        assert!(checked > 300 && refused > 10, "{checked} states, {refused} refused");
+    }
+}

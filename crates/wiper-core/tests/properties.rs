@@ -32,7 +32,8 @@ use wiper_core::events::{Guard, Inputs};
 use wiper_core::integrate::dop853::DOP853;
 use wiper_core::model::Model;
 use wiper_core::{
-    EventKind, MethodName, PARAMS, Params, Run, SolverOptions, Start, Status, StepView, Tip, simulate_observed,
+    AfterJump, EventKind, MethodName, PARAMS, Params, Run, SolveError, SolverOptions, Span, Start, Status, StepView,
+    Tip, simulate_observed,
 };
 
 mod common;
@@ -99,6 +100,8 @@ struct Scan {
     interpolant: usize,
     /// The largest error of the dense output in such a guard, as a fraction of its scale.
     interpolant_err: f64,
+    /// Steps in flight.
+    flight_steps: usize,
 }
 
 /// Fine fixed substeps per scan interval of the reference re-integration.
@@ -143,13 +146,29 @@ fn check(m: &Model, p: &Params, v: &StepView<'_>, t: f64, x: &[f64; 4]) -> (Vec<
     (missed, friction, top)
 }
 
-/// Scans every guard at [`SCAN`] points of every step on the dense output. A step where that
-/// finds a problem is scanned again on the trajectory itself, re-integrated from the step's
-/// start in the step's mode with fixed DOP853 substeps [`SUBSTEPS`] times finer than the scan:
-/// only what that shows counts. (Over a step that leaves a fast, decaying lip oscillation
-/// unresolved, as explicit methods may where it is stable, the interpolant can be off by far
-/// more than the tolerance although the step's end is not.)
-fn run_scanned(p: &Params, o: &SolverOptions, t_end: f64) -> (Run, Scan) {
+/// The problems in flight of the state `z` at `t` in the step `v`: a guard (the landing, the
+/// shoulder's) past its surface; and the largest guard value (fraction of its scale).
+fn check_flight(m: &Model, v: &StepView<'_>, t: f64, z: &[f64; 6]) -> (Vec<String>, Vec<String>, f64) {
+    let (mut missed, mut top) = (Vec::new(), f64::NEG_INFINITY);
+    let gap = m.flight_rows(v.mode.contact, m.holder(t), z).gap;
+    let inputs = Inputs { theta: z[0], theta0: m.attack_angle(t), v3d: 0.0, forces: None, gap };
+    for &g in Guard::active(v.mode).as_slice() {
+        let r = g.value(m, v.mode, &inputs) / g.scale(m);
+        top = top.max(r);
+        if r > PAST {
+            missed.push(format!("{g:?} = {r:e} of its scale at t = {t} in {} (step {}..{})", v.mode, v.t0, v.t1));
+        }
+    }
+    (missed, Vec::new(), top)
+}
+
+/// Scans every guard at [`SCAN`] points of every step on the dense output, on the glass and in
+/// flight. A step where that finds a problem is scanned again on the trajectory itself,
+/// re-integrated from the step's start in the step's mode with fixed DOP853 substeps
+/// [`SUBSTEPS`] times finer than the scan: only what that shows counts. (Over a step that leaves
+/// a fast, decaying lip oscillation unresolved, as explicit methods may where it is stable, the
+/// interpolant can be off by far more than the tolerance although the step's end is not.)
+fn run_scanned(p: &Params, o: &SolverOptions, span: impl Into<Span>) -> (Run, Scan) {
     let m = Model::new(p);
     let mut scan = Scan::default();
     let mut observe = |v: &StepView<'_>| {
@@ -170,50 +189,72 @@ fn run_scanned(p: &Params, o: &SolverOptions, t_end: f64) -> (Run, Scan) {
                 }
             })
             .collect();
-        let (mut on_dense, mut top_dense) = ((Vec::new(), Vec::new()), f64::NEG_INFINITY);
-        for &t in &times {
-            let (a, b, top) = check(&m, p, v, t, &(v.dense)(t));
-            scan.samples += 1;
-            on_dense.0.extend(a);
-            on_dense.1.extend(b);
-            top_dense = top_dense.max(top);
-        }
-        if on_dense.0.is_empty() && on_dense.1.is_empty() {
-            return;
-        }
-        // Where the trajectory cannot be re-integrated, what the dense output shows counts.
-        let mut fallback = |scan: &mut Scan| {
-            scan.missed.append(&mut on_dense.0);
-            scan.friction.append(&mut on_dense.1);
-        };
-        let f = |t: f64, x: &[f64; 4]| m.eval(v.mode, t, x).map(|e| e.xdot);
-        let (mut t, mut x) = (v.t0, (v.dense)(v.t0));
-        let mut top_true = f64::NEG_INFINITY;
-        let (mut missed, mut friction) = (Vec::new(), Vec::new());
-        for &t_next in &times {
-            let h = (t_next - t) / SUBSTEPS as f64;
-            for _ in 0..SUBSTEPS {
-                let Ok(k1) = f(t, &x) else { return fallback(&mut scan) };
-                let Ok(st) = DOP853.step(&mut |t, x: &[f64; 4]| f(t, x), t, &x, &k1, h) else {
-                    return fallback(&mut scan);
-                };
-                (t, x) = (t + h, st.y1);
+        match v.flight {
+            None => {
+                let f = |t: f64, x: &[f64; 4]| m.eval(v.mode, t, x).map(|e| e.xdot);
+                scan_step(&mut scan, &times, v.t0, v.dense, f, |t, x| check(&m, p, v, t, x));
             }
-            t = t_next;
-            let (a, b, top) = check(&m, p, v, t, &x);
-            missed.extend(a);
-            friction.extend(b);
-            top_true = top_true.max(top);
+            Some(dense) => {
+                scan.flight_steps += 1;
+                let f = |t: f64, z: &[f64; 6]| m.flight_eval(v.mode, t, z).map(|e| e.zdot);
+                scan_step(&mut scan, &times, v.t0, dense, f, |t, z| check_flight(&m, v, t, z));
+            }
         }
-        if missed.is_empty() && friction.is_empty() {
-            scan.interpolant += 1;
-            scan.interpolant_err = scan.interpolant_err.max(top_dense - top_true);
-        }
-        scan.missed.extend(missed);
-        scan.friction.extend(friction);
     };
-    let r = simulate_observed(p, o, t_end, None, Start::Equilibrium, &mut observe).unwrap();
+    let r = simulate_observed(p, o, span, None, Start::Equilibrium, &mut observe).unwrap();
     (r, scan)
+}
+
+/// The scan of one step (see [`run_scanned`]) in a regime with N states: `f` its right-hand
+/// side, `check` the problems at a point.
+fn scan_step<const N: usize>(
+    scan: &mut Scan,
+    times: &[f64],
+    t0: f64,
+    dense: &dyn Fn(f64) -> [f64; N],
+    f: impl Fn(f64, &[f64; N]) -> Result<[f64; N], SolveError>,
+    check: impl Fn(f64, &[f64; N]) -> (Vec<String>, Vec<String>, f64),
+) {
+    let (mut on_dense, mut top_dense) = ((Vec::new(), Vec::new()), f64::NEG_INFINITY);
+    for &t in times {
+        let (a, b, top) = check(t, &dense(t));
+        scan.samples += 1;
+        on_dense.0.extend(a);
+        on_dense.1.extend(b);
+        top_dense = top_dense.max(top);
+    }
+    if on_dense.0.is_empty() && on_dense.1.is_empty() {
+        return;
+    }
+    // Where the trajectory cannot be re-integrated, what the dense output shows counts.
+    let fallback = |scan: &mut Scan, on_dense: (Vec<String>, Vec<String>)| {
+        scan.missed.extend(on_dense.0);
+        scan.friction.extend(on_dense.1);
+    };
+    let (mut t, mut x) = (t0, dense(t0));
+    let mut top_true = f64::NEG_INFINITY;
+    let (mut missed, mut friction) = (Vec::new(), Vec::new());
+    for &t_next in times {
+        let h = (t_next - t) / SUBSTEPS as f64;
+        for _ in 0..SUBSTEPS {
+            let Ok(k1) = f(t, &x) else { return fallback(scan, on_dense) };
+            let Ok(st) = DOP853.step(&mut |t, x: &[f64; N]| f(t, x), t, &x, &k1, h) else {
+                return fallback(scan, on_dense);
+            };
+            (t, x) = (t + h, st.y1);
+        }
+        t = t_next;
+        let (a, b, top) = check(t, &x);
+        missed.extend(a);
+        friction.extend(b);
+        top_true = top_true.max(top);
+    }
+    if missed.is_empty() && friction.is_empty() {
+        scan.interpolant += 1;
+        scan.interpolant_err = scan.interpolant_err.max(top_dense - top_true);
+    }
+    scan.missed.extend(missed);
+    scan.friction.extend(friction);
 }
 
 /// The first index where the event kinds differ, unless the two events there (or their
@@ -242,6 +283,8 @@ fn properties(n: usize, seed: u64, wide: bool) {
     let (mut steps, mut samples, mut events, mut ran) = (0, 0, 0, 0);
     let (mut interpolant, mut interpolant_err) = (0, 0.0f64);
     let mut by_status = std::collections::BTreeMap::new();
+    let mut by_status_continued = std::collections::BTreeMap::new();
+    let (mut lift_offs, mut flight_steps, mut landings) = (0, 0, 0);
     let (mut missed, mut friction, mut order) = (Vec::new(), Vec::new(), Vec::new());
     let mut runs_missing = std::collections::BTreeSet::new();
     let default = SolverOptions { max_steps: 400_000, ..SolverOptions::default() };
@@ -287,6 +330,48 @@ fn properties(n: usize, seed: u64, wide: bool) {
         }
         missed.extend(scan.missed.into_iter().map(|m| format!("run {k}: {m}")));
         friction.extend(scan.friction.into_iter().map(|m| format!("run {k}: {m}")));
+        // 6. After the lift-off (`after_jump: continue`, with restitution 0, 0.3 or 0.8): the
+        // same run up to the first lift-off, bit for bit; the guards in flight (landing,
+        // shoulder) scanned as in 2; every landing located on the glass; a status and a reason,
+        // and whether the run ends on the glass.
+        if s.status == Status::Jumped {
+            let mut pc = p.clone();
+            pc.restitution = [0.0, 0.0, 0.3, 0.8][k % 4];
+            let (rc, scan_c) = run_scanned(&pc, &default, Span { t_end, after_jump: AfterJump::Continue });
+            let c = &rc.summary;
+            assert_eq!(c.t_jump.map(f64::to_bits), s.t_jump.map(f64::to_bits), "run {k}: the first lift-off moved");
+            if c.status == Status::Jumped {
+                assert_eq!(
+                    c.jump_margin.map(f64::to_bits),
+                    s.jump_margin.map(f64::to_bits),
+                    "run {k}: the margin moved"
+                );
+            }
+            let f = c.flight.as_ref().expect("flight metrics when continuing");
+            let ok = match c.status {
+                Status::Failed => c.error.is_some() && f.ends_in_contact.is_none(),
+                Status::Jumped => c.error.is_none() && c.t_reached == t_end && f.ends_in_contact.is_some(),
+                Status::NoJump => false,
+            };
+            assert!(ok && f.lift_offs >= 1 && f.airborne_time > 0.0, "run {k} continued: {c:?}");
+            for e in rc.events.iter().filter(|e| matches!(e.kind, EventKind::Landing | EventKind::Bounce)) {
+                assert!(e.slack_iterations == 0 || e.residual < 1e-9, "run {k}: landing off the glass: {e:?}");
+                landings += 1;
+            }
+            let kind = c.error_kind.map_or(c.status.as_str(), |e| e.as_str());
+            *by_status_continued.entry(kind).or_insert(0) += 1;
+            if std::env::var("WIPER_PROPERTIES_VERBOSE").is_ok() {
+                eprintln!("run {k} continued (e = {}): {kind} {:?} {f:?}", pc.restitution, c.error);
+            }
+            (lift_offs, flight_steps) = (lift_offs + f.lift_offs, flight_steps + scan_c.flight_steps);
+            steps += scan_c.steps;
+            samples += scan_c.samples;
+            if !scan_c.missed.is_empty() || !scan_c.friction.is_empty() {
+                runs_missing.insert(k);
+            }
+            missed.extend(scan_c.missed.into_iter().map(|m| format!("run {k} (continued): {m}")));
+            friction.extend(scan_c.friction.into_iter().map(|m| format!("run {k} (continued): {m}")));
+        }
         // 4. The same events at 100× and 10,000× tighter tolerances (runs that complete).
         if s.status != Status::Failed {
             let (rt, scan_t) = run_scanned(&p, &tight, t_end);
@@ -316,6 +401,9 @@ fn properties(n: usize, seed: u64, wide: bool) {
         friction.len(),
         runs_missing.len(),
         order.len()
+    );
+    eprintln!(
+        "continued after the jump: {by_status_continued:?}, {lift_offs} lift-offs, {landings} impacts, {flight_steps} steps in flight"
     );
     if let Ok(path) = std::env::var("WIPER_PROPERTIES_DUMP") {
         std::fs::write(path, [missed.join("\n"), friction.join("\n"), order.join("\n")].join("\n")).unwrap();
