@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Jump map of a sweep: jump / no jump over two swept parameters, each grid run coloured by its
-jump time (or by where in the stroke it jumps), with the boundary curves of boundary.parquet
-(from `sweep boundary`) drawn on top. When the sweep varies further parameters, the map has one
+jump time (or by where in the stroke it jumps, or, for a sweep with `after_jump: continue`, by
+what it did after the lift-off: lift-offs, time off the glass, gap, landing speed, chatter rate),
+with the boundary curves of boundary.parquet (from `sweep boundary`) drawn on top. When the sweep varies further parameters, the map has one
 panel per combination of them (or select one with --where NAME=VALUE).
 
 Reads OUT/runs/*.parquet and, if present, OUT/boundary.parquet, where OUT is the sweep's output
@@ -17,7 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import polars as pl  # noqa: E402
-from matplotlib.colors import ListedColormap  # noqa: E402
+from matplotlib.colors import ListedColormap, LogNorm, Normalize  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
 GRID_INDEX_LIMIT = 1 << 40  # runs at or above this index are bisection runs, not grid points
@@ -25,6 +26,16 @@ SCALE = {"h_d": (1e3, "h_d (mm)"), "theta0_deg": (1.0, "attack angle θ0 (deg)")
          "B": (1.0, "B (s/m)"), "theta0_swing_deg": (1.0, "attack-angle swing over the stroke (deg)")}
 UNITS = {"h_d": " mm", "theta0_deg": "°", "theta_c_deg": "°", "B": " s/m", "omega": " rad/s", "amplitude": " m"}
 MAX_PANELS = 12
+# What --color can show: the column, its colour-bar label, and whether on a log scale.
+COLORS = {
+    "t_jump": ("time of the jump (s)", False),
+    "stroke_jump": ("stroke position at the jump, y/(2a)", False),
+    "lift_offs": ("lift-offs in the run (after_jump: continue)", True),
+    "airborne_fraction": ("fraction of the run off the glass", False),
+    "max_gap": ("largest gap between tip and glass (m)", True),
+    "max_landing_speed": ("largest landing speed (m/s)", True),
+    "chatter_rate": ("chatter rate: lift-offs per second in repeated episodes (1/s)", True),
+}
 
 
 def label(name):
@@ -61,7 +72,7 @@ def panel(ax, a, grid, bound, cmap_range):
             if not len(part):
                 continue
             if color is None:
-                kw = {"c": part[a.color], "cmap": "viridis", "vmin": cmap_range[0], "vmax": cmap_range[1]}
+                kw = {"c": part[a.color], "cmap": "viridis", "norm": norm(a, cmap_range)}
             else:
                 kw = {"c": color}
             sc = ax.scatter(part[a.x] * xs, part[a.y] * ys, s=14, **kw)
@@ -78,19 +89,27 @@ def panel(ax, a, grid, bound, cmap_range):
     for r in grid.select([a.x, a.y, "status", a.color]).iter_rows(named=True):
         i, j = yi[r[a.y]], xi[r[a.x]]
         state[i, j] = {"no_jump": 0, "jumped": 1, "failed": 2}[r["status"]]
-        if r["status"] == "jumped":
+        if r["status"] == "jumped" and r[a.color] is not None and (r[a.color] > 0 or not COLORS[a.color][1]):
             z[i, j] = r[a.color]
     ex, ey = edges(np.array(xv) * xs), edges(np.array(yv) * ys, log=a.logy)
     ax.pcolormesh(ex, ey, np.where(state == 0, 0.0, nan), cmap=ListedColormap(["#dcdcdc"]), vmin=0, vmax=1)
     mesh = None
     if (state == 1).any():
-        mesh = ax.pcolormesh(ex, ey, z, cmap="viridis", vmin=cmap_range[0], vmax=cmap_range[1])
+        mesh = ax.pcolormesh(ex, ey, z, cmap="viridis", norm=norm(a, cmap_range))
     if (state == 2).any():
         ax.pcolormesh(ex, ey, np.where(state == 2, 1.0, nan), cmap=ListedColormap(["#e41a1c"]), vmin=0, vmax=1)
     draw_boundary(ax, a, bound)
     if a.logy:
         ax.set_yscale("log")
     return mesh, counts
+
+
+def norm(a, cmap_range):
+    """The colour scale of the jumped cells: linear, or logarithmic for counts and sizes."""
+    lo, hi = cmap_range
+    if COLORS[a.color][1] and lo > 0:
+        return LogNorm(vmin=lo, vmax=max(hi, lo * 1.0001))
+    return Normalize(vmin=lo, vmax=hi)
 
 
 def draw_boundary(ax, a, bound):
@@ -109,7 +128,9 @@ def main():
     ap.add_argument("out", type=Path, help="sweep output directory, e.g. results/default")
     ap.add_argument("--x", default="theta0_deg", help="parameter on the x axis (default theta0_deg)")
     ap.add_argument("--y", default="h_d", help="parameter on the y axis (default h_d)")
-    ap.add_argument("--color", default="t_jump", choices=["t_jump", "stroke_jump"], help="colour of jumped runs")
+    ap.add_argument("--color", default="t_jump", choices=list(COLORS),
+                    help="colour of jumped runs: t_jump (default), stroke_jump, or after a lift-off (a sweep with "
+                         "after_jump: continue) lift_offs, airborne_fraction, max_gap, max_landing_speed, chatter_rate")
     ap.add_argument("--where", action="append", default=[], metavar="NAME=VALUE",
                     help="keep only runs with this parameter value (repeatable)")
     ap.add_argument("--logy", action="store_true", help="log scale on the y axis (for logspace axes)")
@@ -137,7 +158,12 @@ def main():
     if len(combos) > MAX_PANELS:
         raise SystemExit(f"{len(combos)} combinations of {extra}: choose some with --where NAME=VALUE")
 
-    jumped = grid.filter(pl.col("status") == "jumped")[a.color]
+    if a.color not in grid.columns or (a.color in ("lift_offs",) and grid[a.color].null_count() == len(grid)):
+        raise SystemExit(f"{a.out}: no {a.color} column with values (--color {a.color} needs a sweep with "
+                         "span.after_jump: continue)")
+    jumped = grid.filter(pl.col("status") == "jumped")[a.color].drop_nulls()
+    if COLORS[a.color][1]:
+        jumped = jumped.filter(jumped > 0)
     cmap_range = (jumped.min(), jumped.max()) if len(jumped) else (0, 1)
     ncol = min(3, len(combos))
     nrow = math.ceil(len(combos) / ncol)
@@ -160,7 +186,7 @@ def main():
         axes[k // ncol][k % ncol].set_visible(False)
     if mesh is not None:
         cb = fig.colorbar(mesh, ax=axes.ravel().tolist())
-        cb.set_label("time of the jump (s)" if a.color == "t_jump" else "stroke position at the jump, y/(2a)")
+        cb.set_label(COLORS[a.color][0])
     handles = [Patch(color="#dcdcdc", label=f"no jump ({totals['no jump']})")]
     if totals["jump"]:
         handles.append(Patch(color=plt.get_cmap("viridis")(0.6), label=f"jump ({totals['jump']})"))

@@ -123,17 +123,20 @@ impl Model {
         if !(thdd.re().is_finite() && phdd.re().is_finite() && rdd.re().is_finite()) {
             return Err(SolveError::NonFinite { t: t.re(), mode });
         }
-        let gap_acc = rw.g[0] * thdd + rw.g[1] * phdd + rw.g[2] * rdd + rw.gap_acc_rest;
-        let v3dd = rw.tng[0] * thdd + rw.tng[1] * phdd + rw.tng[2] * rdd + rw.v3_acc_rest;
-        Ok(FlightEval {
-            zdot: [z[1], thdd, z[3], phdd, z[5], rdd],
-            gap: rw.gap,
-            gap_dot: rw.gap_dot,
-            gap_acc,
-            v3: rw.v3,
-            v3d: rw.v3d,
-            v3dd,
-        })
+        Ok(Self::flight_kinematics(&rw, [z[1], thdd, z[3], phdd, z[5], rdd]))
+    }
+
+    /// [`Model::flight_eval`] where the right-hand side `zdot` is known (no solve).
+    pub fn flight_eval_with(&self, mode: Mode, t: f64, z: &FlightState, zdot: &FlightState) -> FlightEval<f64> {
+        Self::flight_kinematics(&self.flight_rows(mode.contact, self.holder(t), z), *zdot)
+    }
+
+    /// The gap's and the tip's rates and accelerations from the rows and the right-hand side.
+    fn flight_kinematics<T: Real>(rw: &FlightRows<T>, zdot: [T; 6]) -> FlightEval<T> {
+        let acc = [zdot[1], zdot[3], zdot[5]];
+        let gap_acc = rw.g[0] * acc[0] + rw.g[1] * acc[1] + rw.g[2] * acc[2] + rw.gap_acc_rest;
+        let v3dd = rw.tng[0] * acc[0] + rw.tng[1] * acc[1] + rw.tng[2] * acc[2] + rw.v3_acc_rest;
+        FlightEval { zdot, gap: rw.gap, gap_dot: rw.gap_dot, gap_acc, v3: rw.v3, v3d: rw.v3d, v3dd }
     }
 
     /// The head's position along its axis r = L − (l1 cos θ + l2 cos φ)/cos θ0 and its rate

@@ -306,7 +306,8 @@ impl Model {
                 let (thdd, phdd) = if swap { (other, first) } else { (first, other) };
                 (thdd, phdd, n, f)
             }
-            Tip::Flight => unreachable!("the contact equations are not evaluated in flight"),
+            // Never reached: the loop evaluates flight states with `flight_eval`.
+            Tip::Flight => return Err(SolveError::Singular { t: t.re(), mode, what: "contact (a flight state)" }),
         };
         let v3dd = b41 * thdd + b42 * phdd + v3dd_rest;
         let out = Eval { xdot: [x[1], thdd, x[3], phdd], n, f, v3, v3d, v3dd };

@@ -166,15 +166,18 @@ struct Sampled<'f, R, const S: usize> {
     guards: &'f [Guard],
     t0: f64,
     h: f64,
-    /// (s in (0, 1), guard values) of the interior stages so far.
-    interior: [(f64, [f64; GUARDS]); S],
+    /// (s in (0, 1), guard values) of the interior stages so far (a buffer kept across steps).
+    interior: &'f mut Interior<S>,
     n: usize,
 }
 
+/// The interior stages' guard samples of one trial step.
+type Interior<const S: usize> = [(f64, [f64; GUARDS]); S];
+
 impl<'f, R, const S: usize> Sampled<'f, R, S> {
-    fn new(regime: &'f R, mode: Mode, guards: &'f [Guard]) -> Self {
+    fn new(regime: &'f R, mode: Mode, guards: &'f [Guard], interior: &'f mut Interior<S>) -> Self {
         const { assert!(S <= MAX_STAGES) };
-        Sampled { regime, mode, guards, t0: 0.0, h: 0.0, interior: [(0.0, [0.0; GUARDS]); S], n: 0 }
+        Sampled { regime, mode, guards, t0: 0.0, h: 0.0, interior, n: 0 }
     }
 
     /// The samples of the last trial, in time order.
@@ -316,6 +319,8 @@ struct Sim<'a, const S: usize> {
     armed: Option<(Guard, f64)>,
     /// The jump margin of a run that jumped, from its first lift-off.
     held: Option<f64>,
+    /// The buffer of the interior stages' guard samples.
+    interior: Interior<S>,
 }
 
 impl<'a, const S: usize> Sim<'a, S> {
@@ -356,6 +361,7 @@ impl<'a, const S: usize> Sim<'a, S> {
             observed,
             armed: None,
             held: None,
+            interior: [(0.0, [0.0; GUARDS]); S],
         }
     }
 
@@ -395,7 +401,7 @@ impl<'a, const S: usize> Sim<'a, S> {
     fn step(&mut self, observer: Observer<'_>) -> Result<Stepped, SolveError> {
         let (flow, mode, model) = (self.flow, self.mode, self.model());
         let guards = Guard::active(mode);
-        let mut stages = Sampled::<_, S>::new(flow, mode, guards.as_slice());
+        let mut stages = Sampled::<_, S>::new(flow, mode, guards.as_slice(), &mut self.interior);
         self.glass.trial(&mut stages, self.span.t_end, mode)?;
         let st = self.glass.current();
         let obs1 = flow.observe_with(mode, st.t1(), &st.y1, &st.f1)?;
@@ -486,10 +492,10 @@ impl<'a, const S: usize> Sim<'a, S> {
     fn fly(&mut self, observer: Observer<'_>) -> Result<Stepped, SolveError> {
         let (ff, mode, model) = (&self.flight, self.mode, self.model());
         let guards = Guard::active(mode);
-        let mut stages = Sampled::<_, S>::new(ff, mode, guards.as_slice());
+        let mut stages = Sampled::<_, S>::new(ff, mode, guards.as_slice(), &mut self.interior);
         self.air.trial(&mut stages, self.span.t_end, mode)?;
         let st = self.air.current();
-        let obs1 = ff.observe(mode, st.t1(), &st.y1)?;
+        let obs1 = ff.observe_with(mode, st.t1(), &st.y1, model.flight_eval_with(mode, st.t1(), &st.y1, &st.f1));
         let rhs = |t: f64, z: &FlightState| ff.rhs(mode, t, z);
         let lazy = LazyStep::new(st, self.observed, &rhs)?;
         let ends = EndObs { g0: &self.air_obs.g, d0: &self.air_obs.gd, g1: &obs1.g, d1: &obs1.gd };

@@ -348,12 +348,15 @@ fn properties(n: usize, seed: u64, wide: bool) {
                 );
             }
             let f = c.flight.as_ref().expect("flight metrics when continuing");
+            // (A run may fail at its first lift-off, where flight is not consistent either.)
             let ok = match c.status {
                 Status::Failed => c.error.is_some() && f.ends_in_contact.is_none(),
-                Status::Jumped => c.error.is_none() && c.t_reached == t_end && f.ends_in_contact.is_some(),
+                Status::Jumped => {
+                    c.error.is_none() && c.t_reached == t_end && f.ends_in_contact.is_some() && f.airborne_time > 0.0
+                }
                 Status::NoJump => false,
             };
-            assert!(ok && f.lift_offs >= 1 && f.airborne_time > 0.0, "run {k} continued: {c:?}");
+            assert!(ok && f.lift_offs >= 1, "run {k} continued: {c:?}");
             for e in rc.events.iter().filter(|e| matches!(e.kind, EventKind::Landing | EventKind::Bounce)) {
                 assert!(e.slack_iterations == 0 || e.residual < 1e-9, "run {k}: landing off the glass: {e:?}");
                 landings += 1;
@@ -361,7 +364,7 @@ fn properties(n: usize, seed: u64, wide: bool) {
             let kind = c.error_kind.map_or(c.status.as_str(), |e| e.as_str());
             *by_status_continued.entry(kind).or_insert(0) += 1;
             if std::env::var("WIPER_PROPERTIES_VERBOSE").is_ok() {
-                eprintln!("run {k} continued (e = {}): {kind} {:?} {f:?}", pc.restitution, c.error);
+                eprintln!("run {k} continued (e = {}): {kind} {:?} {f:?}\n  {pc:?}", pc.restitution, c.error);
             }
             (lift_offs, flight_steps) = (lift_offs + f.lift_offs, flight_steps + scan_c.flight_steps);
             steps += scan_c.steps;
