@@ -30,7 +30,21 @@ printf '{"name":"bo","axes":{"h_d":{"values":[0.004,0.005]}},"boundary":{"axis":
 "$PY" scripts/plot_map.py "$out/bo" -o "$out/bo.png"
 "$sweep" simulate --set theta0_deg=10 --trace "$out/trace.parquet" --dt 1e-4 > "$out/summary.json"
 "$PY" scripts/plot_trace.py "$out/trace.parquet" -o "$out/trace.png"
-for png in "$out/map.png" "$out/bo.png" "$out/trace.png"; do
+# After the lift-off: a continued run's trace (flights shaded) and a small continued grid's
+# chatter map, read back from polars with its flight columns.
+"$sweep" simulate --set theta0_deg=10 --after-jump continue --trace "$out/flight.parquet" --dt 1e-4 > "$out/flight.json"
+"$PY" scripts/plot_trace.py "$out/flight.parquet" -o "$out/flight.png"
+printf '{"name":"chat","axes":{"h_d":{"values":[0.004,0.005]},"theta0_deg":{"values":[6,9,12]}},"span":{"cycles":1,"after_jump":"continue"}}\n' > "$out/chat.json"
+"$sweep" run "$out/chat.json" --out "$out/chat" --jobs 2 --quiet
+"$PY" -c "
+import polars as pl
+d = pl.read_parquet('$out/chat/runs/*.parquet')
+assert len(d) == 6 and (d['after_jump'] == 'continue').all(), d
+j = d.filter(pl.col('status') == 'jumped')
+assert len(j) >= 3 and (j['lift_offs'] >= 1).all() and (j['airborne_time'] > 0).all(), j.select(['theta0_deg', 'h_d', 'lift_offs'])
+print('chatter ok:', j.select(['theta0_deg', 'h_d', 'lift_offs', 'chatter_rate']).to_dicts())"
+"$PY" scripts/plot_map.py "$out/chat" --color lift_offs -o "$out/chat.png"
+for png in "$out/map.png" "$out/bo.png" "$out/trace.png" "$out/flight.png" "$out/chat.png"; do
   size=$(stat -c %s "$png")
   "$PY" -c "
 import matplotlib.image as m, sys

@@ -71,6 +71,26 @@ fn base_overrides_and_spans() {
 }
 
 #[test]
+fn after_jump_is_part_of_the_span_and_of_the_run_ids() {
+    let stop = plan(json!({"axes": {"theta0_deg": {"values": [10]}}}));
+    let go_on =
+        plan(json!({"axes": {"theta0_deg": {"values": [10]}}, "span": {"cycles": 1, "after_jump": "continue"}}));
+    let bouncy = plan(json!({"axes": {"theta0_deg": {"values": [10]}}, "base": {"restitution": 0.5},
+        "span": {"cycles": 1, "after_jump": "continue"}}));
+    assert_eq!(stop.run(0).span.after_jump, wiper_core::AfterJump::Stop);
+    assert_eq!(go_on.run(0).span.after_jump, wiper_core::AfterJump::Continue);
+    assert_eq!(stop.run(0).span.t_end, go_on.run(0).span.t_end);
+    let ids = [stop.run(0).run_id, go_on.run(0).run_id, bouncy.run(0).run_id];
+    assert!(ids[0] != ids[1] && ids[1] != ids[2] && ids[0] != ids[2], "{ids:?}");
+    // The study stores the span with its after_jump, and an old study's span (without) reads as stop.
+    let text = serde_json::to_string(&go_on.spec.span).unwrap();
+    assert_eq!(text, r#"{"cycles":1.0,"after_jump":"continue"}"#);
+    let old: sweep::spec::Span = serde_json::from_str(r#"{"cycles":1.0}"#).unwrap();
+    assert_eq!(old, stop.spec.span);
+    assert_eq!(serde_json::to_string(&old).unwrap(), r#"{"cycles":1.0}"#);
+}
+
+#[test]
 fn every_spec_error_names_its_path() {
     let cases = [
         (json!({"axes": {"h_d": {"linspace": {"start": 0.004, "stop": 0.005, "num": 0}}}}), "axes.h_d.linspace.num"),
@@ -86,6 +106,11 @@ fn every_spec_error_names_its_path() {
         (json!({"axes": {"A": {"values": [0.3]}}, "zip": [["A", "B"]]}), "not an axis"),
         (json!({"span": {"cycles": 0}}), "span.cycles"),
         (json!({"span": {"cycles": 1, "seconds": 2}}), "exactly one"),
+        (json!({"span": {"cycles": 1, "after_jump": "fly"}}), "span.after_jump must be \"stop\" or \"continue\""),
+        (json!({"span": {"cycles": 1, "after": "stop"}}), "did you mean `after_jump`"),
+        (json!({"base": {"restitution": 0.3}}), "base.restitution acts only after a lift-off"),
+        (json!({"axes": {"restitution": {"values": [0, 0.5]}}}), "axes.restitution acts only after a lift-off"),
+        (json!({"base": {"restitution": 1.5}, "span": {"cycles": 1, "after_jump": "continue"}}), "base.restitution"),
         (json!({"solver": {"rtol": 1.0}}), "rtol"),
         (json!({"solver": {"rtl": 1e-6}}), "did you mean `rtol`"),
         (json!({"base": {"k0": -1}}), "base.k0"),

@@ -135,6 +135,12 @@ fn bad_input_exits_non_zero_and_writes_nothing() {
         (vec!["simulate", "--set", "h_d=1"], "h_d"),
         (vec!["simulate", "--set", "k0"], "NAME=VALUE"),
         (vec!["simulate", "--rtol", "0"], "rtol"),
+        (
+            vec!["simulate", "--set", "restitution=0.3"],
+            "restitution acts only after a lift-off: add --after-jump continue",
+        ),
+        (vec!["simulate", "--after-jump", "fly"], "one of stop, continue"),
+        (vec!["simulate", "--after-jump", "continue", "--set", "restitution=2"], "restitution"),
     ] {
         let o = sweep(&args);
         assert_eq!(o.status.code(), Some(2), "{args:?}");
@@ -154,6 +160,21 @@ fn simulate_prints_the_summary_and_writes_the_trace() {
     assert!(std::fs::metadata(&trace).unwrap().len() > 10_000);
     let plan = sweep(&["plan", "../../sweeps/smoke.json"]);
     assert!(String::from_utf8_lossy(&plan.stdout).contains("sweep `smoke`: 6 runs\n"));
+    // Continued after the jump: the same first lift-off, then the flight columns, in the summary
+    // and in the trace.
+    let flown = t.path().join("fl.parquet");
+    let o =
+        sweep(&["simulate", "--set", "theta0_deg=10", "--after-jump", "continue", "--trace", flown.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let c: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!((c["t_jump"].as_f64(), c["after_jump"].as_str()), (j["t_jump"].as_f64(), Some("continue")));
+    assert_ne!(c["run_id"], j["run_id"]);
+    assert!(c["lift_offs"].as_i64().unwrap() > 1 && c["airborne_time"].as_f64().unwrap() > 0.0, "{c}");
+    assert!(j["lift_offs"].is_null() && j["ends_in_contact"].is_null());
+    let rows = parquet::file::reader::SerializedFileReader::new(std::fs::File::open(&flown).unwrap()).unwrap();
+    let schema = parquet::file::reader::FileReader::metadata(&rows).file_metadata().schema_descr_ptr();
+    let names: Vec<_> = schema.columns().iter().map(|c| c.name().to_string()).collect();
+    assert!(["gap", "head_r", "head_r_dot", "state"].iter().all(|n| names.iter().any(|c| c == n)), "{names:?}");
 }
 
 #[test]
