@@ -71,5 +71,6 @@ pub fn held_min<const S: usize>(
         }
         n = n1;
         stepper.accept();
+        stepper.count_accepted();
     }
 }

@@ -29,6 +29,8 @@ pub struct StepView<'a> {
     pub t_dense: Option<f64>,
     /// The guard armed from rest during the step, with its band (absolute), if any.
     pub armed: Option<(Guard, f64)>,
+    /// h ρ of the step, ρ the estimated spectral radius of the Jacobian (`Step::stiffness`).
+    pub stiffness: f64,
 }
 
 /// Called with every accepted step; the property tests scan the guards on it.

@@ -244,7 +244,9 @@ struct EndObs<'a> {
 /// The first crossing of `guards` in the trial of `lazy` (from `k1` with `method`), located; or
 /// that the trial is too long to decide one (a guard rising from its surface with no sample
 /// below it, or a grazing crossing the re-integrated trajectory does not reach), above the step
-/// floor. `M` is N + 1 (the slack variable's augmented state).
+/// floor. `M` is N + 1 (the slack variable's augmented state). With it, whether the trial
+/// counts as an accepted step: from when detection has passed it (also where location then
+/// fails), unless it is retried shorter.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn find<R, F, const N: usize, const M: usize, const S: usize>(
@@ -258,7 +260,7 @@ fn find<R, F, const N: usize, const M: usize, const S: usize>(
     armed: Option<(Guard, f64)>,
     guards: &[Guard],
     floor: f64,
-) -> Result<Found<N>, SolveError>
+) -> (bool, Result<Found<N>, SolveError>)
 where
     R: Regime<N>,
     F: Fn(f64, &[f64; N]) -> Result<[f64; N], SolveError>,
@@ -266,31 +268,38 @@ where
     let st: &Step<N, S> = lazy.raw();
     let long = st.h > floor;
     let samples = Ends { t0: st.t0, h: st.h, g0: ends.g0, d0: ends.d0, g1: ends.g1, d1: ends.d1, interior, armed };
-    let found = detect::crossings(
+    let found = match detect::crossings(
         guards,
         &samples,
         mode,
         |g| regime.scale(g),
         |g, t| regime.guard(g, mode, t, &lazy.dense(t)?),
-    )?;
-    if found.iter().any(|c| c.kind == detect::Kind::Unresolved) && long {
-        return Ok(Found::TooLong);
-    }
-    let first = if found.is_empty() { None } else { locate::first_root(regime, mode, lazy.prepared()?, &found)? };
-    let Some((c, t_dense)) = first else { return Ok(Found::None) };
-    let st = lazy.prepared()?;
-    let at = if c.kind != detect::Kind::Bracket {
-        // Past its surface at the step's start: it switches there.
-        Located { t: st.t0, x: st.y0, t_dense: st.t0, iterations: 0 }
-    } else {
-        match locate::locate::<N, M, S>(regime, method, mode, st, k1, &c, t_dense) {
-            // A crossing the re-integrated trajectory does not reach (a grazing touch on the
-            // interpolant): the step is too coarse to decide it; retry it shorter.
-            Err(SolveError::EventNotLocated { .. }) if long => return Ok(Found::TooLong),
-            r => r?,
-        }
+    ) {
+        Ok(found) => found,
+        Err(e) => return (false, Err(e)),
     };
-    Ok(Found::Event(c, at))
+    if found.iter().any(|c| c.kind == detect::Kind::Unresolved) && long {
+        return (false, Ok(Found::TooLong));
+    }
+    let locate_first = || -> Result<Found<N>, SolveError> {
+        let first = if found.is_empty() { None } else { locate::first_root(regime, mode, lazy.prepared()?, &found)? };
+        let Some((c, t_dense)) = first else { return Ok(Found::None) };
+        let st = lazy.prepared()?;
+        let at = if c.kind != detect::Kind::Bracket {
+            // Past its surface at the step's start: it switches there.
+            Located { t: st.t0, x: st.y0, t_dense: st.t0, iterations: 0 }
+        } else {
+            match locate::locate::<N, M, S>(regime, method, mode, st, k1, &c, t_dense) {
+                // A crossing the re-integrated trajectory does not reach (a grazing touch on the
+                // interpolant): the step is too coarse to decide it; retry it shorter.
+                Err(SolveError::EventNotLocated { .. }) if long => return Ok(Found::TooLong),
+                r => r?,
+            }
+        };
+        Ok(Found::Event(c, at))
+    };
+    let r = locate_first();
+    (!matches!(r, Ok(Found::TooLong)), r)
 }
 
 /// The angles and their rates of a flight state.
@@ -411,7 +420,7 @@ impl<'a, const S: usize> Sim<'a, S> {
         let ends = EndObs { g0: &self.obs.g, d0: &self.obs.gd, g1: &obs1.g, d1: &obs1.gd };
         let floor = REST_STEP_FLOOR * model.p.time_scale();
         let (method, k1, armed) = (self.glass.method, &self.glass.k1, self.armed);
-        let found = find::<_, _, 4, 5, S>(
+        let (counted, found) = find::<_, _, 4, 5, S>(
             flow,
             mode,
             method,
@@ -422,7 +431,11 @@ impl<'a, const S: usize> Sim<'a, S> {
             armed,
             guards.as_slice(),
             floor,
-        )?;
+        );
+        if counted {
+            self.glass.count_accepted();
+        }
+        let found = found?;
         let (t0, t1) = (st.t0, st.t1());
         let point_at = |dense: &dyn Fn(f64) -> State, t: f64| {
             let x = dense(t);
@@ -447,6 +460,7 @@ impl<'a, const S: usize> Sim<'a, S> {
                         event: None,
                         t_dense: None,
                         armed,
+                        stiffness: st.stiffness(),
                     });
                 } else {
                     self.rec.segment_time(mode, t0, t1);
@@ -473,6 +487,7 @@ impl<'a, const S: usize> Sim<'a, S> {
                     event: Some(c.guard),
                     t_dense: Some(at.t_dense),
                     armed,
+                    stiffness: st.stiffness(),
                 });
                 // The event point's guards, and N's dips in the segment up to it.
                 let obs = flow.observe(mode, at.t, &at.x)?;
@@ -500,7 +515,7 @@ impl<'a, const S: usize> Sim<'a, S> {
         let lazy = LazyStep::new(st, self.observed, &rhs)?;
         let ends = EndObs { g0: &self.air_obs.g, d0: &self.air_obs.gd, g1: &obs1.g, d1: &obs1.gd };
         let floor = REST_STEP_FLOOR * model.p.time_scale();
-        let found = find::<_, _, 6, 7, S>(
+        let (counted, found) = find::<_, _, 6, 7, S>(
             ff,
             mode,
             self.air.method,
@@ -511,7 +526,11 @@ impl<'a, const S: usize> Sim<'a, S> {
             None,
             guards.as_slice(),
             floor,
-        )?;
+        );
+        if counted {
+            self.air.count_accepted();
+        }
+        let found = found?;
         let (t0, t1) = (st.t0, st.t1());
         let point_at = |dense: &dyn Fn(f64) -> FlightState, t: f64| {
             let z = dense(t);
@@ -538,6 +557,7 @@ impl<'a, const S: usize> Sim<'a, S> {
                         event: None,
                         t_dense: None,
                         armed: None,
+                        stiffness: st.stiffness(),
                     });
                 } else {
                     self.rec.segment_time(mode, t0, t1);
@@ -562,6 +582,7 @@ impl<'a, const S: usize> Sim<'a, S> {
                     event: Some(c.guard),
                     t_dense: Some(at.t_dense),
                     armed: None,
+                    stiffness: st.stiffness(),
                 });
                 let obs = ff.observe(mode, at.t, &at.x)?;
                 self.rec.gap_peaks(t0, at.t - t0, gap(&self.air_obs), gap(&obs), |t| true_gap(t, &dense(t)))?;
@@ -838,9 +859,9 @@ impl<'a, const S: usize> Sim<'a, S> {
         let (stick_time, dip_min) = (self.rec.stick_time(), self.rec.dip_min());
         let counts = self.flow.counts();
         let (t, live) = if self.mode.tip.is_flight() {
-            (self.air.t, (self.air.accepted, self.air.rejected))
+            (self.air.t, (self.air.accepted(), self.air.rejected))
         } else {
-            (self.glass.t, (self.glass.accepted, self.glass.rejected))
+            (self.glass.t, (self.glass.accepted(), self.glass.rejected))
         };
         let failed = outcome.is_err();
         let flight = (self.span.after_jump == AfterJump::Continue).then(|| {

@@ -102,6 +102,9 @@ struct Scan {
     interpolant_err: f64,
     /// Steps in flight.
     flight_steps: usize,
+    /// h ρ of every step (ρ the estimated spectral radius), and of the steps with a finding.
+    stiffness: Vec<f64>,
+    stiffness_missed: Vec<f64>,
 }
 
 /// Fine fixed substeps per scan interval of the reference re-integration.
@@ -189,6 +192,8 @@ fn run_scanned(p: &Params, o: &SolverOptions, span: impl Into<Span>) -> (Run, Sc
                 }
             })
             .collect();
+        scan.stiffness.push(v.stiffness);
+        let before = scan.missed.len() + scan.friction.len();
         match v.flight {
             None => {
                 let f = |t: f64, x: &[f64; 4]| m.eval(v.mode, t, x).map(|e| e.xdot);
@@ -199,6 +204,9 @@ fn run_scanned(p: &Params, o: &SolverOptions, span: impl Into<Span>) -> (Run, Sc
                 let f = |t: f64, z: &[f64; 6]| m.flight_eval(v.mode, t, z).map(|e| e.zdot);
                 scan_step(&mut scan, &times, v.t0, dense, f, |t, z| check_flight(&m, v, t, z));
             }
+        }
+        if scan.missed.len() + scan.friction.len() > before {
+            scan.stiffness_missed.push(v.stiffness);
         }
     };
     let r = simulate_observed(p, o, span, None, Start::Equilibrium, &mut observe).unwrap();
@@ -284,6 +292,7 @@ fn properties(n: usize, seed: u64, wide: bool) {
     let (mut interpolant, mut interpolant_err) = (0, 0.0f64);
     let mut by_status = std::collections::BTreeMap::new();
     let mut by_status_continued = std::collections::BTreeMap::new();
+    let (mut stiffness, mut stiffness_missed) = (Vec::new(), Vec::new());
     let (mut lift_offs, mut flight_steps, mut landings) = (0, 0, 0);
     let (mut missed, mut friction, mut order) = (Vec::new(), Vec::new(), Vec::new());
     let mut runs_missing = std::collections::BTreeSet::new();
@@ -321,6 +330,8 @@ fn properties(n: usize, seed: u64, wide: bool) {
         let kind = s.error_kind.map_or(s.status.as_str(), |e| e.as_str());
         *by_status.entry(kind).or_insert(0) += 1;
         steps += scan.steps;
+        stiffness.extend(scan.stiffness.iter().copied().filter(|v: &f64| v.is_finite()));
+        stiffness_missed.extend(scan.stiffness_missed.iter().map(|&v| (k, v)));
         interpolant += scan.interpolant;
         interpolant_err = interpolant_err.max(scan.interpolant_err);
         samples += scan.samples;
@@ -405,6 +416,17 @@ fn properties(n: usize, seed: u64, wide: bool) {
         runs_missing.len(),
         order.len()
     );
+    if std::env::var("WIPER_PROPERTIES_VERBOSE").is_ok() {
+        stiffness.sort_by(f64::total_cmp);
+        let q = |p: f64| stiffness.get(((stiffness.len() as f64 - 1.0) * p) as usize).copied().unwrap_or(f64::NAN);
+        eprintln!(
+            "h ρ of the steps: median {:.2}, 99% {:.2}, 99.9% {:.2}, max {:.2}; of the steps with a finding: {stiffness_missed:?}",
+            q(0.5),
+            q(0.99),
+            q(0.999),
+            q(1.0)
+        );
+    }
     eprintln!(
         "continued after the jump: {by_status_continued:?}, {lift_offs} lift-offs, {landings} impacts, {flight_steps} steps in flight"
     );

@@ -109,6 +109,20 @@ impl<const N: usize, const S: usize> Step<N, S> {
         std::array::from_fn(|i| self.y0[i] + self.h * (0..S).map(|j| w[j] * self.k[j][i]).sum::<f64>())
     }
 
+    /// h ρ, with ρ the estimate of the Jacobian's spectral radius along the step from its last
+    /// two stages at the step's end (Hairer's stiffness detection in `dopri5.f`: ρ = ‖f(y1) −
+    /// f(y_s)‖ / ‖y1 − y_s‖ for the stage s with c_s = 1); NaN for a tableau without such a stage.
+    pub fn stiffness(&self) -> f64 {
+        let m = self.method;
+        let f1 = m.f1_index();
+        let Some(s) = (0..f1).rev().find(|&i| m.c[i] == 1.0) else { return f64::NAN };
+        let ys: [f64; N] =
+            std::array::from_fn(|i| self.y0[i] + self.h * (0..s).map(|j| m.a[s][j] * self.k[j][i]).sum::<f64>());
+        let num: f64 = (0..N).map(|i| (self.k[f1][i] - self.k[s][i]).powi(2)).sum();
+        let den: f64 = (0..N).map(|i| (self.y1[i] - ys[i]).powi(2)).sum();
+        self.h * (num / den).sqrt()
+    }
+
     /// The cubic Hermite interpolant of the state from both ends and their derivatives (third
     /// order; free for every method).
     pub fn hermite(&self, t: f64) -> [f64; N] {

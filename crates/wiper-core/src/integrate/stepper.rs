@@ -48,7 +48,8 @@ pub struct Stepper<const N: usize, const S: usize> {
     pub k1: [f64; N],
     /// The size of the next trial step.
     pub h: f64,
-    pub accepted: u64,
+    /// Accepted steps (a cell: counted while the trial is borrowed, see [`Stepper::count_accepted`]).
+    accepted: std::cell::Cell<u64>,
     pub rejected: u64,
     /// The last trial step, and its error norm.
     trial: Step<N, S>,
@@ -66,7 +67,7 @@ impl<const N: usize, const S: usize> Stepper<N, S> {
             x,
             k1: [0.0; N],
             h,
-            accepted: 0,
+            accepted: std::cell::Cell::new(0),
             rejected: 0,
             trial: Step::empty(method),
             err: 0.0,
@@ -84,7 +85,7 @@ impl<const N: usize, const S: usize> Stepper<N, S> {
             x,
             k1: [0.0; N],
             h: other.h,
-            accepted: other.accepted,
+            accepted: other.accepted.clone(),
             rejected: other.rejected,
             trial: Step::empty(other.method),
             err: 0.0,
@@ -98,7 +99,7 @@ impl<const N: usize, const S: usize> Stepper<N, S> {
     pub fn trial(&mut self, stages: &mut impl Stages<N>, t_end: f64, mode: Mode) -> Result<(), SolveError> {
         let lim = &self.limits;
         loop {
-            if self.accepted + self.rejected >= lim.max_steps {
+            if self.accepted.get() + self.rejected >= lim.max_steps {
                 return Err(SolveError::TooManySteps { t: self.t, max: lim.max_steps });
             }
             let h = self.h.min(lim.h_max).min(t_end - self.t);
@@ -133,12 +134,12 @@ impl<const N: usize, const S: usize> Stepper<N, S> {
         &self.trial
     }
 
-    /// Accepts the trial to its end; the controller sets the next step.
+    /// Accepts the trial to its end; the controller sets the next step. (The step is counted
+    /// apart, by [`Stepper::count_accepted`]: from when it passed detection.)
     pub fn accept(&mut self) {
         let st = &self.trial;
         (self.t, self.x, self.k1) = (st.t1(), st.y1, st.f1);
         self.h = self.ctrl.accept(st.h, self.err);
-        self.accepted += 1;
     }
 
     /// Accepts the trial up to an event at (t, x) inside it. The step size is kept across the
@@ -146,7 +147,16 @@ impl<const N: usize, const S: usize> Stepper<N, S> {
     pub fn accept_to(&mut self, t: f64, x: [f64; N]) {
         (self.t, self.x) = (t, x);
         self.h = self.trial.h;
-        self.accepted += 1;
+    }
+
+    /// Counts the trial as an accepted step.
+    pub fn count_accepted(&self) {
+        self.accepted.set(self.accepted.get() + 1);
+    }
+
+    /// Accepted steps so far.
+    pub fn accepted(&self) -> u64 {
+        self.accepted.get()
     }
 
     /// Rejects the trial, which passed the error test but is too long for the events in it: the
