@@ -1,8 +1,8 @@
 //! One Table 1 round trip (2.5 s) at θ0 = 5° (no jump) and 10° (jump at 1.708 s), at the default
-//! tolerances and 100× tighter, and at 5° with each method at the tolerances of the
+//! tolerances and 100× tighter, at 10° continued after the jump, and at 5° with each method at the tolerances of the
 //! work-precision study (MODEL.md, "Choosing the integrator"), side by side in one process. Run:
 //! `cargo bench -p wiper-core --bench round_trip`. Work counts are printed first.
-use wiper_core::{MethodName, Params, SolverOptions, simulate};
+use wiper_core::{AfterJump, MethodName, Params, SolverOptions, Span, simulate};
 
 fn setup(theta0: f64, tight: bool) -> (Params, SolverOptions) {
     let mut p = Params::table1();
@@ -47,6 +47,14 @@ fn round_trip_5deg_by_method(b: divan::Bencher, which: &str) {
 fn round_trip_default(theta0: f64) -> wiper_core::Summary {
     let (p, o) = setup(theta0, false);
     simulate(&p, &o, p.period(), None).unwrap().summary
+}
+
+/// The round trip continued after the jump (`after_jump: continue`, restitution 0): at 10° the
+/// blade jumps at 1.708 s and chatters until the stroke's end.
+#[divan::bench(args = [10.0], sample_count = 20)]
+fn round_trip_continued(theta0: f64) -> wiper_core::Summary {
+    let (p, o) = setup(theta0, false);
+    simulate(&p, &o, Span { t_end: p.period(), after_jump: AfterJump::Continue }, None).unwrap().summary
 }
 
 #[divan::bench(args = [5.0, 10.0], sample_count = 10)]
