@@ -435,7 +435,10 @@ fn build() -> Vec<Column> {
             "times the tip left the glass (at N = 0, or at once after an impact); null with after_jump stop",
             Kind::I64,
             |f| Value::I64(Some(f.lift_offs as i64)),
-            |f, v| Some(f.lift_offs = u64::try_from(v.i64()?).ok()?)
+            |f, v| {
+                f.lift_offs = u64::try_from(v.i64()?).ok()?;
+                Some(())
+            }
         ),
         flight!(
             "bounces",
@@ -443,7 +446,10 @@ fn build() -> Vec<Column> {
             "impacts after which the tip left the glass at once (a rebound, or a free tip accelerating away)",
             Kind::I64,
             |f| Value::I64(Some(f.bounces as i64)),
-            |f, v| Some(f.bounces = u64::try_from(v.i64()?).ok()?)
+            |f, v| {
+                f.bounces = u64::try_from(v.i64()?).ok()?;
+                Some(())
+            }
         ),
         flight!(
             "airborne_time",
@@ -451,7 +457,10 @@ fn build() -> Vec<Column> {
             "time spent off the glass",
             Kind::F64,
             |f| Value::F64(Some(f.airborne_time)),
-            |f, v| Some(f.airborne_time = v.f64()?)
+            |f, v| {
+                f.airborne_time = v.f64()?;
+                Some(())
+            }
         ),
         flight!(
             "airborne_fraction",
@@ -459,7 +468,10 @@ fn build() -> Vec<Column> {
             "airborne_time / t_reached",
             Kind::F64,
             |f| Value::F64(Some(f.airborne_fraction)),
-            |f, v| Some(f.airborne_fraction = v.f64()?)
+            |f, v| {
+                f.airborne_fraction = v.f64()?;
+                Some(())
+            }
         ),
         flight!(
             "max_gap",
@@ -467,7 +479,10 @@ fn build() -> Vec<Column> {
             "largest gap between tip and glass (0 without a flight)",
             Kind::F64,
             |f| Value::F64(Some(f.max_gap)),
-            |f, v| Some(f.max_gap = v.f64()?)
+            |f, v| {
+                f.max_gap = v.f64()?;
+                Some(())
+            }
         ),
         flight!(
             "max_landing_speed",
@@ -475,7 +490,10 @@ fn build() -> Vec<Column> {
             "largest normal speed of the tip at an impact (null without one)",
             Kind::F64,
             |f| Value::F64(f.max_landing_speed),
-            |f, v| Some(f.max_landing_speed = Some(v.f64()?))
+            |f, v| {
+                f.max_landing_speed = Some(v.f64()?);
+                Some(())
+            }
         ),
         flight!(
             "t_last_landing",
@@ -483,7 +501,10 @@ fn build() -> Vec<Column> {
             "when the tip last landed to stay on the glass (null if it never did)",
             Kind::F64,
             |f| Value::F64(f.t_last_landing),
-            |f, v| Some(f.t_last_landing = Some(v.f64()?))
+            |f, v| {
+                f.t_last_landing = Some(v.f64()?);
+                Some(())
+            }
         ),
         flight!(
             "chatter_rate",
@@ -491,7 +512,10 @@ fn build() -> Vec<Column> {
             "lift-offs per second over the episodes in which they repeat (less than period/20 apart); null without one",
             Kind::F64,
             |f| Value::F64(f.chatter_rate),
-            |f, v| Some(f.chatter_rate = Some(v.f64()?))
+            |f, v| {
+                f.chatter_rate = Some(v.f64()?);
+                Some(())
+            }
         ),
         flight!(
             "ends_in_contact",
@@ -499,7 +523,10 @@ fn build() -> Vec<Column> {
             "whether the tip is on the glass at t_reached (null if the run failed)",
             Kind::Bool,
             |f| Value::Bool(f.ends_in_contact),
-            |f, v| Some(f.ends_in_contact = Some(v.bool()?))
+            |f, v| {
+                f.ends_in_contact = Some(v.bool()?);
+                Some(())
+            }
         ),
         field!("steps_accepted", "", "accepted integrator steps", summary.steps_accepted),
         field!("steps_rejected", "", "rejected integrator steps", summary.steps_rejected),
