@@ -24,7 +24,11 @@ fn main() {
     println!("h|λ|  ζ=0.15: dense / end error for tsit5, dp5, vern6, dop853");
     for z in [0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0] {
         let zeta = 0.15;
-        let (a, b, c, d) = (errors(&TSIT5, z, zeta), errors(&DP5, z, zeta), errors(&VERN6, z, zeta), errors(&DOP853, z, zeta));
-        println!("{z:4.2}  {:.1e}/{:.1e}  {:.1e}/{:.1e}  {:.1e}/{:.1e}  {:.1e}/{:.1e}", a.0, a.1, b.0, b.1, c.0, c.1, d.0, d.1);
+        let (a, b, c, d) =
+            (errors(&TSIT5, z, zeta), errors(&DP5, z, zeta), errors(&VERN6, z, zeta), errors(&DOP853, z, zeta));
+        println!(
+            "{z:4.2}  {:.1e}/{:.1e}  {:.1e}/{:.1e}  {:.1e}/{:.1e}  {:.1e}/{:.1e}",
+            a.0, a.1, b.0, b.1, c.0, c.1, d.0, d.1
+        );
     }
 }
