@@ -213,6 +213,26 @@ pub fn dataset_dirs(p: &Path) -> (PathBuf, PathBuf) {
     }
 }
 
+/// `p` with links and `.`/`..` resolved: the deepest existing ancestor made canonical, the rest
+/// appended (a destination may not exist yet).
+fn resolved(p: &Path) -> PathBuf {
+    let abs = std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    let mut head = abs.as_path();
+    let mut tail = Vec::new();
+    loop {
+        if let Ok(c) = std::fs::canonicalize(head) {
+            return tail.iter().rev().fold(c, |acc: PathBuf, n| acc.join(n));
+        }
+        match (head.parent(), head.file_name()) {
+            (Some(parent), Some(name)) => {
+                tail.push(name.to_os_string());
+                head = parent;
+            }
+            _ => return abs,
+        }
+    }
+}
+
 /// `sweep status`.
 pub fn status(p: &Path) -> Result<Status, SweepError> {
     let (out, dir) = dataset_dirs(p);
@@ -259,6 +279,27 @@ pub fn merge(
     stop: &AtomicBool,
 ) -> Result<CompactReport, SweepError> {
     let (out, dir) = dataset_dirs(into);
+    // A source that is the destination, or holds it, or lies in it, would wait on its own lock
+    // or copy into itself: refused at once, paths and links resolved.
+    let (dst_real, mut seen) = (resolved(&dir), Vec::new());
+    for s in sources {
+        let src_real = resolved(&dataset_dirs(s).1);
+        let (a, b) = (&src_real, &dst_real);
+        if a == b || a.starts_with(b) || b.starts_with(a) {
+            return Err(SweepError::Usage(format!(
+                "cannot merge {} into {}: the source {} the destination ({} and {}, links resolved)",
+                s.display(),
+                into.display(),
+                if a == b { "is" } else { "overlaps" },
+                a.display(),
+                b.display()
+            )));
+        }
+        if seen.contains(&src_real) {
+            return Err(SweepError::Usage(format!("the source {} is given twice", s.display())));
+        }
+        seen.push(src_real);
+    }
     let mut study = Study::load(&dir)?;
     let mut srcs = Vec::new();
     for s in sources {

@@ -44,6 +44,18 @@ fn another_study_is_refused_naming_the_difference_and_nothing_is_written() {
         ),
         (serde_json::json!({"base": {"h_d": 0.004}}), "base.h_d: the dataset's runs have 0.005, this spec 0.004"),
         (serde_json::json!({"base": {"theta_c_deg": 15}}), "base.theta_c_deg"),
+        (
+            serde_json::json!({"profile": {"points": [[0, 0], [0.5, 3], [1, 0]]}}),
+            "profile: the dataset's runs have none, this spec [[0.0,0.0],[0.5,3.0],[1.0,0.0]]",
+        ),
+        (
+            serde_json::json!({"span": {"seconds": 0.3, "after_jump": "continue"}}),
+            "span: the dataset's runs have 0.3 s, this spec 0.3 s, continued after a jump",
+        ),
+        (
+            serde_json::json!({"solver": {"h_max": 0.01}}),
+            "solver.h_max: the dataset's runs have period/200 (the default), this spec 0.01 s",
+        ),
     ] {
         let v = grid("a", 4, change.clone());
         let s2 = write_spec(t.path(), "b", &v);
@@ -62,6 +74,11 @@ fn another_study_is_refused_naming_the_difference_and_nothing_is_written() {
         assert_eq!(r.status.code(), Some(2), "boundary {change}");
         assert_eq!(snapshot(&out), before, "{change}: the refused request changed the dataset");
     }
+    // A profile that is zero everywhere is no profile: the same study and the same runs.
+    let flat = grid("a", 4, serde_json::json!({"profile": {"points": [[0, 0], [0.5, 0], [1, 0]]}}));
+    let s5 = write_spec(t.path(), "flat", &flat);
+    let r = ok(&["run", s5.to_str().unwrap(), "--out", o, "--resume", "--quiet"]);
+    assert_eq!(count_before(&r, " already stored"), 4, "{r}");
     // Extending the study: more values of the swept axis, and a new swept parameter.
     let more = grid("more", 6, serde_json::json!({}));
     let s3 = write_spec(t.path(), "more", &more);
@@ -524,6 +541,29 @@ fn maintenance_commands_refuse_what_they_cannot_do_safely() {
     // A merge into a runs directory given by its name works like one given by its output dir.
     let b = t.path().join("b");
     ok(&["run", s.to_str().unwrap(), "--out", b.to_str().unwrap(), "--quiet"]);
+    // A source that is the destination, under any name (its runs directory, a path through `..`,
+    // a link) or given twice, is refused at once, and nothing waits on its own lock.
+    std::os::unix::fs::symlink(&b, t.path().join("b-link")).unwrap();
+    let before_b = snapshot(&b);
+    let bs = b.to_str().unwrap();
+    let dotdot = format!("{}/../b", a.display());
+    let link = t.path().join("b-link");
+    for (src, needle) in [
+        (bs.to_string(), "is the destination"),
+        (format!("{bs}/runs"), "is the destination"),
+        (dotdot, "is the destination"),
+        (link.to_str().unwrap().to_string(), "is the destination"),
+    ] {
+        let started = std::time::Instant::now();
+        let r = sweep(&["merge", bs, &src]);
+        assert_eq!(r.status.code(), Some(2), "{src}");
+        assert!(stderr(&r).contains(needle), "{src}: {}", stderr(&r));
+        assert!(started.elapsed().as_secs() < 10, "{src}: the refusal took {:?}", started.elapsed());
+    }
+    let into2 = t.path().join("into2");
+    let r = sweep(&["merge", into2.to_str().unwrap(), bs, &format!("{bs}/runs")]);
+    assert!(r.status.code() == Some(2) && stderr(&r).contains("given twice"), "{}", stderr(&r));
+    assert_eq!(snapshot(&b), before_b);
     let c = t.path().join("c");
     ok(&["merge", c.join("runs").to_str().unwrap(), b.to_str().unwrap()]);
     assert!(c.join("runs").join("_study.json").exists() && !c.join("runs").join("runs").exists());

@@ -20,7 +20,8 @@ impl Profile {
     }
 
     /// The natural cubic spline through `points` (s strictly increasing, from 0 to 1, at least
-    /// two of them; Δθ0 finite, in degrees).
+    /// two of them; Δθ0 finite, in degrees). A table that is zero everywhere is no shape at all
+    /// ([`Profile::none`]): the same runs, the same run ids.
     pub fn new(points: &[(f64, f64)]) -> Result<Profile, ParamError> {
         let bad = |why: String| ParamError::Profile { why };
         if points.len() < 2 {
@@ -50,6 +51,9 @@ impl Profile {
                 "the first point must be [0, 0] (theta0_deg is the angle at the start of the stroke), got [0, {}]",
                 points[0].1
             )));
+        }
+        if points.iter().all(|p| p.1 == 0.0) {
+            return Ok(Profile::none());
         }
         Ok(Profile { points: points.to_vec(), m: natural_second_derivatives(points) })
     }
@@ -114,6 +118,12 @@ fn natural_second_derivatives(p: &[(f64, f64)]) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_table_of_zeros_is_no_shape() {
+        assert!(Profile::new(&[(0.0, 0.0), (0.5, 0.0), (1.0, -0.0)]).unwrap().is_none());
+        assert!(!Profile::new(&[(0.0, 0.0), (0.5, 1e-300), (1.0, 0.0)]).unwrap().is_none());
+    }
 
     fn spline() -> Profile {
         Profile::new(&[(0.0, 0.0), (0.3, 2.0), (0.5, -1.0), (0.8, 4.0), (1.0, 1.0)]).unwrap()

@@ -68,6 +68,10 @@ pub struct Study {
     pub solver: SolverRecord,
     /// Parameters held at one value by every plan, with that value.
     pub fixed: BTreeMap<String, f64>,
+    /// The attack angle's tabulated shape, `[[s, Δθ0], ...]` (empty: none), which every run
+    /// shares.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub profile: Vec<(f64, f64)>,
     pub plans: Vec<PlanRecord>,
 }
 
@@ -91,6 +95,7 @@ impl Study {
             span: spec.span,
             solver: SolverRecord::from(&spec.solver),
             fixed,
+            profile: spec.base.profile.points().to_vec(),
             plans: vec![PlanRecord {
                 command: command.into(),
                 name: spec.name.clone(),
@@ -117,7 +122,18 @@ impl Study {
             ));
         }
         if self.span != new.span {
-            d.push(format!("span: the dataset's runs have {}, this spec {}", self.span, new.span));
+            let mut base = wiper_core::Params::table1();
+            if let Some(&w) = self.fixed.get("omega") {
+                base.omega = w;
+            }
+            let same_end = self.span.after_jump == new.span.after_jump
+                && self.span.t_end(&base).to_bits() == new.span.t_end(&base).to_bits();
+            d.push(format!(
+                "span: the dataset's runs have {}, this spec {}{}",
+                self.span,
+                new.span,
+                if same_end { " (the same end, written otherwise: write it as the dataset does)" } else { "" }
+            ));
         }
         let (a, b) = (&self.solver, &new.solver);
         let mut solver = |name: &str, x: String, y: String| {
@@ -128,9 +144,21 @@ impl Study {
         solver("method", a.method.clone(), b.method.clone());
         solver("rtol", a.rtol.to_string(), b.rtol.to_string());
         solver("atol", a.atol.to_string(), b.atol.to_string());
-        solver("h_max", format!("{:?}", a.h_max), format!("{:?}", b.h_max));
+        let h_max = |h: Option<f64>| h.map_or("period/200 (the default)".to_string(), |h| format!("{h} s"));
+        solver("h_max", h_max(a.h_max), h_max(b.h_max));
         solver("max_steps", a.max_steps.to_string(), b.max_steps.to_string());
         solver("max_events", a.max_events.to_string(), b.max_events.to_string());
+        let bits = |p: &[(f64, f64)]| p.iter().map(|(s, d)| (s.to_bits(), d.to_bits())).collect::<Vec<_>>();
+        if bits(&self.profile) != bits(&new.profile) {
+            let show = |p: &[(f64, f64)]| {
+                if p.is_empty() { "none".to_string() } else { serde_json::to_string(p).expect("numbers") }
+            };
+            d.push(format!(
+                "profile: the dataset's runs have {}, this spec {}",
+                show(&self.profile),
+                show(&new.profile)
+            ));
+        }
         for (k, v) in &new.fixed {
             if let Some(old) = self.fixed.get(k)
                 && old.to_bits() != v.to_bits()
