@@ -83,18 +83,29 @@ pub fn simulate(a: SimulateArgs<'_>) -> Result<String, SweepError> {
         return Err(SweepError::Usage(format!("--dt must be a positive number, got {dt}")));
     }
     let span = wiper_core::Span { t_end, after_jump };
-    let run = wiper_core::simulate(&p, &opts, span, trace.map(|_| dt))?;
+    // The trace streams to disk as the run makes it (memory stays flat), within a size limit.
+    let mut writer = match trace {
+        Some(path) => {
+            crate::trace::check_size(t_end, dt)?;
+            Some(crate::trace::TraceWriter::create(path)?)
+        }
+        None => None,
+    };
+    let run = match &mut writer {
+        Some(w) => wiper_core::simulate_streamed(&p, &opts, span, dt, &mut |point| w.push(point))?,
+        None => wiper_core::simulate(&p, &opts, span, None)?,
+    };
     let row = RunRow {
         run_id: crate::id::run_id(&p, &opts, span),
         index: 0,
         params: p,
         options: opts,
         after_jump,
-        summary: run.summary.clone(),
+        summary: run.summary,
     };
     let json = to_json(&row);
-    if let Some(path) = trace {
-        crate::trace::write_trace(&run, path, json.to_string())?;
+    if let Some(w) = writer {
+        w.finish(json.to_string())?;
     }
     Ok(serde_json::to_string_pretty(&json).expect("JSON of plain values") + "\n")
 }

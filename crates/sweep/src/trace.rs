@@ -1,14 +1,20 @@
-//! The trace of one run (`sweep simulate --trace`) as a Parquet file.
+//! The trace of one run (`sweep simulate --trace`) as a Parquet file, streamed: the points go to
+//! disk in row groups as the run makes them, so memory stays flat however long the trace.
 
-use std::path::Path;
+use std::fs::File;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use arrow_array::{ArrayRef, BooleanArray, Float64Array, RecordBatch, StringArray};
 use arrow_schema::{DataType, Field, Schema};
-use wiper_core::{Run, TracePoint};
+use parquet::arrow::ArrowWriter;
+use parquet::basic::Compression;
+use parquet::file::metadata::KeyValue;
+use parquet::file::properties::WriterProperties;
+use wiper_core::TracePoint;
 
 use crate::error::SweepError;
-use crate::parquet_io::{base_metadata, write_file};
+use crate::parquet_io::{base_metadata, sync_dir, temp_name};
 
 /// Trace columns: name, unit, value.
 type Extract = fn(&TracePoint) -> f64;
@@ -28,6 +34,14 @@ const NUMERIC: &[(&str, &str, Extract)] = &[
     ("head_r_dot", "m/s", |p| p.head_r_dot),
 ];
 
+/// Points per row group: what the writer holds in memory at most (about 10 MB).
+const ROWS: usize = 65_536;
+/// The most points a trace may have (about 6 GB on disk at the 117 bytes a point measured with
+/// snappy, Table 1, dt = 1e-6 s): a `--dt` that would exceed it is refused before the run.
+pub const MAX_POINTS: f64 = 5e7;
+/// Bytes a trace point takes on disk, as measured (for the estimate of a refusal).
+const POINT_BYTES: f64 = 117.0;
+
 /// Column names and units of the trace, for the README.
 pub fn trace_columns() -> Vec<(&'static str, &'static str)> {
     let mut v: Vec<_> = NUMERIC.iter().map(|(n, u, _)| (*n, *u)).collect();
@@ -39,25 +53,124 @@ pub fn trace_columns() -> Vec<(&'static str, &'static str)> {
     v
 }
 
-/// Writes the trace of `run` (sampled points and every event point) to `path`.
-pub fn write_trace(run: &Run, path: &Path, meta_json: String) -> Result<(), SweepError> {
-    let pts = &run.trace;
+fn schema() -> Arc<Schema> {
     let mut fields: Vec<Field> = NUMERIC.iter().map(|(n, _, _)| Field::new(*n, DataType::Float64, false)).collect();
+    fields.push(Field::new("state", DataType::Utf8, false));
+    fields.push(Field::new("contact", DataType::Utf8, false));
+    fields.push(Field::new("event", DataType::Boolean, false));
+    Arc::new(Schema::new(fields))
+}
+
+fn batch(pts: &[TracePoint]) -> Result<RecordBatch, arrow_schema::ArrowError> {
     let mut arrays: Vec<ArrayRef> =
         NUMERIC.iter().map(|(_, _, f)| Arc::new(pts.iter().map(f).collect::<Float64Array>()) as ArrayRef).collect();
-    fields.push(Field::new("state", DataType::Utf8, false));
     arrays.push(Arc::new(pts.iter().map(|p| Some(p.mode.tip.as_str())).collect::<StringArray>()));
-    fields.push(Field::new("contact", DataType::Utf8, false));
     arrays.push(Arc::new(pts.iter().map(|p| Some(p.mode.contact.as_str())).collect::<StringArray>()));
-    fields.push(Field::new("event", DataType::Boolean, false));
     arrays.push(Arc::new(pts.iter().map(|p| Some(p.event)).collect::<BooleanArray>()));
-    let batch = RecordBatch::try_new(Arc::new(Schema::new(fields)), arrays).map_err(SweepError::file(path))?;
-    let (dir, name) = output_path(path)?;
-    std::fs::create_dir_all(dir).map_err(SweepError::io(dir))?;
-    let mut meta = base_metadata();
-    meta.push(parquet::file::metadata::KeyValue::new("wiper_jump.summary".to_string(), meta_json));
-    write_file(dir, name, &batch, meta)?;
+    RecordBatch::try_new(schema(), arrays)
+}
+
+/// Refuses a trace of about `t_end / dt` points above [`MAX_POINTS`], naming the estimate.
+pub fn check_size(t_end: f64, dt: f64) -> Result<(), SweepError> {
+    let points = t_end / dt;
+    if points > MAX_POINTS {
+        return Err(SweepError::Usage(format!(
+            "--dt {dt:e} s over {t_end} s would trace about {points:.2e} points (about {:.1} GB); the limit is {MAX_POINTS:e} points: use a larger --dt or a shorter span",
+            points * POINT_BYTES / 1e9
+        )));
+    }
     Ok(())
+}
+
+/// A trace file being written: points go to a hidden temporary file in row groups of [`ROWS`];
+/// [`TraceWriter::finish`] adds the run's summary to the footer and renames it into place.
+pub struct TraceWriter {
+    dir: PathBuf,
+    tmp: PathBuf,
+    dst: PathBuf,
+    writer: Option<ArrowWriter<File>>,
+    buf: Vec<TracePoint>,
+    /// The first error on the way (the run goes on; it is reported by `finish`).
+    err: Option<SweepError>,
+    points: u64,
+}
+
+impl TraceWriter {
+    /// Starts writing the trace to `path` (refused unless new or a regular file).
+    pub fn create(path: &Path) -> Result<TraceWriter, SweepError> {
+        let (dir, name) = output_path(path)?;
+        std::fs::create_dir_all(dir).map_err(SweepError::io(dir))?;
+        let (tmp, dst) = (dir.join(temp_name(name)), dir.join(name));
+        let file = File::create(&tmp).map_err(SweepError::io(&tmp))?;
+        let props = WriterProperties::builder()
+            .set_compression(Compression::SNAPPY)
+            .set_max_row_group_row_count(Some(ROWS))
+            .set_key_value_metadata(Some(base_metadata()))
+            .build();
+        let writer = ArrowWriter::try_new(file, schema(), Some(props)).map_err(SweepError::file(&tmp))?;
+        Ok(TraceWriter {
+            dir: dir.to_path_buf(),
+            tmp,
+            dst,
+            writer: Some(writer),
+            buf: Vec::with_capacity(ROWS),
+            err: None,
+            points: 0,
+        })
+    }
+
+    /// Takes one point (writes a row group when [`ROWS`] are buffered).
+    pub fn push(&mut self, p: &TracePoint) {
+        self.buf.push(*p);
+        self.points += 1;
+        if self.buf.len() >= ROWS {
+            self.flush();
+        }
+    }
+
+    fn flush(&mut self) {
+        if self.err.is_none()
+            && !self.buf.is_empty()
+            && let Some(w) = &mut self.writer
+            && let Err(e) = batch(&self.buf)
+                .map_err(SweepError::file(&self.tmp))
+                .and_then(|b| w.write(&b).map_err(SweepError::file(&self.tmp)))
+        {
+            self.err = Some(e);
+        }
+        self.buf.clear();
+    }
+
+    /// Writes the rest and the footer with `summary` (JSON) under `wiper_jump.summary`, and moves
+    /// the file into place; the number of points written.
+    pub fn finish(mut self, summary: String) -> Result<u64, SweepError> {
+        self.flush();
+        let mut w = self.writer.take().expect("finished once");
+        let result = match self.err.take() {
+            Some(e) => Err(e),
+            None => (|| {
+                w.append_key_value_metadata(KeyValue::new("wiper_jump.summary".to_string(), summary));
+                let file = w.into_inner().map_err(SweepError::file(&self.tmp))?;
+                file.sync_all().map_err(SweepError::io(&self.tmp))?;
+                std::fs::rename(&self.tmp, &self.dst).map_err(SweepError::io(&self.dst))
+            })(),
+        };
+        if let Err(e) = result {
+            let _ = std::fs::remove_file(&self.tmp);
+            return Err(e);
+        }
+        sync_dir(&self.dir)?;
+        Ok(self.points)
+    }
+}
+
+impl Drop for TraceWriter {
+    /// An unfinished trace (a failed run, a panic) leaves no temporary file behind.
+    fn drop(&mut self) {
+        if self.writer.is_some() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
 }
 
 /// The directory and file name of an output file, refused unless it is new or a regular file

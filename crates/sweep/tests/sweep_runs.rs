@@ -175,6 +175,13 @@ fn simulate_prints_the_summary_and_writes_the_trace() {
     let schema = parquet::file::reader::FileReader::metadata(&rows).file_metadata().schema_descr_ptr();
     let names: Vec<_> = schema.columns().iter().map(|c| c.name().to_string()).collect();
     assert!(["gap", "head_r", "head_r_dot", "state"].iter().all(|n| names.iter().any(|c| c == n)), "{names:?}");
+    // A trace too long for the size limit is refused before the run, with its estimate, and
+    // leaves no file.
+    let huge = t.path().join("huge.parquet");
+    let o = sweep(&["simulate", "--trace", huge.to_str().unwrap(), "--dt", "1e-9"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("2.50e9 points") && stderr(&o).contains("the limit is 5e7 points"), "{}", stderr(&o));
+    assert!(std::fs::read_dir(t.path()).unwrap().all(|e| !e.unwrap().file_name().to_string_lossy().contains("huge")));
 }
 
 #[test]

@@ -34,8 +34,8 @@ pub use options::{AfterJump, MethodName, SolverOptions, Span};
 pub use params::{PARAMS, ParamInfo, Params, Range, closest_name, param_info};
 pub use profile::Profile;
 pub use record::{Event, EventKind, Run, TracePoint};
-pub use recorder::{Observer, StepView};
-pub use simulate::{Start, simulate, simulate_from, simulate_observed};
+pub use recorder::{Observer, StepView, TraceSink};
+pub use simulate::{Start, simulate, simulate_from, simulate_observed, simulate_streamed};
 pub use summary::{FlightSummary, Status, Summary};
 
 /// The version of the results: bumped whenever a change alters any value a run produces, bit

@@ -36,11 +36,16 @@ pub struct StepView<'a> {
 /// Called with every accepted step; the property tests scan the guards on it.
 pub type Observer<'a> = &'a mut dyn FnMut(&StepView<'_>);
 
+/// Takes the trace points as they come, in time order (so a trace needs no memory in the run).
+pub type TraceSink<'a> = &'a mut dyn FnMut(&TracePoint);
+
 /// The recorder of one run.
-pub struct Recorder {
+pub struct Recorder<'s> {
     pub summary: Summary,
     pub events: Vec<Event>,
+    /// The trace, where no sink takes it.
     pub trace: Vec<TracePoint>,
+    sink: Option<TraceSink<'s>>,
     trace_dt: Option<f64>,
     next_trace: f64,
     stick_time: f64,
@@ -93,12 +98,14 @@ pub fn flight_point(t: f64, z: &FlightState, mode: Mode, ev: &FlightEval<f64>, e
     }
 }
 
-impl Recorder {
-    pub fn new(t_end: f64, trace_dt: Option<f64>) -> Recorder {
+impl<'s> Recorder<'s> {
+    /// A recorder that traces every `trace_dt` (and at every event) into `sink`, or into the run.
+    pub fn new(t_end: f64, trace_dt: Option<f64>, sink: Option<TraceSink<'s>>) -> Recorder<'s> {
         Recorder {
             summary: Summary { n_min: f64::INFINITY, n_max: f64::NEG_INFINITY, ..Summary::new(t_end) },
             events: Vec::new(),
             trace: Vec::new(),
+            sink,
             trace_dt,
             next_trace: 0.0,
             stick_time: 0.0,
@@ -120,11 +127,11 @@ impl Recorder {
         s.n_max = s.n_max.max(ev.n);
         s.max_abs_theta_deg = s.max_abs_theta_deg.max(x[0].abs().to_degrees());
         s.max_abs_phi_deg = s.max_abs_phi_deg.max(x[2].abs().to_degrees());
-        if event && self.trace_dt.is_some() {
-            self.trace.push(glass_point(model, t, x, mode, ev, true));
-        }
         if let Tip::Stick { alpha } = mode.tip {
             s.max_stick_drift = s.max_stick_drift.max((ev.v3 - alpha).abs());
+        }
+        if event && self.trace_dt.is_some() {
+            self.emit(glass_point(model, t, x, mode, ev, true));
         }
     }
 
@@ -135,7 +142,7 @@ impl Recorder {
         s.max_abs_phi_deg = s.max_abs_phi_deg.max(z[2].abs().to_degrees());
         self.max_gap = self.max_gap.max(ev.gap);
         if event && self.trace_dt.is_some() {
-            self.trace.push(flight_point(t, z, mode, ev, true));
+            self.emit(flight_point(t, z, mode, ev, true));
         }
     }
 
@@ -208,7 +215,8 @@ impl Recorder {
         let Some(dt) = self.trace_dt else { return Ok(()) };
         while self.next_trace <= t1 {
             let t = self.next_trace;
-            self.trace.push(point_at(t)?);
+            let point = point_at(t)?;
+            self.emit(point);
             self.next_trace = dt * ((t / dt).round() + 1.0);
         }
         Ok(())
@@ -231,8 +239,16 @@ impl Recorder {
     /// The first trace point, at t = 0, and where the next one goes.
     pub fn start_trace(&mut self, point: TracePoint) {
         if let Some(dt) = self.trace_dt {
-            self.trace.push(point);
+            self.emit(point);
             self.next_trace = dt;
+        }
+    }
+
+    /// A trace point, to the sink or into the run.
+    fn emit(&mut self, point: TracePoint) {
+        match &mut self.sink {
+            Some(sink) => sink(&point),
+            None => self.trace.push(point),
         }
     }
 

@@ -29,7 +29,7 @@ use crate::model::Model;
 use crate::options::{AfterJump, MethodName, SolverOptions, Span};
 use crate::params::Params;
 use crate::record::{Event, EventKind, Run};
-use crate::recorder::{self, Observer, Recorder, StepView};
+use crate::recorder::{self, Observer, Recorder, StepView, TraceSink};
 use crate::regime::Regime;
 use crate::summary::Status;
 use crate::switching::{self, Fired};
@@ -90,7 +90,19 @@ pub fn simulate_from(
     trace_dt: Option<f64>,
     start: Start,
 ) -> Result<Run, ParamError> {
-    run(p, opts, span.into(), trace_dt, start, None)
+    run(p, opts, span.into(), trace_dt, start, None, None)
+}
+
+/// [`simulate`] with the trace (a point every `trace_dt` s and at every event) handed to `sink`
+/// as it comes instead of kept in the run, so that its memory does not grow with its length.
+pub fn simulate_streamed(
+    p: &Params,
+    opts: &SolverOptions,
+    span: impl Into<Span>,
+    trace_dt: f64,
+    sink: TraceSink<'_>,
+) -> Result<Run, ParamError> {
+    run(p, opts, span.into(), Some(trace_dt), Start::Equilibrium, None, Some(sink))
 }
 
 /// [`simulate_from`], calling `observer` with every accepted step (the property tests scan it).
@@ -102,7 +114,7 @@ pub fn simulate_observed(
     start: Start,
     observer: Observer<'_>,
 ) -> Result<Run, ParamError> {
-    run(p, opts, span.into(), trace_dt, start, Some(observer))
+    run(p, opts, span.into(), trace_dt, start, Some(observer), None)
 }
 
 fn run(
@@ -112,6 +124,7 @@ fn run(
     trace_dt: Option<f64>,
     start: Start,
     observer: Option<Observer<'_>>,
+    sink: Option<TraceSink<'_>>,
 ) -> Result<Run, ParamError> {
     p.validate()?;
     opts.validate()?;
@@ -135,6 +148,7 @@ fn run(
     let model = Model::new(p);
     let flow = Flow::new(&model);
     /// Runs the loop with one method (the loop is generic over its stage count).
+    #[allow(clippy::too_many_arguments)]
     fn with<const S: usize>(
         flow: &Flow<'_>,
         method: &'static Method<S>,
@@ -143,17 +157,18 @@ fn run(
         trace_dt: Option<f64>,
         start: Start,
         observer: Option<Observer<'_>>,
+        sink: Option<TraceSink<'_>>,
     ) -> Run {
-        let mut sim = Sim::new(flow, method, opts, span, trace_dt, observer.is_some());
+        let mut sim = Sim::new(flow, method, opts, span, (trace_dt, sink), observer.is_some());
         let mut none = |_: &StepView<'_>| {};
         let outcome = sim.run(start, observer.unwrap_or(&mut none));
         sim.finish(outcome)
     }
     Ok(match opts.method {
-        MethodName::Dp5 => with(&flow, &DP5, opts, span, trace_dt, start, observer),
-        MethodName::Tsit5 => with(&flow, &TSIT5, opts, span, trace_dt, start, observer),
-        MethodName::Vern6 => with(&flow, &VERN6, opts, span, trace_dt, start, observer),
-        MethodName::Dop853 => with(&flow, &DOP853, opts, span, trace_dt, start, observer),
+        MethodName::Dp5 => with(&flow, &DP5, opts, span, trace_dt, start, observer, sink),
+        MethodName::Tsit5 => with(&flow, &TSIT5, opts, span, trace_dt, start, observer, sink),
+        MethodName::Vern6 => with(&flow, &VERN6, opts, span, trace_dt, start, observer, sink),
+        MethodName::Dop853 => with(&flow, &DOP853, opts, span, trace_dt, start, observer, sink),
     })
 }
 
@@ -308,7 +323,7 @@ fn angles(z: &FlightState) -> State {
 }
 
 /// The state of one run.
-struct Sim<'a, const S: usize> {
+struct Sim<'a, 's, const S: usize> {
     flow: &'a Flow<'a>,
     flight: FlightFlow<'a>,
     opts: &'a SolverOptions,
@@ -320,7 +335,7 @@ struct Sim<'a, const S: usize> {
     /// The guards and the evaluation at the current point, on the glass and in flight.
     obs: Obs,
     air_obs: FlightObs,
-    rec: Recorder,
+    rec: Recorder<'s>,
     /// Whether an observer sees every step's interpolant (which then is always prepared).
     observed: bool,
     /// The slip→stick guard of a slip from rest, armed with its band until it has left its
@@ -332,13 +347,13 @@ struct Sim<'a, const S: usize> {
     interior: Interior<S>,
 }
 
-impl<'a, const S: usize> Sim<'a, S> {
+impl<'a, 's, const S: usize> Sim<'a, 's, S> {
     fn new(
         flow: &'a Flow<'a>,
         method: &'static Method<S>,
         opts: &'a SolverOptions,
         span: Span,
-        trace_dt: Option<f64>,
+        (trace_dt, sink): (Option<f64>, Option<TraceSink<'s>>),
         observed: bool,
     ) -> Self {
         let p = &flow.model.p;
@@ -366,7 +381,7 @@ impl<'a, const S: usize> Sim<'a, S> {
             mode: Mode { tip: Tip::Stick { alpha: 0.0 }, contact: Contact::Free },
             obs: Obs::default(),
             air_obs: FlightObs::default(),
-            rec: Recorder::new(span.t_end, trace_dt),
+            rec: Recorder::new(span.t_end, trace_dt, sink),
             observed,
             armed: None,
             held: None,
