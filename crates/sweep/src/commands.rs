@@ -153,12 +153,22 @@ pub fn plan(spec_path: &Path, force: bool, jobs: Option<usize>, stop: &AtomicBoo
     let threads = jobs.unwrap_or_else(rayon::current_num_threads);
     let _ = writeln!(
         s,
-        "estimate: {:.1} s on {threads} thread(s) ({:.1} ms per run, timed on {} sample run(s))",
-        per_run * n as f64 / threads as f64,
+        "estimate: {} on {threads} thread(s) ({:.1} ms per run, timed on {} sample run(s))",
+        duration(per_run * n as f64 / threads as f64),
         per_run * 1e3,
         samples.len()
     );
     Ok(s)
+}
+
+/// A duration for people: seconds, minutes, hours or days.
+fn duration(secs: f64) -> String {
+    match secs {
+        s if s < 120.0 => format!("{s:.1} s"),
+        s if s < 7200.0 => format!("{:.1} min", s / 60.0),
+        s if s < 172_800.0 => format!("{:.1} h", s / 3600.0),
+        s => format!("{:.1} days", s / 86_400.0),
+    }
 }
 
 /// Most worker threads (`--jobs`).

@@ -116,25 +116,54 @@ impl Plan {
         Ok(Plan { spec, dims, len })
     }
 
-    /// Expands and validates the spec (every run, streamed, looking at `stop` as it goes).
-    /// More than [`MAX_RUNS`] runs need `force`.
+    /// Expands and validates the spec, looking at `stop` as it goes. A run is valid when each
+    /// parameter is in its range and the relations of `Params::validate` hold, which tie only
+    /// the parameters of `wiper_core::RELATED` together: so every value of every axis is checked,
+    /// and only the combinations of the axes one relation ties (a 10,000 × 10,000 grid over θ0
+    /// and h_d takes 20,000 checks, not 1e8). More than [`MAX_RUNS`] runs need `force`.
     pub fn build(spec: Spec, force: bool, stop: &AtomicBool) -> Result<Plan, SweepError> {
         let plan = Plan::expand(spec)?;
         if plan.len > MAX_RUNS && !force {
             return Err(over_cap("plan", plan.len));
         }
-        for i in 0..plan.len {
-            if i % VALIDATE_CHUNK == 0 && stop.load(Ordering::Relaxed) {
-                return Err(SweepError::Interrupted);
+        let invalid = |i: usize, p: &Params, e: wiper_core::ParamError| {
+            if plan.dims.is_empty() {
+                SweepError::spec("base", format!("gives an invalid run: {e}"))
+            } else {
+                SweepError::spec("axes", format!("give an invalid run {i} ({}): {e}", describe(p, &plan.dims)))
             }
-            let p = point(&plan.spec.base, &plan.dims, i);
-            p.validate().map_err(|e| {
-                if plan.dims.is_empty() {
-                    SweepError::spec("base", format!("gives an invalid run: {e}"))
-                } else {
-                    SweepError::spec("axes", format!("give an invalid run {i} ({}): {e}", describe(&p, &plan.dims)))
+        };
+        // Every dimension alone, and each group of dimensions that a relation ties together.
+        let touches = |d: &Dim, group: &[&str]| d.names.iter().any(|n| group.contains(n));
+        let mut groups: Vec<Vec<usize>> = (0..plan.dims.len()).map(|d| vec![d]).collect();
+        groups.extend(
+            wiper_core::RELATED
+                .iter()
+                .map(|g| (0..plan.dims.len()).filter(|&d| touches(&plan.dims[d], g)).collect::<Vec<_>>()),
+        );
+        groups.retain(|g| !g.is_empty());
+        groups.push(Vec::new()); // the base itself
+        // The stride of each dimension in the run index (the last one varies fastest).
+        let mut strides = vec![1usize; plan.dims.len()];
+        for d in (0..plan.dims.len().saturating_sub(1)).rev() {
+            strides[d] = strides[d + 1] * plan.dims[d + 1].len();
+        }
+        let mut checked = 0usize;
+        for g in groups {
+            let combos: usize = g.iter().map(|&d| plan.dims[d].len()).product();
+            for mut c in 0..combos {
+                checked += 1;
+                if checked % VALIDATE_CHUNK == 0 && stop.load(Ordering::Relaxed) {
+                    return Err(SweepError::Interrupted);
                 }
-            })?;
+                let mut i = 0;
+                for &d in g.iter().rev() {
+                    i += (c % plan.dims[d].len()) * strides[d];
+                    c /= plan.dims[d].len();
+                }
+                let p = point(&plan.spec.base, &plan.dims, i);
+                p.validate().map_err(|e| invalid(i, &p, e))?;
+            }
         }
         Ok(plan)
     }

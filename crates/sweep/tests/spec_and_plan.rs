@@ -146,6 +146,22 @@ fn every_spec_error_names_its_path() {
 }
 
 #[test]
+fn a_huge_plan_is_validated_by_its_axes_not_run_by_run() {
+    // 1e8 runs: each axis value is checked, and the combinations only of the axes a relation
+    // ties (h_d with l0), so an invalid run deep inside is found, and named, at once.
+    let axes = |l0: serde_json::Value| {
+        json!({"axes": {"h_d": {"linspace": {"start": 0.002, "stop": 0.008, "num": 10000}}, "l0": l0,
+                "theta0_deg": {"linspace": {"start": 0, "stop": 20, "num": 10000}}}})
+    };
+    let p = Plan::build(Spec::from_value(axes(json!({"values": [0.02]}))).unwrap(), true, &NO_STOP).unwrap();
+    assert_eq!(p.len, 100_000_000);
+    let e = Plan::build(Spec::from_value(axes(json!({"values": [0.02, 0.005]}))).unwrap(), true, &NO_STOP)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("invalid run 100010000 (h_d=0.005000300030003, l0=0.005, theta0_deg=0)"), "{e}");
+}
+
+#[test]
 fn plans_over_the_cap_need_force() {
     let v = json!({"axes": {"theta0_deg": {"linspace": {"start": 0, "stop": 10, "num": 400}}, "h_d": {"linspace": {"start": 0.001, "stop": 0.005, "num": 400}}}});
     let e = Plan::build(Spec::from_value(v.clone()).unwrap(), false, &NO_STOP).unwrap_err().to_string();

@@ -31,7 +31,7 @@ pub mod switching;
 pub use error::{ErrorKind, ParamError, SolveError};
 pub use mode::{Contact, Mode, Tip};
 pub use options::{AfterJump, MethodName, SolverOptions, Span};
-pub use params::{PARAMS, ParamInfo, Params, Range, closest_name, param_info};
+pub use params::{PARAMS, ParamInfo, Params, RELATED, Range, closest_name, param_info};
 pub use profile::Profile;
 pub use record::{Event, EventKind, Run, TracePoint};
 pub use recorder::{Observer, StepView, TraceSink};

@@ -153,6 +153,13 @@ params! {
     restitution: "restitution", "1", 0.0, Range::closed(0.0, 1.0);
 }
 
+/// The groups of parameters whose allowed values depend on one another ([`Params::validate`]'s
+/// relations: the spring's compression and length, each link's centre of gravity and length,
+/// the attack angle along the stroke); any other parameter is valid or not by its range alone.
+/// (The attack-angle table, not a parameter, joins the last group.)
+pub const RELATED: &[&[&str]] =
+    &[&["h_d", "l0"], &["l_g1", "l1"], &["l_g2", "l2"], &["theta0_deg", "theta0_swing_deg"]];
+
 /// Looks a parameter up by its interface name.
 pub fn param_info(name: &str) -> Option<&'static ParamInfo> {
     PARAMS.iter().find(|p| p.name == name)
@@ -307,6 +314,18 @@ mod tests {
         let e = p.set("theta0", 1.0).unwrap_err().to_string();
         assert!(e.contains("theta0_deg"), "{e}");
         assert_eq!(closest_name("hd"), Some("h_d"));
+    }
+
+    #[test]
+    fn each_relation_names_a_parameter_of_its_group() {
+        for (name, v, partner) in
+            [("h_d", 0.03, "l0"), ("l_g1", 4e-3, "l1"), ("l_g2", 2e-3, "l2"), ("theta0_swing_deg", 61.0, "theta0_deg")]
+        {
+            let mut p = Params::table1();
+            p.set(name, v).unwrap();
+            let Err(ParamError::Relation { name: n, .. }) = p.validate() else { panic!("{name}: not a relation") };
+            assert!(RELATED.iter().any(|g| g.contains(&n) && g.contains(&partner)), "{n} with {partner}");
+        }
     }
 
     #[test]
