@@ -101,9 +101,9 @@ enum Cmd {
     Compact {
         /// Output directory (holding runs/) or the runs dataset directory.
         dir: PathBuf,
-        /// Largest number of rows per part file.
-        #[arg(long, default_value_t = 200_000)]
-        max_rows: usize,
+        /// Largest number of rows per part file (at least 1).
+        #[arg(long, default_value_t = 200_000, value_parser = clap::value_parser!(u64).range(1..))]
+        max_rows: u64,
     },
     /// Merge datasets written in separate directories (e.g. one per shard) into one.
     Merge {
@@ -112,9 +112,9 @@ enum Cmd {
         /// The datasets to merge from (left unchanged).
         #[arg(required = true)]
         sources: Vec<PathBuf>,
-        /// Largest number of rows per new part file.
-        #[arg(long, default_value_t = 200_000)]
-        max_rows: usize,
+        /// Largest number of rows per new part file (at least 1).
+        #[arg(long, default_value_t = 200_000, value_parser = clap::value_parser!(u64).range(1..))]
+        max_rows: u64,
     },
 }
 
@@ -236,13 +236,13 @@ fn run(cli: Cli) -> Result<ExitCode, SweepError> {
         }
         Cmd::Compact { dir, max_rows } => {
             stop_on_signal(stop.clone())?;
-            let r = commands::compact(&dir, max_rows.max(1), &stop)?;
+            let r = commands::compact(&dir, max_rows as usize, &stop)?;
             eprintln!("{}", commands::compact_text(&dir.display().to_string(), &r));
             Ok(done(r.interrupted))
         }
         Cmd::Merge { into, sources, max_rows } => {
             stop_on_signal(stop.clone())?;
-            let r = commands::merge(&into, &sources, max_rows.max(1), &stop)?;
+            let r = commands::merge(&into, &sources, max_rows as usize, &stop)?;
             eprintln!("{}", commands::compact_text(&into.display().to_string(), &r));
             Ok(done(r.interrupted))
         }

@@ -157,6 +157,9 @@ pub struct BoundarySpec {
 pub const SCAN_EVERY: usize = 16;
 pub const MAX_SCAN_EVERY: usize = 1_000_000;
 
+/// The longest `description` of a spec (bytes): it goes into every file's metadata.
+pub const MAX_DESCRIPTION: usize = 4096;
+
 /// A parsed, validated sweep spec.
 #[derive(Clone, Debug)]
 pub struct Spec {
@@ -537,7 +540,17 @@ impl Spec {
                 );
             }
         };
-        let description = m.get("description").and_then(Value::as_str).unwrap_or_default().to_string();
+        let description = match m.get("description") {
+            None => String::new(),
+            Some(Value::String(d)) if d.len() <= MAX_DESCRIPTION => d.clone(),
+            Some(Value::String(d)) => {
+                return err(
+                    "description",
+                    format!("is {} bytes long; at most {MAX_DESCRIPTION} (it is copied into every file)", d.len()),
+                );
+            }
+            Some(x) => return err("description", format!("must be a string, got {x}")),
+        };
         let mut base = Params::table1();
         if let Some(b) = m.get("base") {
             for (k, x) in object(b, "base")? {

@@ -116,6 +116,7 @@ fn every_spec_error_names_its_path() {
         (json!({"base": {"k0": -1}}), "base.k0"),
         (json!({"axs": {}}), "did you mean `axes`"),
         (json!({"name": "a b"}), "name"),
+        (json!({"description": "x".repeat(5000)}), "description is 5000 bytes long; at most 4096"),
         (json!({"boundary": {"min": 0, "max": 20}}), "boundary.tol"),
         (json!({"boundary": {"min": 10, "max": 5, "tol": 0.1}}), "boundary.max"),
         (

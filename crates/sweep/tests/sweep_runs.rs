@@ -140,6 +140,8 @@ fn bad_input_exits_non_zero_and_writes_nothing() {
             "restitution acts only after a lift-off: add --after-jump continue",
         ),
         (vec!["simulate", "--after-jump", "fly"], "one of stop, continue"),
+        (vec!["simulate", "--set", "h_d=0.004", "--set", "h_d=0.005"], "--set h_d is given twice"),
+        (vec!["compact", ".", "--max-rows", "0"], "0 is not in 1.."),
         (vec!["simulate", "--after-jump", "continue", "--set", "restitution=2"], "restitution"),
     ] {
         let o = sweep(&args);
@@ -175,6 +177,12 @@ fn simulate_prints_the_summary_and_writes_the_trace() {
     let schema = parquet::file::reader::FileReader::metadata(&rows).file_metadata().schema_descr_ptr();
     let names: Vec<_> = schema.columns().iter().map(|c| c.name().to_string()).collect();
     assert!(["gap", "head_r", "head_r_dot", "state"].iter().all(|n| names.iter().any(|c| c == n)), "{names:?}");
+    // An --out through a dangling link names the link and its missing target.
+    let dangling = t.path().join("dangling");
+    std::os::unix::fs::symlink(t.path().join("nowhere"), &dangling).unwrap();
+    let o = sweep(&["run", "../../sweeps/smoke.json", "--out", dangling.to_str().unwrap(), "--quiet"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("is a symbolic link to") && stderr(&o).contains("does not exist"), "{}", stderr(&o));
     // A trace too long for the size limit is refused before the run, with its estimate, and
     // leaves no file.
     let huge = t.path().join("huge.parquet");

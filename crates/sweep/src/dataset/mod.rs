@@ -124,7 +124,7 @@ impl Dataset {
                 ),
             ));
         }
-        std::fs::create_dir_all(dir).map_err(SweepError::io(dir))?;
+        std::fs::create_dir_all(dir).map_err(|e| create_error(dir, e))?;
         let lock = Arc::new(DatasetLock::open(dir)?);
         let held = lock.exclusive()?;
         // Again under the lock: another writer may have created the study meanwhile.
@@ -238,5 +238,23 @@ mod tests {
             assert!(!shards_overlap(a, b), "{a:?} {b:?}");
             assert!(!(0..24).any(|i| i % a.1 == a.0 && i % b.1 == b.0));
         }
+    }
+}
+
+/// Why the dataset directory `dir` cannot be created, naming a dangling link on the way.
+fn create_error(dir: &Path, e: std::io::Error) -> SweepError {
+    let dangling = dir.ancestors().find(|a| {
+        std::fs::symlink_metadata(a).is_ok_and(|m| m.file_type().is_symlink()) && std::fs::metadata(a).is_err()
+    });
+    match dangling {
+        Some(link) => SweepError::dataset(
+            dir,
+            format!(
+                "cannot be created: {} is a symbolic link to {}, which does not exist (create its target or use another --out)",
+                link.display(),
+                std::fs::read_link(link).map(|t| t.display().to_string()).unwrap_or_else(|_| "?".into())
+            ),
+        ),
+        None => SweepError::io(dir)(e),
     }
 }
