@@ -153,7 +153,7 @@ impl Plan {
             let combos: usize = g.iter().map(|&d| plan.dims[d].len()).product();
             for mut c in 0..combos {
                 checked += 1;
-                if checked % VALIDATE_CHUNK == 0 && stop.load(Ordering::Relaxed) {
+                if checked.is_multiple_of(VALIDATE_CHUNK) && stop.load(Ordering::Relaxed) {
                     return Err(SweepError::Interrupted);
                 }
                 let mut i = 0;

@@ -223,24 +223,6 @@ fn refuse_without_resume(dir: &Path, own: &str, me: &WriterInfo) -> Result<(), S
     Ok(())
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn shard_overlap_is_exact() {
-        for (a, b) in [((0, 1), (3, 4)), ((1, 4), (1, 2)), ((0, 2), (2, 4)), ((1, 3), (1, 3))] {
-            assert!(shards_overlap(a, b), "{a:?} {b:?}");
-            let n = 24;
-            assert!((0..n).any(|i| i % a.1 == a.0 && i % b.1 == b.0));
-        }
-        for (a, b) in [((0, 2), (1, 2)), ((0, 4), (1, 2)), ((2, 4), (1, 2))] {
-            assert!(!shards_overlap(a, b), "{a:?} {b:?}");
-            assert!(!(0..24).any(|i| i % a.1 == a.0 && i % b.1 == b.0));
-        }
-    }
-}
-
 /// Why the dataset directory `dir` cannot be created, naming a dangling link on the way.
 fn create_error(dir: &Path, e: std::io::Error) -> SweepError {
     let dangling = dir.ancestors().find(|a| {
@@ -256,5 +238,23 @@ fn create_error(dir: &Path, e: std::io::Error) -> SweepError {
             ),
         ),
         None => SweepError::io(dir)(e),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shard_overlap_is_exact() {
+        for (a, b) in [((0, 1), (3, 4)), ((1, 4), (1, 2)), ((0, 2), (2, 4)), ((1, 3), (1, 3))] {
+            assert!(shards_overlap(a, b), "{a:?} {b:?}");
+            let n = 24;
+            assert!((0..n).any(|i| i % a.1 == a.0 && i % b.1 == b.0));
+        }
+        for (a, b) in [((0, 2), (1, 2)), ((0, 4), (1, 2)), ((2, 4), (1, 2))] {
+            assert!(!shards_overlap(a, b), "{a:?} {b:?}");
+            assert!(!(0..24).any(|i| i % a.1 == a.0 && i % b.1 == b.0));
+        }
     }
 }
