@@ -547,6 +547,43 @@ pub fn column(name: &str) -> Option<&'static Column> {
     columns().iter().find(|c| c.name == name)
 }
 
+/// A checksum of rows: 64-bit FNV-1a over each row's JSON text ([`to_json`]) and a newline, in
+/// order. Every single changed byte of that text changes it (each step of FNV-1a is a bijection
+/// of the state), so a changed value of any column shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Digest {
+    hash: u64,
+    rows: u64,
+}
+
+impl Default for Digest {
+    fn default() -> Self {
+        Digest { hash: 0xcbf29ce484222325, rows: 0 }
+    }
+}
+
+impl Digest {
+    /// The digest of `rows`.
+    pub fn of<'a>(rows: impl IntoIterator<Item = &'a RunRow>) -> Digest {
+        let mut d = Digest::default();
+        for r in rows {
+            d.add(r);
+        }
+        d
+    }
+    /// Adds one row.
+    pub fn add(&mut self, r: &RunRow) {
+        for b in to_json(r).to_string().bytes().chain(std::iter::once(b'\n')) {
+            self.hash = (self.hash ^ u64::from(b)).wrapping_mul(0x100000001b3);
+        }
+        self.rows += 1;
+    }
+    /// As stored in a part's metadata: `ROWS:HASH` (hash in 16 hex digits).
+    pub fn text(&self) -> String {
+        format!("{}:{:016x}", self.rows, self.hash)
+    }
+}
+
 /// The row as a JSON object, keys in column order; non-finite floats as the strings `NaN`,
 /// `inf`, `-inf` (JSON has no such numbers).
 pub fn to_json(row: &RunRow) -> serde_json::Value {

@@ -287,7 +287,7 @@ pub fn compact(p: &Path, max_rows: usize, stop: &AtomicBool) -> Result<CompactRe
         .ok_or_else(|| SweepError::dataset(&dir, "has no _study.json: not a runs dataset of this wiper-jump"))?;
     let opened = open_existing(&dir, "compact", &study)?;
     let _held = opened.ds.lock.exclusive()?;
-    let mut r = compact::compact(&dir, &opened.ds.namer, &opened.ds.meta, max_rows, stop)?;
+    let mut r = compact::compact(&dir, &study, &opened.ds.namer, &opened.ds.meta, max_rows, stop)?;
     r.recovery = opened.recovery;
     Ok(r)
 }
@@ -357,16 +357,16 @@ pub fn merge(
                 }
                 s.extend(&st);
             }
-            None => study = Some(st),
+            None => study = Some(st.clone()),
         }
-        srcs.push((src_out, src));
+        srcs.push((src_out, src, st));
     }
     let study = study.ok_or_else(|| SweepError::Usage("sweep merge needs at least one source".into()))?;
     let created = !dir.exists();
     let merged = (|| {
         let opened = open_existing(&dir, "merge", &study)?;
         let _held = opened.ds.lock.exclusive()?;
-        let src_dirs: Vec<PathBuf> = srcs.iter().map(|s| s.1.clone()).collect();
+        let src_dirs: Vec<(PathBuf, Study)> = srcs.iter().map(|s| (s.1.clone(), s.2.clone())).collect();
         let r = compact::merge(&dir, &src_dirs, &opened.ds.namer, &opened.ds.meta, max_rows, stop)?;
         Ok::<_, SweepError>((r, opened.recovery))
     })();
@@ -387,7 +387,7 @@ pub fn merge(
     let lock = crate::dataset::lock::DatasetLock::open(&dir)?;
     let _held = lock.exclusive()?;
     let bdir = out.join("boundary");
-    for (src_out, _) in &srcs {
+    for (src_out, _, _) in &srcs {
         for name in crate::dataset::list(&src_out.join("boundary"))?.into_iter().filter(|n| n.ends_with(".parquet")) {
             let dst = bdir.join(&name);
             if !dst.exists() {

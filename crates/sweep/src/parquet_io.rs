@@ -109,7 +109,7 @@ fn corrupt(path: &Path, e: impl std::fmt::Display) -> SweepError {
 }
 
 /// The key-value metadata of a Parquet file.
-pub fn metadata(path: &Path) -> Result<Vec<KeyValue>, SweepError> {
+fn metadata_unguarded(path: &Path) -> Result<Vec<KeyValue>, SweepError> {
     let b = open(path)?;
     Ok(b.metadata().file_metadata().key_value_metadata().cloned().unwrap_or_default())
 }
@@ -120,7 +120,7 @@ pub fn metadata_value(meta: &[KeyValue], key: &str) -> Option<String> {
 }
 
 /// The run ids of a part file (only its `run_id` column is read).
-pub fn read_ids(path: &Path) -> Result<Vec<u64>, SweepError> {
+fn read_ids_unguarded(path: &Path) -> Result<Vec<u64>, SweepError> {
     let b = open(path)?;
     let idx = b.schema().index_of("run_id").map_err(|_| corrupt(path, "no run_id column: not a runs dataset"))?;
     let mask = ProjectionMask::roots(b.parquet_schema(), [idx]);
@@ -139,7 +139,7 @@ pub fn read_ids(path: &Path) -> Result<Vec<u64>, SweepError> {
 
 /// Every row of a part file, in file order. `keep(id)` selects the rows to decode (all others
 /// are skipped after their id is read).
-pub fn read_rows(path: &Path, keep: impl Fn(u64) -> bool) -> Result<Vec<RunRow>, SweepError> {
+fn read_rows_unguarded(path: &Path, keep: impl Fn(u64) -> bool) -> Result<Vec<RunRow>, SweepError> {
     let b = open(path)?;
     let mut out = Vec::new();
     for batch in b.build().map_err(|e| corrupt(path, e))? {
@@ -189,30 +189,31 @@ pub fn read_rows(path: &Path, keep: impl Fn(u64) -> bool) -> Result<Vec<RunRow>,
     Ok(out)
 }
 
-/// The run id and status of every row of a part file (only those two columns are read).
-pub fn read_id_status(path: &Path) -> Result<Vec<(u64, wiper_core::Status)>, SweepError> {
-    let b = open(path)?;
-    let cols: Vec<usize> = ["run_id", "status"]
-        .iter()
-        .map(|n| b.schema().index_of(n).map_err(|_| corrupt(path, format!("no {n} column: not a runs dataset"))))
-        .collect::<Result<_, _>>()?;
-    let mask = ProjectionMask::roots(b.parquet_schema(), cols);
-    let mut out = Vec::new();
-    for batch in b.with_projection(mask).build().map_err(|e| corrupt(path, e))? {
-        let batch = batch.map_err(|e| corrupt(path, e))?;
-        let col = |n: &str| {
-            batch
-                .column_by_name(n)
-                .and_then(|c| c.as_string_opt::<i32>())
-                .ok_or_else(|| corrupt(path, format!("{n} is not a string column")))
-        };
-        let (ids, st) = (col("run_id")?, col("status")?);
-        for i in 0..batch.num_rows() {
-            let id = parse_id(ids.value(i)).ok_or_else(|| corrupt(path, format!("bad run_id {:?}", ids.value(i))))?;
-            let s = wiper_core::Status::parse(st.value(i))
-                .ok_or_else(|| corrupt(path, format!("bad status {:?}", st.value(i))))?;
-            out.push((id, s));
-        }
-    }
-    Ok(out)
+/// Runs a read of `path`, a panic of the Parquet decoder on a corrupt file (seen on flipped
+/// bits: "Decoder for dict should have been set") becoming an error that names the file.
+fn guarded<T>(path: &Path, read: impl FnOnce() -> Result<T, SweepError>) -> Result<T, SweepError> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(read)).unwrap_or_else(|panic| {
+        let msg = panic
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| panic.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "the decoder failed".into());
+        Err(corrupt(path, msg))
+    })
+}
+
+/// The key-value metadata of a Parquet file.
+pub fn metadata(path: &Path) -> Result<Vec<KeyValue>, SweepError> {
+    guarded(path, || metadata_unguarded(path))
+}
+
+/// The run ids of a part file (only its `run_id` column is read).
+pub fn read_ids(path: &Path) -> Result<Vec<u64>, SweepError> {
+    guarded(path, || read_ids_unguarded(path))
+}
+
+/// Every row of a part file, in file order. `keep(id)` selects the rows to decode (all others
+/// are skipped after their id is read).
+pub fn read_rows(path: &Path, keep: impl Fn(u64) -> bool) -> Result<Vec<RunRow>, SweepError> {
+    guarded(path, || read_rows_unguarded(path, keep))
 }

@@ -234,7 +234,7 @@ impl State {
             let name = names::part(&self.ds.namer.tag, self.ds.namer.next());
             let path = self.ds.dir.join(&name);
             let batch = runs_batch(&rows).map_err(SweepError::file(&path))?;
-            write_file(&self.ds.dir, &name, &batch, self.ds.meta.clone())?;
+            write_file(&self.ds.dir, &name, &batch, crate::dataset::verify::with_digest(&self.ds.meta, &rows))?;
             self.known.insert(name);
             self.stats.parts += 1;
             self.stats.rows += rows.len();

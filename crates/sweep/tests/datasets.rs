@@ -316,16 +316,15 @@ fn torn_journals_leftovers_and_a_corrupt_part_are_reported_and_handled() {
     std::fs::copy(full.join("runs").join("_study.json"), dir.join("_study.json")).unwrap();
     let mut j = Vec::new();
     for r in &want[..3] {
-        j.extend(sweep::columns::to_json(r).to_string().into_bytes());
-        j.push(b'\n');
+        j.extend(sweep::dataset::journal::line(r).into_bytes());
     }
     let mut torn = want[3].clone();
     torn.summary.error = Some("μ".into());
-    let line = sweep::columns::to_json(&torn).to_string().into_bytes();
+    let line = sweep::dataset::journal::line(&torn).into_bytes();
     let mu = line.windows(2).position(|w| w == "μ".as_bytes()).unwrap();
     j.extend(&line[..=mu]);
     j.push(b'\n');
-    j.extend(&sweep::columns::to_json(&want[4]).to_string().into_bytes()[..50]);
+    j.extend(&sweep::dataset::journal::line(&want[4]).into_bytes()[..50]);
     std::fs::write(dir.join(".journal-s001of001-deadbeef0000-00000.jsonl"), &j).unwrap();
     std::fs::write(dir.join(".part-s001of001-deadbeef0000-00001.parquet.tmp"), b"half a file").unwrap();
     let (code, text) = status(&out);
@@ -351,7 +350,8 @@ fn torn_journals_leftovers_and_a_corrupt_part_are_reported_and_handled() {
     assert_eq!(r.status.code(), Some(2));
     assert!(stderr(&r).contains(bad.to_str().unwrap()) && stderr(&r).contains("move it out"), "{}", stderr(&r));
     let r = sweep(&["status", o]);
-    assert!(r.status.code() == Some(2) && stderr(&r).contains(bad.to_str().unwrap()), "{}", stderr(&r));
+    let text = String::from_utf8_lossy(&r.stdout);
+    assert!(r.status.code() == Some(2) && text.contains(&format!("NOT VERIFIED: {}", bad.display())), "{text}");
 }
 
 #[test]
@@ -526,7 +526,13 @@ fn maintenance_commands_refuse_what_they_cannot_do_safely() {
     let mut rows = sweep::parquet_io::read_rows(&dir.join(&p), |_| true).unwrap();
     rows[0].run_id = "bogus".into();
     let batch = sweep::parquet_io::runs_batch(&rows).unwrap();
-    sweep::parquet_io::write_file(&dir, "part-bad-00000.parquet", &batch, vec![]).unwrap();
+    sweep::parquet_io::write_file(
+        &dir,
+        "part-bad-00000.parquet",
+        &batch,
+        sweep::dataset::verify::with_digest(&[], &rows),
+    )
+    .unwrap();
     std::fs::remove_file(dir.join(&p)).unwrap();
     let before = snapshot(&a);
     let r = sweep(&["compact", a.to_str().unwrap()]);
@@ -601,4 +607,96 @@ fn a_source_with_a_live_writer_is_not_merged() {
     assert_eq!(r.status.code(), Some(2));
     assert!(stderr(&r).contains("still being written"), "{}", stderr(&r));
     assert!(!into.exists());
+}
+
+/// Copies the files of directory `from` into `to` (flat).
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        if e.file_type().unwrap().is_file() {
+            std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+        }
+    }
+}
+
+/// 1,000 random single-bit flips in a part: none passes as a complete dataset with changed
+/// values. Each is named by `sweep status` (a part that cannot be read, or whose rows do not
+/// match their checksum, ids or study), or leaves every row as it was (a flip in bytes that
+/// carry no value).
+#[test]
+fn no_flipped_bit_in_a_part_passes_as_complete() {
+    let t = tempfile::tempdir().unwrap();
+    let s = write_spec(t.path(), "f", &short_spec("f", 6));
+    let good = t.path().join("good");
+    ok(&["run", s.to_str().unwrap(), "--out", good.to_str().unwrap(), "--quiet"]);
+    let dir = good.join("runs");
+    let part = sweep::dataset::parts(&dir).unwrap()[0].clone();
+    let bytes = std::fs::read(dir.join(&part)).unwrap();
+    let json = |rows: &[sweep::columns::RunRow]| {
+        rows.iter().map(|r| sweep::columns::to_json(r).to_string()).collect::<Vec<_>>()
+    };
+    let original = json(&sweep::parquet_io::read_rows(&dir.join(&part), |_| true).unwrap());
+    let (mut named, mut harmless) = (0, 0);
+    let mut state = 0x2545f4914f6cdd1du64;
+    for trial in 0..1000 {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        let k = (state >> 11) as usize % bytes.len();
+        let copy = t.path().join(format!("c{trial}"));
+        copy_dir(&dir, &copy);
+        let mut flipped = bytes.clone();
+        flipped[k] ^= 1 << (state % 8);
+        std::fs::write(copy.join(&part), &flipped).unwrap();
+        match sweep::commands::status(&copy) {
+            Err(e) => {
+                assert!(e.to_string().contains(&part), "trial {trial}: {e}");
+                named += 1;
+            }
+            Ok(st) if st.exit_code() != 0 => {
+                assert!(st.unverified.iter().any(|u| u.contains(&part)), "trial {trial}: {:?}", st.unverified);
+                named += 1;
+            }
+            Ok(_) => {
+                let rows = sweep::parquet_io::read_rows(&copy.join(&part), |_| true).unwrap();
+                assert_eq!(json(&rows), original, "trial {trial}: byte {k} changed values and passed");
+                harmless += 1;
+            }
+        }
+        std::fs::remove_dir_all(&copy).unwrap();
+    }
+    eprintln!("1000 flips: {named} named, {harmless} left every value as it was");
+    assert!(named > 500, "{named} named");
+}
+
+/// A part of another study copied into a dataset is refused by name: `status` does not count
+/// it, and neither `compact` nor `merge` carries its rows on. A stray `.parquet` file is named.
+#[test]
+fn a_foreign_part_is_refused_by_name() {
+    let t = tempfile::tempdir().unwrap();
+    let s = write_spec(t.path(), "a", &short_spec("a", 3));
+    let (a, b) = (t.path().join("a"), t.path().join("b"));
+    ok(&["run", s.to_str().unwrap(), "--out", a.to_str().unwrap(), "--quiet"]);
+    let mut other = short_spec("a", 3);
+    other["span"] = serde_json::json!({"seconds": 0.2});
+    let s2 = write_spec(t.path(), "b", &other);
+    ok(&["run", s2.to_str().unwrap(), "--out", b.to_str().unwrap(), "--quiet"]);
+    let foreign = sweep::dataset::parts(&b.join("runs")).unwrap()[0].clone();
+    let copied = format!("part-zz-{foreign}");
+    std::fs::copy(b.join("runs").join(&foreign), a.join("runs").join(&copied)).unwrap();
+    let r = sweep(&["status", a.to_str().unwrap()]);
+    assert_eq!(r.status.code(), Some(2));
+    let text = String::from_utf8_lossy(&r.stdout);
+    assert!(text.contains(&copied) && text.contains("not the study's"), "{text}");
+    let before = snapshot(&a);
+    let r = sweep(&["compact", a.to_str().unwrap()]);
+    assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
+    assert!(stderr(&r).contains(&copied), "{}", stderr(&r));
+    assert_eq!(snapshot(&a), before);
+    std::fs::remove_file(a.join("runs").join(&copied)).unwrap();
+    std::fs::write(a.join("runs").join("foreign.parquet"), b"not a part").unwrap();
+    let r = sweep(&["status", a.to_str().unwrap()]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r.stdout).contains("foreign.parquet: not a part file"));
 }

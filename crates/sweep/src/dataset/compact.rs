@@ -21,9 +21,10 @@ use serde::{Deserialize, Serialize};
 use super::names::{self, Namer};
 use super::parts;
 use super::recover::Recovery;
-use crate::columns::RunRow;
+use super::study::Study;
+use crate::columns::{Digest, RunRow};
 use crate::error::SweepError;
-use crate::parquet_io::{read_ids, read_rows, runs_batch, runs_schema, sync_dir, temp_name};
+use crate::parquet_io::{read_ids, runs_batch, runs_schema, sync_dir, temp_name};
 
 /// Rows per record batch (and row group) while streaming.
 const BATCH_ROWS: usize = 8192;
@@ -59,7 +60,8 @@ struct Sink {
     /// Write under temporary names (compaction) or publish each file when it is complete (merge).
     hidden: bool,
     buf: Vec<RunRow>,
-    current: Option<(ArrowWriter<File>, String, usize)>,
+    /// The file being written: its writer, name, rows and their checksum.
+    current: Option<(ArrowWriter<File>, String, usize, Digest)>,
     /// (temporary name, final name) of every file completed.
     done: Vec<(String, String)>,
 }
@@ -101,12 +103,13 @@ impl Sink {
                 .set_key_value_metadata(Some(self.meta.clone()))
                 .build();
             let w = ArrowWriter::try_new(file, runs_schema(), Some(props)).map_err(SweepError::file(&tmp))?;
-            self.current = Some((w, name, 0));
+            self.current = Some((w, name, 0, Digest::default()));
         }
-        let (w, name, n) = self.current.as_mut().expect("opened above");
+        let (w, name, n, digest) = self.current.as_mut().expect("opened above");
         let tmp = self.dir.join(temp_name(name));
         let batch = runs_batch(&self.buf).map_err(SweepError::file(&tmp))?;
         w.write(&batch).map_err(SweepError::file(&tmp))?;
+        self.buf.iter().for_each(|r| digest.add(r));
         *n += self.buf.len();
         self.buf.clear();
         if *n >= self.max_rows {
@@ -116,7 +119,8 @@ impl Sink {
     }
 
     fn close(&mut self) -> Result<(), SweepError> {
-        let Some((w, name, _)) = self.current.take() else { return Ok(()) };
+        let Some((mut w, name, _, digest)) = self.current.take() else { return Ok(()) };
+        w.append_key_value_metadata(super::verify::digest_entry(&digest));
         let tmp_name = temp_name(&name);
         let tmp = self.dir.join(&tmp_name);
         let file = w.into_inner().map_err(SweepError::file(&tmp))?;
@@ -164,6 +168,7 @@ pub fn complete(dir: &Path, log: &Path) -> Result<(), SweepError> {
 /// at most `max_rows` rows, dropping duplicate runs. Stops without a change when `stop` is set.
 pub fn compact(
     dir: &Path,
+    study: &Study,
     namer: &Namer,
     meta: &[KeyValue],
     max_rows: usize,
@@ -178,7 +183,7 @@ pub fn compact(
         for (tmp, _) in sink.done {
             let _ = std::fs::remove_file(dir.join(tmp));
         }
-        if let Some((_, name, _)) = sink.current {
+        if let Some((_, name, _, _)) = sink.current {
             let _ = std::fs::remove_file(dir.join(temp_name(&name)));
         }
     };
@@ -188,7 +193,7 @@ pub fn compact(
             r.interrupted = true;
             return Ok(r);
         }
-        let rows = match read_rows(&dir.join(p), |_| true) {
+        let rows = match super::verify::verified_rows(&dir.join(p), study) {
             Ok(rows) => rows,
             Err(e) => {
                 abort(sink);
@@ -231,11 +236,12 @@ pub fn compact(
     Ok(r)
 }
 
-/// Merges the runs of `sources` (runs dataset directories) into `dir`, dropping runs already
-/// stored; each new part is published when complete. Call it holding the lock of `dir`.
+/// Merges the runs of `sources` (runs dataset directories, each with its study) into `dir`,
+/// dropping runs already stored; each new part is published when complete, and a source part
+/// that cannot be verified stops the merge. Call it holding the lock of `dir`.
 pub fn merge(
     dir: &Path,
-    sources: &[PathBuf],
+    sources: &[(PathBuf, Study)],
     namer: &Namer,
     meta: &[KeyValue],
     max_rows: usize,
@@ -247,7 +253,7 @@ pub fn merge(
         seen.extend(read_ids(&dir.join(p))?);
     }
     let mut sink = Sink::new(dir, namer, meta, max_rows, false);
-    for src in sources {
+    for (src, study) in sources {
         // Held shared while the source is read, so that no compaction of it interferes.
         let lock = super::lock::DatasetLock::open(src).ok();
         let _held = lock.as_ref().map(|l| l.shared()).transpose()?;
@@ -257,7 +263,7 @@ pub fn merge(
                 break;
             }
             r.parts_before += 1;
-            for row in read_rows(&src.join(&p), |_| true)? {
+            for row in super::verify::verified_rows(&src.join(&p), study)? {
                 r.rows_before += 1;
                 if seen.insert(row.id().unwrap_or(0)) {
                     r.rows_after += 1;

@@ -1,5 +1,8 @@
-//! Journals: each finished run is appended at once, as one JSON line, to its writer's journal,
-//! so that a killed writer loses only the runs in flight. A part commit removes the journal.
+//! Journals: each finished run is appended at once, as one JSON line with its checksum (a tab,
+//! then the 64-bit FNV-1a hash of the JSON text in 16 hex digits), to its writer's journal, so
+//! that a killed writer loses only the runs in flight; a line whose text does not match its
+//! checksum (a changed digit that is still JSON, say) is skipped like a torn one, and its run is
+//! computed again. A part commit removes the journal.
 //! Lines are not synced one by one: a crash of the whole machine can lose the last seconds.
 //! Reading skips, and reports, every line that is torn or corrupt (anywhere in the file, also
 //! inside a multi-byte character); it never fails on content.
@@ -25,8 +28,7 @@ impl Journal {
     }
     /// Appends one run, in one write.
     pub fn append(&mut self, r: &RunRow) -> Result<(), SweepError> {
-        let mut line = to_json(r).to_string();
-        line.push('\n');
+        let line = line(r);
         self.file.write_all(line.as_bytes()).map_err(SweepError::io(&self.path))
     }
     /// Removes the journal (its runs are in a part).
@@ -63,6 +65,7 @@ pub fn parse(bytes: &[u8], path: &Path) -> Read {
         } else {
             std::str::from_utf8(line)
                 .map_err(|e| format!("torn: not UTF-8 ({e})"))
+                .and_then(checked)
                 .and_then(|s| serde_json::from_str(s).map_err(|e| format!("not a JSON object: {e}")))
                 .and_then(|j| from_json(&j))
         };
@@ -72,6 +75,22 @@ pub fn parse(bytes: &[u8], path: &Path) -> Read {
         }
     }
     out
+}
+
+/// The journal line of one run: its JSON, a tab, the checksum, a newline.
+pub fn line(r: &RunRow) -> String {
+    let json = to_json(r).to_string();
+    format!("{json}\t{:016x}\n", crate::id::fnv1a(json.as_bytes()))
+}
+
+/// The JSON text of a journal line whose checksum matches it.
+fn checked(line: &str) -> Result<&str, String> {
+    let (json, sum) = line.rsplit_once('\t').ok_or("no checksum")?;
+    let want = format!("{:016x}", crate::id::fnv1a(json.as_bytes()));
+    if sum != want {
+        return Err(format!("its checksum {sum} does not match its text ({want}): a changed byte"));
+    }
+    Ok(json)
 }
 
 #[cfg(test)]
@@ -90,8 +109,7 @@ mod tests {
     fn torn_lines_anywhere_are_skipped_and_reported() {
         let mut text = Vec::new();
         for i in 0..4 {
-            text.extend(to_json(&row(i, "no consistent friction: μ_max N")).to_string().as_bytes());
-            text.push(b'\n');
+            text.extend(line(&row(i, "no consistent friction: μ_max N")).as_bytes());
         }
         let lines: Vec<usize> = text.iter().enumerate().filter(|(_, b)| **b == b'\n').map(|(i, _)| i).collect();
         // Tear line 2 inside the two-byte "μ": keep its first byte, drop the rest of the line.
@@ -109,5 +127,41 @@ mod tests {
         // Garbage that is valid UTF-8 but not a row is skipped too.
         let r = parse(b"{\"run_id\": 1}\n\xff\xfe\n", Path::new("j"));
         assert!(r.rows.is_empty() && r.skipped.len() == 2);
+    }
+
+    /// 1,000 random single-bit flips in a journal: every flipped line is skipped and named (its
+    /// run is computed again), also a changed digit that is still valid JSON; the other lines
+    /// are read as written.
+    #[test]
+    fn no_flipped_bit_is_recovered_as_a_run() {
+        let rows: Vec<RunRow> = (0..8).map(|i| row(i, "x")).collect();
+        let text: Vec<u8> = rows.iter().flat_map(|r| line(r).into_bytes()).collect();
+        let line_of = |k: usize| text[..k].iter().filter(|&&b| b == b'\n').count();
+        let mut state = 0x9e3779b97f4a7c15u64;
+        let (mut json_still, mut caught) = (0, 0);
+        for _ in 0..1000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let k = (state >> 11) as usize % text.len();
+            let mut flipped = text.clone();
+            flipped[k] ^= 1 << (state % 8);
+            let r = parse(&flipped, Path::new("j"));
+            let hit = line_of(k);
+            // (Rows compared by their JSON: NaN fields are not equal to themselves.)
+            let known: Vec<String> = rows.iter().map(|x| to_json(x).to_string()).collect();
+            assert!(
+                r.rows.iter().all(|x| known.contains(&to_json(x).to_string())),
+                "a flipped bit at byte {k} was read as a run"
+            );
+            assert!(!r.rows.iter().any(|x| x.index == hit as u64) || text[k] == b'\n', "line {hit} kept");
+            caught += usize::from(!r.skipped.is_empty());
+            let still = flipped.split(|&b| b == b'\n').nth(hit).and_then(|l| std::str::from_utf8(l).ok());
+            json_still += usize::from(still.is_some_and(|l| {
+                l.rsplit_once('\t').is_some_and(|(j, _)| serde_json::from_str::<serde_json::Value>(j).is_ok())
+            }));
+        }
+        assert!(caught >= 990, "{caught} of 1000 flips named");
+        assert!(json_still > 100, "only {json_still} flips left valid JSON: the checksum is what catches those");
     }
 }

@@ -14,6 +14,7 @@ pub mod names;
 pub mod recover;
 pub mod status;
 pub mod study;
+pub mod verify;
 
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};

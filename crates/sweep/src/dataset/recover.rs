@@ -135,7 +135,7 @@ pub fn recover_dead(dir: &Path, namer: &Namer, meta: &[KeyValue]) -> Result<Reco
             let name = names::part(&namer.tag, namer.next());
             let path = dir.join(&name);
             let batch = runs_batch(&rows).map_err(SweepError::file(&path))?;
-            write_file(dir, &name, &batch, meta.to_vec())?;
+            write_file(dir, &name, &batch, super::verify::with_digest(meta, &rows))?;
         }
         r.rows = rows.len();
     }

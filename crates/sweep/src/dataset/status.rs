@@ -14,7 +14,6 @@ use super::study::Study;
 use super::{journal, list, names, parts};
 use crate::columns::parse_id;
 use crate::error::SweepError;
-use crate::parquet_io::read_id_status;
 use crate::plan::Plan;
 use crate::spec::Spec;
 
@@ -76,6 +75,9 @@ pub struct Status {
     pub dead_journal_rows: usize,
     pub boundaries: Vec<BoundaryStatus>,
     pub temp_files: usize,
+    /// Parts that cannot be verified (checksum, run ids, study), and `.parquet` files in the
+    /// runs directory that are no parts of it, each with why: their runs do not count.
+    pub unverified: Vec<String>,
 }
 
 impl Status {
@@ -88,9 +90,12 @@ impl Status {
             && self.boundaries.iter().all(|b| b.assembled)
     }
 
-    /// The exit status: 0 complete, 1 incomplete, 3 a run stored twice.
+    /// The exit status: 0 complete, 1 incomplete, 2 a part that cannot be verified (or a
+    /// stray file), 3 a run stored twice.
     pub fn exit_code(&self) -> u8 {
-        if self.duplicated_runs > 0 {
+        if !self.unverified.is_empty() {
+            2
+        } else if self.duplicated_runs > 0 {
             3
         } else if self.complete() {
             0
@@ -117,11 +122,22 @@ pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<Status, SweepEr
         super::recover::leftovers(dir)?;
     }
     let _held = lock.shared()?;
-    // Stored runs, sorted by id: duplicates are neighbours.
+    // Stored runs, each part verified (a part that is not is named, and its runs do not count),
+    // sorted by id: duplicates are neighbours.
     let part_names = parts(dir)?;
     let mut stored: Vec<(u64, RunStatus)> = Vec::new();
+    let mut unverified = Vec::new();
     for p in &part_names {
-        stored.extend(read_id_status(&dir.join(p))?);
+        match super::verify::verified_rows(&dir.join(p), &study) {
+            Ok(rows) => stored.extend(rows.iter().map(|r| (r.id().expect("a verified id"), r.summary.status))),
+            Err(e) => unverified.push(e.to_string()),
+        }
+    }
+    for n in list(dir)?.iter().filter(|n| n.ends_with(".parquet") && !names::is_part(n) && !n.starts_with('.')) {
+        unverified.push(format!(
+            "{}: not a part file of this dataset (readers of runs/*.parquet would read it): move it out",
+            dir.join(n).display()
+        ));
     }
     let rows = stored.len();
     stored.sort_by_key(|s| s.0);
@@ -227,6 +243,7 @@ pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<Status, SweepEr
         dead_journal_rows,
         boundaries,
         temp_files: names_now.iter().filter(|n| names::is_temp(n)).count(),
+        unverified,
     })
 }
 
@@ -234,6 +251,9 @@ pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<Status, SweepEr
 pub fn text(s: &Status) -> String {
     let mut o = String::new();
     let _ = writeln!(o, "{}: {} part file(s), {} rows", s.dir.display(), s.parts, s.rows);
+    for u in &s.unverified {
+        let _ = writeln!(o, "NOT VERIFIED: {u}");
+    }
     for p in &s.plans {
         let _ = writeln!(
             o,

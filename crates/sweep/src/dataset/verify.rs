@@ -1,0 +1,90 @@
+//! Verifying what a dataset stores. Every part carries a checksum of its rows in its metadata
+//! ([`DIGEST_KEY`], written with the part); every row's `run_id` is the hash of its own inputs
+//! (parameters, solver options, span, results version); and every row belongs to the dataset's
+//! study (its span, solver options, fixed parameters and attack-angle table). A part that fails
+//! any of these is named, with the run where it is one, and no command carries its rows on.
+
+use std::path::Path;
+
+use parquet::file::metadata::KeyValue;
+
+use super::study::{SolverRecord, Study};
+use crate::columns::{Digest, RunRow};
+use crate::error::SweepError;
+use crate::parquet_io::{metadata, metadata_value, read_rows};
+
+/// The key of a part's row checksum in its metadata: `ROWS:HASH` ([`Digest::text`]).
+pub const DIGEST_KEY: &str = "wiper_jump.rows_digest";
+
+/// The metadata entry of the checksum of `rows`.
+pub fn digest_entry(d: &Digest) -> KeyValue {
+    KeyValue::new(DIGEST_KEY.to_string(), d.text())
+}
+
+/// `meta` with the checksum of `rows` added.
+pub fn with_digest(meta: &[KeyValue], rows: &[RunRow]) -> Vec<KeyValue> {
+    let mut m = meta.to_vec();
+    m.push(digest_entry(&Digest::of(rows)));
+    m
+}
+
+fn refused(path: &Path, why: impl std::fmt::Display) -> SweepError {
+    SweepError::File {
+        path: path.to_path_buf(),
+        msg: format!(
+            "{why}: this part cannot be verified; move it out of the dataset and run again with --resume to recompute its runs"
+        ),
+    }
+}
+
+/// Every row of part `path` of a dataset with `study`, each verified (see the module docs);
+/// an error naming the part, and the run where one is wrong, otherwise.
+pub fn verified_rows(path: &Path, study: &Study) -> Result<Vec<RunRow>, SweepError> {
+    let stored = metadata_value(&metadata(path)?, DIGEST_KEY)
+        .ok_or_else(|| refused(path, "it has no checksum of its rows (not a part of this wiper-jump)"))?;
+    let rows = read_rows(path, |_| true)?;
+    let read = Digest::of(&rows);
+    if read.text() != stored {
+        return Err(refused(
+            path,
+            format!("its rows do not match their checksum ({} stored, {} read)", stored, read.text()),
+        ));
+    }
+    for r in &rows {
+        check_row(r, study).map_err(|why| refused(path, format!("run {}: {why}", r.run_id)))?;
+    }
+    Ok(rows)
+}
+
+/// Whether row `r` is what its id says, of the study `study`.
+pub fn check_row(r: &RunRow, study: &Study) -> Result<(), String> {
+    let span = wiper_core::Span { t_end: r.summary.t_end, after_jump: r.after_jump };
+    let id = crate::id::run_id(&r.params, &r.options, span);
+    if id != r.run_id {
+        return Err(format!(
+            "its id is not the hash of its inputs, {id} (a changed input, or results of another version)"
+        ));
+    }
+    if r.after_jump != study.span.after_jump || r.summary.t_end.to_bits() != study.span.t_end(&r.params).to_bits() {
+        return Err(format!(
+            "it spans {} s ({}), not the study's {}",
+            r.summary.t_end,
+            r.after_jump.as_str(),
+            study.span
+        ));
+    }
+    if SolverRecord::from(&r.options) != study.solver {
+        return Err("its solver options are not the study's".into());
+    }
+    for (name, v) in &study.fixed {
+        let x = r.params.get(name).unwrap_or(f64::NAN);
+        if x.to_bits() != v.to_bits() {
+            return Err(format!("its {name} = {x} is not the study's {v}"));
+        }
+    }
+    let bits = |p: &[(f64, f64)]| p.iter().map(|(a, b)| (a.to_bits(), b.to_bits())).collect::<Vec<_>>();
+    if bits(r.params.profile.points()) != bits(&study.profile) {
+        return Err("its attack-angle table is not the study's".into());
+    }
+    Ok(())
+}
