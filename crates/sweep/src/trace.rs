@@ -35,7 +35,7 @@ const NUMERIC: &[(&str, &str, Extract)] = &[
 ];
 
 /// Points per row group: what the writer holds in memory at most (about 10 MB).
-const ROWS: usize = 65_536;
+pub const ROWS: usize = 65_536;
 /// The most points a trace may have (about 6 GB on disk at the 117 bytes a point measured with
 /// snappy, Table 1, dt = 1e-6 s): a `--dt` that would exceed it is refused before the run.
 pub const MAX_POINTS: f64 = 5e7;
