@@ -1,0 +1,253 @@
+//! The run on the glass: a step, the switching rules of Section 4.2 at an event, and the
+//! lift-off.
+
+use super::search::{EndObs, Found, Sampled, find};
+use super::{MAX_SWITCHES_AT_ONCE, REST_STEP_FLOOR, SHRINK_FROM_REST, Sim, Stepped};
+use crate::detect::ON_SURFACE;
+use crate::error::SolveError;
+use crate::events::Guard;
+use crate::flow::{Flow, Obs};
+use crate::integrate::State;
+use crate::integrate::lazy::LazyStep;
+use crate::integrate::stepper::Stepper;
+use crate::margin::{self, normal};
+use crate::mode::{Mode, Tip};
+use crate::options::AfterJump;
+use crate::record::{Event, EventKind};
+use crate::recorder::{self, Observer, StepView};
+use crate::summary::Status;
+use crate::switching::{self, Fired};
+
+/// N (N) of the model at one point.
+fn true_n(flow: &Flow<'_>, mode: Mode, t: f64, x: &State) -> Result<f64, SolveError> {
+    Ok(-flow.guard(Guard::Jump, mode, t, x)?)
+}
+
+/// What applying a rule on the glass did.
+enum Applied {
+    /// A new state on the glass; whether it is a slip from rest.
+    Switched(bool),
+    /// N reached zero: the run ends (the paper's mode), or the blade lifts off; `release` where
+    /// no friction state is consistent and the free tip leaves the glass.
+    Jumped,
+    LiftOff {
+        release: bool,
+    },
+}
+
+impl<'a, 's, const S: usize> Sim<'a, 's, S> {
+    /// One step on the glass: a trial that passes the error test, then accepted to its end, up
+    /// to an event in it (which switches), or retried shorter where it is too long for its
+    /// events.
+    pub(super) fn step(&mut self, observer: Observer<'_>) -> Result<Stepped, SolveError> {
+        let (flow, mode, model) = (self.flow, self.mode, self.model());
+        let guards = Guard::active(mode);
+        let mut stages = Sampled::<_, S>::new(flow, mode, guards.as_slice(), &mut self.interior);
+        self.glass.trial(&mut stages, self.span.t_end, mode)?;
+        let st = self.glass.current();
+        let obs1 = flow.observe_with(mode, st.t1(), &st.y1, &st.f1)?;
+        // The interpolant, its extra stages computed when first used (or always, if observed).
+        let rhs = |t: f64, x: &State| flow.eval(mode, t, x).map(|e| e.xdot);
+        let lazy = LazyStep::new(st, self.observed, &rhs)?;
+        let ends = EndObs { g0: &self.obs.g, d0: &self.obs.gd, g1: &obs1.g, d1: &obs1.gd };
+        let floor = REST_STEP_FLOOR * model.p.time_scale();
+        let (method, k1, armed) = (self.glass.method, &self.glass.k1, self.armed);
+        let (counted, found) = find::<_, _, 4, 5, S>(
+            flow,
+            mode,
+            method,
+            k1,
+            &lazy,
+            stages.sorted(),
+            ends,
+            armed,
+            guards.as_slice(),
+            floor,
+        );
+        if counted {
+            self.glass.count_accepted();
+        }
+        let found = found?;
+        let (t0, t1) = (st.t0, st.t1());
+        let point_at = |dense: &dyn Fn(f64) -> State, t: f64| {
+            let x = dense(t);
+            Ok(recorder::glass_point(model, t, &x, mode, &flow.eval(mode, t, &x)?, false))
+        };
+        match found {
+            Found::TooLong => {
+                self.glass.retry_shorter(SHRINK_FROM_REST);
+                Ok(Stepped::On)
+            }
+            Found::None => {
+                if self.rec.traces() || self.observed {
+                    let st = lazy.prepared()?;
+                    let dense = |t: f64| st.dense(t);
+                    self.rec.segment(mode, t0, t1, |t| point_at(&dense, t))?;
+                    observer(&StepView {
+                        t0,
+                        t1,
+                        mode,
+                        dense: &dense,
+                        flight: None,
+                        event: None,
+                        t_dense: None,
+                        armed,
+                        stiffness: st.stiffness(),
+                    });
+                } else {
+                    self.rec.segment_time(mode, t0, t1);
+                }
+                self.rec.point(model, t1, &st.y1, mode, &obs1.ev, false);
+                let dense = |t: f64| lazy.dense(t);
+                self.rec.dips(t0, st.h, normal(&self.obs), normal(&obs1), |t| true_n(flow, mode, t, &dense(t)?))?;
+                self.glass.accept();
+                self.obs = obs1;
+                // The armed guard stays armed until it has left its surface.
+                self.armed = armed.filter(|&(g, band)| obs1.of(g).0 >= -band);
+                Ok(Stepped::On)
+            }
+            Found::Event(c, at) => {
+                let st = lazy.prepared()?;
+                let dense = |t: f64| st.dense(t);
+                self.rec.segment(mode, t0, at.t.min(t1), |t| point_at(&dense, t))?;
+                observer(&StepView {
+                    t0,
+                    t1: at.t,
+                    mode,
+                    dense: &dense,
+                    flight: None,
+                    event: Some(c.guard),
+                    t_dense: Some(at.t_dense),
+                    armed,
+                    stiffness: st.stiffness(),
+                });
+                // The event point's guards, and N's dips in the segment up to it.
+                let obs = flow.observe(mode, at.t, &at.x)?;
+                self.rec.dips(t0, at.t - t0, normal(&self.obs), normal(&obs), |t| true_n(flow, mode, t, &dense(t)))?;
+                self.glass.accept_to(at.t, at.x);
+                match self.apply(c.guard, &obs, at.t_dense, at.iterations)? {
+                    Applied::Jumped => Ok(Stepped::Jumped),
+                    Applied::LiftOff { release } => self.lift_off(1, release),
+                    Applied::Switched(from_rest) => self.settle(1, from_rest),
+                }
+            }
+        }
+    }
+
+    /// Applies the rule for `guard` on the glass at the current point and records the event.
+    fn apply(&mut self, guard: Guard, obs: &Obs, t_dense: f64, iterations: u32) -> Result<Applied, SolveError> {
+        let (before, t, x, model) = (self.mode, self.glass.t, self.glass.x, self.model());
+        let (fired, release) = match switching::fire(self.flow, self.mode, guard, t, &x, obs) {
+            // After the first lift-off, where no friction state is consistent but the free tip
+            // would accelerate away from the glass, it leaves it (MODEL.md, "After the lift-off").
+            Err(e @ SolveError::InconsistentFriction { .. })
+                if self.span.after_jump == AfterJump::Continue && self.rec.summary.t_jump.is_some() =>
+            {
+                if !self.leaves_glass(t, &x)? {
+                    return Err(e);
+                }
+                (Fired::Jump, true)
+            }
+            r => (r?, false),
+        };
+        let (kind, after) = match fired {
+            Fired::Jump => (EventKind::Jump, before),
+            Fired::Switch(m, k) => (k, m),
+        };
+        self.mode = after;
+        let (v, d) = obs.of(guard);
+        // Located by the landing, or switched at once where the guard was already violated.
+        self.record(Event {
+            kind,
+            guard,
+            t,
+            x,
+            before,
+            after,
+            residual: v.abs() / guard.scale(model),
+            rate: d / guard.scale(model),
+            t_dense,
+            slack_iterations: iterations,
+        })?;
+        if kind != EventKind::Jump {
+            return Ok(Applied::Switched(matches!(
+                kind,
+                EventKind::StickToSlip | EventKind::SlipRest | EventKind::SlipReversal
+            )));
+        }
+        if self.rec.summary.t_jump.is_none() {
+            let [y, yd, _] = model.holder(t);
+            let s = &mut self.rec.summary;
+            s.status = Status::Jumped;
+            s.t_jump = Some(t);
+            s.y_jump = Some(y);
+            s.dir_jump = Some(if yd >= 0.0 { 1 } else { -1 });
+            s.theta_jump_deg = Some(x[0].to_degrees());
+            s.phi_jump_deg = Some(x[2].to_degrees());
+            s.theta0_jump_deg = Some(model.attack_angle(t).to_degrees());
+            let g = &self.glass;
+            self.held = margin::held_min(&model.p, before.contact, g.method, g.limits, (t, x, g.h), self.span.t_end);
+        }
+        self.rec.point(model, t, &x, self.mode, &obs.ev, true);
+        Ok(match self.span.after_jump {
+            AfterJump::Stop => Applied::Jumped,
+            AfterJump::Continue => Applied::LiftOff { release },
+        })
+    }
+
+    /// Whether the free tip at (t, x) on the glass would accelerate away from it.
+    fn leaves_glass(&self, t: f64, x: &State) -> Result<bool, SolveError> {
+        let p = &self.model().p;
+        let free = self.flight.eval(Mode { tip: Tip::Flight, ..self.mode }, t, &self.model().lift(t, x))?;
+        Ok(free.gap_acc > ON_SURFACE * p.l2 / (p.time_scale() * p.time_scale()))
+    }
+
+    /// Switches while a guard of the current state on the glass must fire at the current point,
+    /// at most [`MAX_SWITCHES_AT_ONCE`] times in all; then restarts the integrator there.
+    pub(super) fn settle(&mut self, mut count: u32, mut from_rest: bool) -> Result<Stepped, SolveError> {
+        loop {
+            let (t, x, model) = (self.glass.t, self.glass.x, self.model());
+            let obs = self.flow.observe(self.mode, t, &x)?;
+            let armed = if from_rest { switching::armed_from_rest(self.flow, self.mode, &obs) } else { None };
+            if let Some(g) = switching::violated(model, self.mode, &obs, armed, |_| true) {
+                count += 1;
+                if count > MAX_SWITCHES_AT_ONCE {
+                    return Err(SolveError::Chattering { t, count, mode: self.mode });
+                }
+                let (before, recorded) = (self.mode, self.rec.events.len());
+                match self.apply(g, &obs, t, 0)? {
+                    Applied::Jumped => return Ok(Stepped::Jumped),
+                    Applied::LiftOff { release } => return self.lift_off(count, release),
+                    Applied::Switched(rest) if self.mode != before => {
+                        from_rest = rest;
+                        continue;
+                    }
+                    // The switch left the state as it was (the tip, at rest only within the
+                    // stick drift, slips on the same way): the state is settled.
+                    Applied::Switched(_) => self.rec.events.truncate(recorded),
+                }
+            }
+            self.glass.restart(obs.ev.xdot);
+            self.obs = obs;
+            self.armed = armed;
+            self.rec.point(model, t, &x, self.mode, &obs.ev, t > 0.0);
+            return Ok(Stepped::On);
+        }
+    }
+
+    /// The blade leaves the glass at the current point (N = 0, `after_jump: continue`): the
+    /// flight starts with the head where the tip on the glass put it, where flight and contact
+    /// are exclusive there (`switching::check_exclusive`; a `release` from a state with no
+    /// consistent friction is checked by `leaves_glass`); `count` switches so far at this
+    /// instant.
+    fn lift_off(&mut self, count: u32, release: bool) -> Result<Stepped, SolveError> {
+        let (t, x) = (self.glass.t, self.glass.x);
+        if !release {
+            switching::check_exclusive(self.flow, self.mode, t, &x, "lift-off")?;
+        }
+        self.air = Stepper::carry_on(&self.glass, self.air.limits, self.model().lift(t, &x));
+        self.mode = Mode { tip: Tip::Flight, contact: self.mode.contact };
+        self.armed = None;
+        self.settle_in_flight(count)
+    }
+}
