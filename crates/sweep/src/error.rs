@@ -24,6 +24,11 @@ pub enum SweepError {
     /// Cancelled by a signal before anything was written.
     #[error("interrupted")]
     Interrupted,
+    /// Interrupted while waiting for the dataset lock of `dir`.
+    #[error(
+        "{dir}: interrupted while waiting for the dataset lock; what is journalled stays, and --resume recovers it"
+    )]
+    LockWaitInterrupted { dir: PathBuf },
 }
 
 impl SweepError {

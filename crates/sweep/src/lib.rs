@@ -17,6 +17,7 @@ pub mod parquet_io;
 pub mod plan;
 pub mod progress;
 pub mod runner;
+pub mod signals;
 pub mod spec;
 pub mod sweep;
 pub mod trace;

@@ -164,24 +164,43 @@ impl DatasetArgs {
     }
 }
 
-/// Ctrl-C or SIGTERM: finish the runs in flight, write the last part, exit 1. A second one
-/// exits at once (the journals keep the runs; `--resume` recovers them).
+/// Ctrl-C or SIGTERM: finish the runs in flight, write the last part, exit 1; whatever is still
+/// running a second later is cut (exit 130), as by a second signal: the journals keep the runs,
+/// `--resume` recovers them. Neither cuts a compaction's swap of its parts.
 fn stop_on_signal(stop: Arc<AtomicBool>) -> Result<(), SweepError> {
     ctrlc::set_handler(move || {
-        if stop.swap(true, Ordering::SeqCst) {
+        stop.store(true, Ordering::SeqCst);
+        if sweep::signals::interrupt() {
             eprintln!("interrupted twice: exiting now; run again with --resume to recover the journalled runs");
-            std::process::exit(130);
+            sweep::signals::exit_after_critical(130);
         }
         eprintln!("interrupted: finishing the runs in flight (interrupt again to exit at once)");
+        std::thread::spawn(|| {
+            std::thread::sleep(GRACE);
+            eprintln!(
+                "interrupted: still running after {} s, exiting now; run again with --resume to recover the journalled runs",
+                GRACE.as_secs()
+            );
+            sweep::signals::exit_after_critical(130);
+        });
     })
     .map_err(|e| SweepError::Usage(format!("cannot install the signal handler: {e}")))
 }
 
+/// How long an interrupted command may take to stop.
+const GRACE: std::time::Duration = std::time::Duration::from_secs(1);
+
 fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    sweep::dataset::lock::set_holder(&format!("sweep {}", args.join(" ")));
     match run(Cli::parse()) {
         Ok(code) => code,
         Err(SweepError::Interrupted) => {
             eprintln!("interrupted before anything was written");
+            ExitCode::from(1)
+        }
+        Err(e @ SweepError::LockWaitInterrupted { .. }) => {
+            eprintln!("{e}");
             ExitCode::from(1)
         }
         Err(e) => {

@@ -101,8 +101,9 @@ fn round(writers: &[&Vec<String>], fates: &[Fate]) -> Vec<bool> {
         .map(|(c, _, _)| {
             let o = c.wait_with_output().unwrap();
             let code = o.status.code();
-            // 0: done; 1: interrupted by SIGTERM; None: SIGKILL. Nothing else is acceptable.
-            assert!(matches!(code, Some(0) | Some(1) | None), "a writer failed ({code:?}): {}", stderr(&o));
+            // 0: done; 1: interrupted by SIGTERM; 130: still running a second after it; None:
+            // SIGKILL. Nothing else is acceptable.
+            assert!(matches!(code, Some(0 | 1 | 130) | None), "a writer failed ({code:?}): {}", stderr(&o));
             code != Some(0)
         })
         .collect()

@@ -10,10 +10,16 @@
 //!
 //! This relies on locks that every machine writing the dataset sees: true on local filesystems,
 //! NFSv4 and NFSv3 with lockd, GPFS, BeeGFS and Lustre mounted with `-o flock`.
+//!
+//! No wait is endless: a wait for the dataset lock gives up after [`timeout`] (an error that
+//! names the holder: the exclusive holder writes who it is into `.lock` while it holds it), and
+//! at once when the process is interrupted.
 
 use std::fs::{File, OpenOptions, TryLockError};
-use std::io::Read;
+use std::io::{Read, Seek, Write};
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
 
@@ -38,11 +44,18 @@ pub struct DatasetLock {
 }
 
 /// Holds the dataset lock until dropped.
-pub struct Held<'a>(&'a File);
+pub struct Held<'a> {
+    file: &'a File,
+    /// Whether this holder wrote who it is into the file (removed again on release).
+    signed: bool,
+}
 
 impl Drop for Held<'_> {
     fn drop(&mut self) {
-        let _ = self.0.unlock();
+        if self.signed {
+            let _ = self.file.set_len(0);
+        }
+        let _ = self.file.unlock();
     }
 }
 
@@ -56,6 +69,46 @@ fn open_lock_file(path: &Path, create: bool) -> std::io::Result<File> {
     }
 }
 
+/// The default of [`timeout`].
+pub const DEFAULT_TIMEOUT: Duration = Duration::from_secs(600);
+/// The environment variable that sets [`timeout`], in seconds.
+pub const TIMEOUT_VAR: &str = "WIPER_JUMP_LOCK_TIMEOUT";
+
+/// How long a wait for the dataset lock lasts before it fails: `WIPER_JUMP_LOCK_TIMEOUT`
+/// seconds (a positive number), or 600 s. Locks are held for milliseconds by commits, and by
+/// `sweep compact`, `merge` and `status` for as long as they read the dataset.
+pub fn timeout() -> Result<Duration, SweepError> {
+    match std::env::var(TIMEOUT_VAR) {
+        Err(_) => Ok(DEFAULT_TIMEOUT),
+        Ok(v) => v
+            .trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|s| *s > 0.0 && *s <= 1e9)
+            .map(Duration::from_secs_f64)
+            .ok_or_else(|| SweepError::Usage(format!("{TIMEOUT_VAR} = {v:?}: not a number of seconds in (0, 1e9]"))),
+    }
+}
+
+static WHO: OnceLock<String> = OnceLock::new();
+
+/// Names this process in the locks it holds (the binary calls it with its command line).
+pub fn set_holder(command: &str) {
+    let host = std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap_or_default();
+    let _ = WHO.set(format!("`{command}` (pid {} on {})", std::process::id(), host.trim()));
+}
+
+fn who() -> &'static str {
+    WHO.get().map_or("a wiper-jump process", String::as_str)
+}
+
+/// How to wait.
+#[derive(Clone, Copy, PartialEq)]
+enum Kind {
+    Exclusive,
+    Shared,
+}
+
 impl DatasetLock {
     /// Opens (creating it if needed) the lock file of the dataset directory `dir`.
     pub fn open(dir: &Path) -> Result<DatasetLock, SweepError> {
@@ -63,24 +116,95 @@ impl DatasetLock {
         let file = open_lock_file(&path, true).map_err(SweepError::io(&path))?;
         Ok(DatasetLock { path, file })
     }
-    /// Waits for the lock, exclusively.
+    /// Waits for the lock, exclusively (see the module docs: not endlessly).
     pub fn exclusive(&self) -> Result<Held<'_>, SweepError> {
-        self.file.lock().map_err(|e| lock_error(&self.path, e))?;
-        Ok(Held(&self.file))
+        self.wait(Kind::Exclusive)
     }
     /// Takes the lock exclusively if no one holds it.
     pub fn try_exclusive(&self) -> Result<Option<Held<'_>>, SweepError> {
         match self.file.try_lock() {
-            Ok(()) => Ok(Some(Held(&self.file))),
+            Ok(()) => Ok(Some(self.sign())),
             Err(TryLockError::WouldBlock) => Ok(None),
             Err(TryLockError::Error(e)) => Err(lock_error(&self.path, e)),
         }
     }
-    /// Waits for the lock, shared with other readers.
+    /// Waits for the lock, shared with other readers (not endlessly).
     pub fn shared(&self) -> Result<Held<'_>, SweepError> {
-        self.file.lock_shared().map_err(|e| lock_error(&self.path, e))?;
-        Ok(Held(&self.file))
+        self.wait(Kind::Shared)
     }
+
+    /// Tries the lock until it is free (polling, from 1 ms to 100 ms apart), the timeout passes,
+    /// or the process is interrupted.
+    fn wait(&self, kind: Kind) -> Result<Held<'_>, SweepError> {
+        let (limit, start) = (timeout()?, Instant::now());
+        let mut pause = Duration::from_millis(1);
+        loop {
+            let r = match kind {
+                Kind::Exclusive => self.file.try_lock(),
+                Kind::Shared => self.file.try_lock_shared(),
+            };
+            match r {
+                Ok(()) if kind == Kind::Exclusive => return Ok(self.sign()),
+                Ok(()) => return Ok(Held { file: &self.file, signed: false }),
+                Err(TryLockError::WouldBlock) => {}
+                Err(TryLockError::Error(e)) => return Err(lock_error(&self.path, e)),
+            }
+            let dir = self.path.parent().unwrap_or(&self.path);
+            if crate::signals::interrupted() {
+                return Err(SweepError::LockWaitInterrupted { dir: dir.to_path_buf() });
+            }
+            let waited = start.elapsed();
+            if waited >= limit {
+                return Err(SweepError::dataset(
+                    dir,
+                    format!(
+                        "waited {:.0} s for the dataset lock ({}), held by {}; wait for it, or set {TIMEOUT_VAR} (seconds) to wait longer",
+                        waited.as_secs_f64(),
+                        self.path.display(),
+                        self.holder()
+                    ),
+                ));
+            }
+            std::thread::sleep(pause.min(limit - waited));
+            pause = (pause * 2).min(Duration::from_millis(100));
+        }
+    }
+
+    /// The lock, held exclusively, signed with who holds it (where the file can be written).
+    fn sign(&self) -> Held<'_> {
+        let line = format!("{} since unix time {}\n", who(), unix_now());
+        let mut f = &self.file;
+        let signed = f.set_len(0).is_ok() && f.rewind().is_ok() && f.write_all(line.as_bytes()).is_ok();
+        Held { file: &self.file, signed }
+    }
+
+    /// Who holds the lock, as far as the files tell: the exclusive holder's signature, else the
+    /// live writers of the dataset (a shared holder, such as `sweep status`, signs nothing).
+    fn holder(&self) -> String {
+        let mut s = String::new();
+        let _ = (&self.file).rewind().and_then(|_| (&self.file).read_to_string(&mut s));
+        if !s.trim().is_empty() {
+            return s.trim().to_string();
+        }
+        let dir = self.path.parent().unwrap_or(&self.path);
+        let live: Vec<String> = writer_tags(dir)
+            .unwrap_or_default()
+            .iter()
+            .filter_map(|tag| match probe(dir, tag) {
+                Ok(Liveness::Alive(w)) => Some(format!("sweep {} (pid {} on {})", w.command, w.pid, w.host)),
+                _ => None,
+            })
+            .collect();
+        if live.is_empty() {
+            "a reader that holds it shared (`sweep status`, or a merge reading this dataset as a source)".into()
+        } else {
+            format!("a reader that holds it shared (such as `sweep status`); live writers: {}", live.join(", "))
+        }
+    }
+}
+
+fn unix_now() -> u64 {
+    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0)
 }
 
 /// What a writer says about itself in its lock file (for `sweep status` and for refusals).
@@ -108,10 +232,7 @@ impl WriterInfo {
             spec: spec.into(),
             spec_hash: spec_hash.into(),
             shard: format!("{}/{}", shard.0 + 1, shard.1),
-            started: std::time::SystemTime::now()
-                .duration_since(std::time::UNIX_EPOCH)
-                .map(|d| d.as_secs())
-                .unwrap_or(0),
+            started: unix_now(),
         }
     }
     /// The shard as 0-based (k, n).
