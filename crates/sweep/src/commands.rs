@@ -505,6 +505,13 @@ pub fn compact_text(what: &str, r: &CompactReport) -> String {
         "{what}: {} part file(s) with {} rows → {} part file(s) with {} rows ({} duplicate rows dropped)",
         r.parts_before, r.rows_before, r.parts_after, r.rows_after, r.duplicates
     );
+    let swap = match r.swap {
+        Some(d) => format!(
+            "\nthe new parts replaced the old in {:.0} µs (readers listing the directory then could see runs twice)",
+            d.as_secs_f64() * 1e6
+        ),
+        None => String::new(),
+    };
     let stop = if r.interrupted {
         if what_changes_nothing(r) {
             "\ninterrupted: nothing was changed; run the same command again"
@@ -514,7 +521,7 @@ pub fn compact_text(what: &str, r: &CompactReport) -> String {
     } else {
         ""
     };
-    s + &recovery_text(&r.recovery) + stop
+    s + &swap + &recovery_text(&r.recovery) + stop
 }
 
 /// Whether an interrupted compaction or merge left the dataset as it was.

@@ -700,3 +700,270 @@ fn a_foreign_part_is_refused_by_name() {
     assert_eq!(r.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&r.stdout).contains("foreign.parquet: not a part file"));
 }
+
+/// What a reader of `runs/*.parquet` reads: the ids of every part listed, or `None` where a
+/// listed part vanished before it was read (a reader then reads again).
+fn glob_read(dir: &Path) -> Option<Vec<u64>> {
+    let mut ids = Vec::new();
+    for name in sweep::dataset::parts(dir).ok()? {
+        ids.extend(sweep::parquet_io::read_ids(&dir.join(name)).ok()?);
+    }
+    ids.sort_unstable();
+    Some(ids)
+}
+
+/// Reads `dir` as a glob reader would until `stop`; returns (reads, reads that saw a run twice,
+/// the first read that missed a run of `want` or saw one of no run, if any).
+fn read_along(
+    dir: std::path::PathBuf,
+    want: Vec<u64>,
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+) -> std::thread::JoinHandle<(usize, usize, Option<String>)> {
+    std::thread::spawn(move || {
+        let (mut reads, mut twice, mut wrong) = (0, 0, None);
+        while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+            let Some(mut ids) = glob_read(&dir) else { continue };
+            reads += 1;
+            let n = ids.len();
+            ids.dedup();
+            twice += usize::from(ids.len() < n);
+            if wrong.is_none() && !ids.iter().all(|id| want.binary_search(id).is_ok()) {
+                wrong = Some(format!("read {reads}: a run of no plan"));
+            }
+            if wrong.is_none() && ids.len() < want.len() {
+                wrong = Some(format!("read {reads}: {} of {} runs", ids.len(), want.len()));
+            }
+        }
+        (reads, twice, wrong)
+    })
+}
+
+#[test]
+fn readers_never_miss_a_run_while_compactions_are_killed_and_never_see_one_twice_from_a_merge() {
+    let t = tempfile::tempdir().unwrap();
+    let src = t.path().join("src");
+    ok(&[
+        "run",
+        write_spec(t.path(), "r", &short_spec("r", 24)).to_str().unwrap(),
+        "--out",
+        src.to_str().unwrap(),
+        "--quiet",
+    ]);
+    // The 24 runs in 24 parts.
+    let out = t.path().join("o");
+    let o = out.to_str().unwrap();
+    ok(&["merge", o, src.to_str().unwrap(), "--max-rows", "1"]);
+    let dir = out.join("runs");
+    assert_eq!(sweep::dataset::parts(&dir).unwrap().len(), 24);
+    let mut want = glob_read(&dir).unwrap();
+    want.dedup();
+    assert_eq!(want.len(), 24);
+    let values = rows(&dir);
+
+    // Compactions killed at seeded moments, each followed by a reader's look before the next
+    // command repairs what the kill left.
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let reader = read_along(dir.clone(), want.clone(), stop.clone());
+    let (mut kills, mut swaps, mut cut_swaps) = (0, Vec::new(), 0);
+    for k in 0..24u64 {
+        // 24 parts → 4 → 24 → …: every compaction rewrites every part.
+        let max_rows = if k % 2 == 0 { "7" } else { "1" };
+        let mut c = bin().args(["compact", o, "--max-rows", max_rows]).stderr(Stdio::piped()).spawn().unwrap();
+        // Killed at 24 moments spread over a compaction (every fourth let finish).
+        let at = if k % 4 == 3 { Duration::from_secs(60) } else { Duration::from_micros(6_000 * (k * 7 % 24)) };
+        let start = Instant::now();
+        while start.elapsed() < at && c.try_wait().unwrap().is_none() {
+            std::thread::sleep(Duration::from_micros(200));
+        }
+        if c.try_wait().unwrap().is_none() {
+            c.kill().unwrap();
+            kills += 1;
+        }
+        let done = c.wait_with_output().unwrap();
+        let err = stderr(&done);
+        if let Some(us) = err.split("replaced the old in ").nth(1) {
+            swaps.push(us.split(' ').next().unwrap().parse::<f64>().unwrap());
+        }
+        std::thread::sleep(Duration::from_millis(5));
+        let (code, text) = status(&out);
+        assert_eq!(code, Some(0), "after compaction {k}: {text}");
+        cut_swaps += usize::from(text.contains("killed while swapping"));
+    }
+    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    let (reads, twice, wrong) = reader.join().unwrap();
+    eprintln!(
+        "{reads} reads along 24 compactions ({kills} killed, {cut_swaps} in their swap): {twice} saw a run twice; swaps took {swaps:?} µs"
+    );
+    assert!(wrong.is_none(), "{}", wrong.unwrap());
+    assert!(kills >= 8 && reads >= 100, "{kills} kills, {reads} reads: the test does not test");
+    assert_same(&values, &rows(&dir), "after the compactions");
+
+    // Merges into a new dataset, killed and repeated until it holds every run: each part is
+    // published whole and holds only runs the destination lacks.
+    let into = t.path().join("m");
+    let into_runs = into.join("runs");
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let (tx, rx) = std::sync::mpsc::channel();
+    let watcher = {
+        let (dir, stop) = (into_runs.clone(), stop.clone());
+        std::thread::spawn(move || {
+            let (mut reads, mut twice) = (0, 0);
+            while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+                if let Some(mut ids) = glob_read(&dir) {
+                    reads += 1;
+                    let n = ids.len();
+                    ids.dedup();
+                    twice += usize::from(ids.len() < n);
+                }
+            }
+            tx.send((reads, twice)).unwrap();
+        })
+    };
+    let mut merges = 0;
+    loop {
+        merges += 1;
+        let mut c =
+            bin().args(["merge", into.to_str().unwrap(), o, "--max-rows", "1"]).stderr(Stdio::null()).spawn().unwrap();
+        std::thread::sleep(Duration::from_millis(3 * merges));
+        let killed = c.try_wait().unwrap().is_none();
+        if killed {
+            c.kill().unwrap();
+        }
+        c.wait().unwrap();
+        if !killed && status(&into).0 == Some(0) {
+            break;
+        }
+        assert!(merges < 200, "the merge never finished");
+    }
+    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    watcher.join().unwrap();
+    let (reads, twice) = rx.recv().unwrap();
+    eprintln!("{reads} reads along {merges} merges: {twice} saw a run twice");
+    assert_eq!(twice, 0, "a reader saw a run twice during a merge");
+    assert!(merges >= 3 && reads >= 100, "{merges} merges, {reads} reads: the test does not test");
+    assert_same(&values, &rows(&into_runs), "merged");
+}
+
+#[test]
+fn a_compaction_cut_in_its_swap_is_reported_and_completed_by_status() {
+    let t = tempfile::tempdir().unwrap();
+    let src = t.path().join("src");
+    ok(&[
+        "run",
+        write_spec(t.path(), "r", &short_spec("r", 12)).to_str().unwrap(),
+        "--out",
+        src.to_str().unwrap(),
+        "--quiet",
+    ]);
+    let out = t.path().join("o");
+    ok(&["merge", out.to_str().unwrap(), src.to_str().unwrap(), "--max-rows", "1"]);
+    let dir = out.join("runs");
+    let values = rows(&dir);
+    // The state a SIGKILL in the middle of a swap leaves: the old parts all visible, two of the
+    // four new ones renamed into place, the log that lists them.
+    let before = t.path().join("before");
+    copy_dir(&dir, &before);
+    ok(&["compact", out.to_str().unwrap(), "--max-rows", "3"]);
+    let new = sweep::dataset::parts(&dir).unwrap();
+    let old = sweep::dataset::parts(&before).unwrap();
+    assert_eq!((old.len(), new.len()), (12, 4));
+    let temp = |n: &str| format!(".{n}.tmp");
+    for (i, n) in new.iter().enumerate() {
+        if i >= 2 {
+            std::fs::rename(dir.join(n), dir.join(temp(n))).unwrap();
+        }
+    }
+    for n in &old {
+        std::fs::copy(before.join(n), dir.join(n)).unwrap();
+    }
+    let log = serde_json::json!({"new": new.iter().map(|n| [temp(n), n.clone()]).collect::<Vec<_>>(), "old": old});
+    std::fs::write(dir.join(".compact-compact-0123456789ab.json"), log.to_string()).unwrap();
+    // Readers now see six runs twice, until the next command.
+    let ids = glob_read(&dir).unwrap();
+    assert_eq!(ids.len(), 18, "12 runs, 6 of them twice");
+    let (code, text) = status(&out);
+    assert_eq!(code, Some(0), "{text}");
+    assert!(text.contains("completed 1 compaction(s) killed while swapping their parts"), "{text}");
+    assert_eq!(glob_read(&dir).unwrap().len(), 12);
+    assert_eq!(sweep::dataset::parts(&dir).unwrap(), new);
+    assert_same(&values, &rows(&dir), "after the completed compaction");
+    assert!(sweep::dataset::list(&dir).unwrap().iter().all(|n| !n.ends_with(".tmp") && !n.starts_with(".compact")));
+}
+
+#[test]
+fn a_lock_wait_names_the_holder_when_it_times_out_and_one_sigterm_ends_it() {
+    let t = tempfile::tempdir().unwrap();
+    let out = t.path().join("o");
+    let o = out.to_str().unwrap();
+    ok(&["run", write_spec(t.path(), "l", &short_spec("l", 2)).to_str().unwrap(), "--out", o, "--quiet"]);
+    sweep::dataset::lock::set_holder("the test that holds it");
+    let lock = sweep::dataset::lock::DatasetLock::open(&out.join("runs")).unwrap();
+    let held = lock.exclusive().unwrap();
+    // A wait that times out names the holder, and how to wait longer.
+    let start = Instant::now();
+    let r = bin().args(["compact", o]).env("WIPER_JUMP_LOCK_TIMEOUT", "0.5").output().unwrap();
+    let waited = start.elapsed();
+    let err = stderr(&r);
+    assert_eq!(r.status.code(), Some(2), "{err}");
+    assert!(err.contains("held by `the test that holds it` (pid ") && err.contains("WIPER_JUMP_LOCK_TIMEOUT"), "{err}");
+    assert!(waited >= Duration::from_millis(500) && waited < Duration::from_secs(5), "{waited:?}");
+    // So does one of a status (a shared wait).
+    let r = bin().args(["status", o]).env("WIPER_JUMP_LOCK_TIMEOUT", "0.2").output().unwrap();
+    assert!(stderr(&r).contains("held by `the test that holds it`"), "{}", stderr(&r));
+    // A bad timeout is refused, naming the variable and the range.
+    let r = bin().args(["compact", o]).env("WIPER_JUMP_LOCK_TIMEOUT", "soon").output().unwrap();
+    assert!(
+        stderr(&r).contains("WIPER_JUMP_LOCK_TIMEOUT = \"soon\": not a number of seconds in (0, 1e9]"),
+        "{}",
+        stderr(&r)
+    );
+    // One SIGTERM ends a wait at once (a compaction, and a writer at its last commit).
+    let mut c = bin().args(["compact", o]).stderr(Stdio::piped()).spawn().unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    let start = Instant::now();
+    std::process::Command::new("kill").args(["-TERM", &c.id().to_string()]).status().unwrap();
+    while c.try_wait().unwrap().is_none() && start.elapsed() < Duration::from_secs(10) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let stopped = start.elapsed();
+    c.kill().ok();
+    let o2 = c.wait_with_output().unwrap();
+    assert!(stopped < Duration::from_secs(1), "stopped {stopped:?} after SIGTERM");
+    assert_eq!(o2.status.code(), Some(1), "{}", stderr(&o2));
+    assert!(stderr(&o2).contains("interrupted while waiting for the dataset lock"), "{}", stderr(&o2));
+    drop(held);
+    // The lock, released, carries no signature; the next command takes it.
+    assert_eq!(std::fs::read_to_string(out.join("runs/.lock")).unwrap(), "");
+    ok(&["compact", o]);
+}
+
+#[test]
+fn one_sigterm_stops_a_sweep_within_a_second_even_with_long_runs_in_flight() {
+    let t = tempfile::tempdir().unwrap();
+    // Runs of 60 periods with free flight take many seconds each.
+    let v = serde_json::json!({"name": "long", "axes": {"theta0_deg": {"values": [10, 11]}},
+        "span": {"cycles": 60, "after_jump": "continue"}});
+    let s = write_spec(t.path(), "long", &v);
+    let out = t.path().join("o");
+    let mut c = bin()
+        .args(["run", s.to_str().unwrap(), "--out", out.to_str().unwrap(), "--jobs", "2", "--quiet"])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(500));
+    assert!(c.try_wait().unwrap().is_none(), "the runs ended before the signal: the test does not test");
+    let start = Instant::now();
+    std::process::Command::new("kill").args(["-TERM", &c.id().to_string()]).status().unwrap();
+    while c.try_wait().unwrap().is_none() && start.elapsed() < Duration::from_secs(10) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let stopped = start.elapsed();
+    c.kill().ok();
+    let o = c.wait_with_output().unwrap();
+    assert!(stopped < Duration::from_millis(1300), "stopped {stopped:?} after SIGTERM");
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    assert!(stderr(&o).contains("still running after 1 s") && stderr(&o).contains("--resume"), "{}", stderr(&o));
+    // Nothing half-done: the dataset is consistent and the resume finishes it.
+    let (code, text) = status(&out);
+    assert!(matches!(code, Some(0 | 1)), "{text}");
+}

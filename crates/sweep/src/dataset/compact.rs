@@ -6,11 +6,17 @@
 //! are the new parts renamed into place and the old ones removed. Killed before the log, the
 //! temporary files are removed by the next holder of the lock; killed after it, the next holder
 //! completes the log. No row is lost either way.
+//!
+//! The swap (the new parts renamed into place, then the old ones out of sight) is the one moment a reader listing the directory
+//! can see a run twice: no set of files in one directory changes at once. It runs with nothing
+//! else in between, in a [`Critical`] section that no signal cuts (only SIGKILL can), and its
+//! length is measured and reported ([`Report::swap`]).
 
 use std::collections::HashSet;
 use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
 
 use parquet::arrow::ArrowWriter;
 use parquet::basic::Compression;
@@ -25,6 +31,7 @@ use super::study::Study;
 use crate::columns::{Digest, RunRow};
 use crate::error::SweepError;
 use crate::parquet_io::{read_ids, runs_batch, runs_schema, sync_dir, temp_name};
+use crate::signals::Critical;
 
 /// Rows per record batch (and row group) while streaming.
 const BATCH_ROWS: usize = 8192;
@@ -40,6 +47,9 @@ pub struct Report {
     pub duplicates: usize,
     pub recovery: Recovery,
     pub interrupted: bool,
+    /// How long the swap of a compaction's parts took: the time in which a reader listing the
+    /// directory could see runs twice (see the module docs).
+    pub swap: Option<Duration>,
 }
 
 /// A log of a committed compaction.
@@ -141,19 +151,37 @@ impl Sink {
     }
 }
 
-/// Completes the compaction logged at `log`: see the module docs. Call it holding the lock.
-pub fn complete(dir: &Path, log: &Path) -> Result<(), SweepError> {
+/// Completes the compaction logged at `log` (see the module docs), and returns how long its
+/// swap took. Call it holding the lock.
+pub fn complete(dir: &Path, log: &Path) -> Result<Duration, SweepError> {
     let text = std::fs::read_to_string(log).map_err(SweepError::io(log))?;
     let l: Log = serde_json::from_str(&text)
         .map_err(|e| SweepError::dataset(dir, format!("{} is not a compaction log: {e}", log.display())))?;
-    for (tmp, name) in &l.new {
-        let (t, n) = (dir.join(tmp), dir.join(name));
-        if t.exists() {
-            std::fs::rename(&t, &n).map_err(SweepError::io(&n))?;
+    let swap = {
+        let _uncut = Critical::enter();
+        let start = Instant::now();
+        for (tmp, name) in &l.new {
+            let n = dir.join(name);
+            match std::fs::rename(dir.join(tmp), &n) {
+                Ok(()) => {}
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {} // renamed before a kill
+                Err(e) => return Err(SweepError::io(&n)(e)),
+            }
         }
-    }
+        // Hidden first (a rename is several times faster than a removal of a written file),
+        // removed after the swap.
+        for old in &l.old {
+            let (p, hidden) = (dir.join(old), dir.join(temp_name(old)));
+            match std::fs::rename(&p, &hidden) {
+                Ok(()) => {}
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                Err(e) => return Err(SweepError::io(&p)(e)),
+            }
+        }
+        start.elapsed()
+    };
     for old in &l.old {
-        let p = dir.join(old);
+        let p = dir.join(temp_name(old));
         match std::fs::remove_file(&p) {
             Ok(()) => {}
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
@@ -161,7 +189,8 @@ pub fn complete(dir: &Path, log: &Path) -> Result<(), SweepError> {
         }
     }
     std::fs::remove_file(log).map_err(SweepError::io(log))?;
-    sync_dir(dir)
+    sync_dir(dir)?;
+    Ok(swap)
 }
 
 /// Compacts dataset `dir` (held under its lock by the caller's [`super::Dataset`]) into parts of
@@ -232,7 +261,7 @@ pub fn compact(
     })()
     .map_err(SweepError::io(&log))?;
     sync_dir(dir)?;
-    complete(dir, &log)?;
+    r.swap = Some(complete(dir, &log)?);
     Ok(r)
 }
 

@@ -78,6 +78,10 @@ pub struct Status {
     /// Parts that cannot be verified (checksum, run ids, study), and `.parquet` files in the
     /// runs directory that are no parts of it, each with why: their runs do not count.
     pub unverified: Vec<String>,
+    /// Compactions killed in their swap (their runs visible twice meanwhile) that this status
+    /// completed; and those it could not complete (a read-only copy), each with why.
+    pub compactions_completed: usize,
+    pub compactions_pending: Vec<String>,
 }
 
 impl Status {
@@ -85,6 +89,7 @@ impl Status {
     pub fn complete(&self) -> bool {
         self.total.missing == 0
             && self.duplicated_runs == 0
+            && self.compactions_pending.is_empty()
             && self.live.is_empty()
             && self.dead_journals == 0
             && self.boundaries.iter().all(|b| b.assembled)
@@ -116,10 +121,20 @@ pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<Status, SweepEr
     })?;
     let lock = super::lock::DatasetLock::open(dir)?;
     // A compaction killed after its commit is completed first (what any writer would do), so
-    // that its parts are counted once, neither lost nor twice.
-    if list(dir)?.iter().any(|n| names::compact_log_tag(n).is_some()) {
+    // that its parts are counted once, neither lost nor twice; where it cannot be (a read-only
+    // copy), it is reported, and the runs it shows twice are counted as duplicates.
+    let (mut compactions_completed, mut compactions_pending) = (0, Vec::new());
+    let logs: Vec<String> = list(dir)?.into_iter().filter(|n| names::compact_log_tag(n).is_some()).collect();
+    if !logs.is_empty() {
         let _held = lock.exclusive()?;
-        super::recover::leftovers(dir)?;
+        for name in logs {
+            let log = dir.join(&name);
+            match super::compact::complete(dir, &log) {
+                Ok(_) => compactions_completed += 1,
+                Err(e) if log.exists() => compactions_pending.push(format!("{}: {e}", log.display())),
+                Err(e) => return Err(e),
+            }
+        }
     }
     let _held = lock.shared()?;
     // Stored runs, each part verified (a part that is not is named, and its runs do not count),
@@ -244,6 +259,8 @@ pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<Status, SweepEr
         boundaries,
         temp_files: names_now.iter().filter(|n| names::is_temp(n)).count(),
         unverified,
+        compactions_completed,
+        compactions_pending,
     })
 }
 
@@ -253,6 +270,19 @@ pub fn text(s: &Status) -> String {
     let _ = writeln!(o, "{}: {} part file(s), {} rows", s.dir.display(), s.parts, s.rows);
     for u in &s.unverified {
         let _ = writeln!(o, "NOT VERIFIED: {u}");
+    }
+    if s.compactions_completed > 0 {
+        let _ = writeln!(
+            o,
+            "completed {} compaction(s) killed while swapping their parts (until now readers could see runs twice)",
+            s.compactions_completed
+        );
+    }
+    for c in &s.compactions_pending {
+        let _ = writeln!(
+            o,
+            "INTERRUPTED COMPACTION, not completed: {c}; any sweep command with write access to the dataset completes it"
+        );
     }
     for p in &s.plans {
         let _ = writeln!(
@@ -328,6 +358,9 @@ pub fn text(s: &Status) -> String {
         }
         if s.duplicated_runs > 0 {
             why.push(format!("{} run(s) duplicated", s.duplicated_runs));
+        }
+        if !s.compactions_pending.is_empty() {
+            why.push("an interrupted compaction".into());
         }
         if !s.live.is_empty() {
             why.push(format!("{} writer(s) still running", s.live.len()));
