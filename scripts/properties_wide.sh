@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The property test over every parameter's whole range (600 draws, each also continued after its
 # jump), ignored in the default test run because it takes about 7 minutes on 2 cores: a
-# nightly-style check. Prints the counts behind MODEL.md, "Guarantees of the event machinery".
+# nightly-style check that fails on any silent miss (a crossing or friction-law breach the scan
+# finds in a run that reports it as valid). Prints the counts behind MODEL.md, "Guarantees of the
+# event machinery".
 # Usage: bash scripts/properties_wide.sh   (WIPER_PROPERTIES_DUMP=FILE writes every finding)
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -189,10 +189,28 @@ fn read_rows_unguarded(path: &Path, keep: impl Fn(u64) -> bool) -> Result<Vec<Ru
     Ok(out)
 }
 
+thread_local! {
+    /// Whether this thread is inside [`guarded`]: its panics are reported as errors, not printed.
+    static GUARDED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
 /// Runs a read of `path`, a panic of the Parquet decoder on a corrupt file (seen on flipped
-/// bits: "Decoder for dict should have been set") becoming an error that names the file.
+/// bits: "Decoder for dict should have been set") becoming an error that names the file, with
+/// nothing printed (the panic hook stays quiet inside).
 fn guarded<T>(path: &Path, read: impl FnOnce() -> Result<T, SweepError>) -> Result<T, SweepError> {
-    std::panic::catch_unwind(std::panic::AssertUnwindSafe(read)).unwrap_or_else(|panic| {
+    static QUIET_HOOK: std::sync::Once = std::sync::Once::new();
+    QUIET_HOOK.call_once(|| {
+        let default = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !GUARDED.with(|g| g.get()) {
+                default(info)
+            }
+        }));
+    });
+    GUARDED.with(|g| g.set(true));
+    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(read));
+    GUARDED.with(|g| g.set(false));
+    r.unwrap_or_else(|panic| {
         let msg = panic
             .downcast_ref::<&str>()
             .map(|s| s.to_string())

@@ -6,10 +6,14 @@
 //!   samples cost nothing; their states are the stages', less accurate than the interpolant).
 //!   Where the cubic Hermite interpolant of the end samples peaks, and at the largest interior
 //!   sample, the true guard (on the interpolant) is evaluated if that point lies above zero or
-//!   within [`NEAR`] of it (relative to the guard's range over the step). So a crossing that goes
-//!   up and back within one step is found where the samples or the cubic show it or come near;
-//!   the property tests scan every guard on the dense output at many points per step and count
-//!   the crossings this misses.
+//!   within [`NEAR`] of it (relative to the guard's range over the step). Such a guard, if any
+//!   of these samples comes within [`DENSE_NEAR`] of its scale of its surface, is also evaluated
+//!   on the interpolant at [`DENSE_SAMPLES`] points spread over the step: over a step that leaves a fast lip
+//!   oscillation unresolved, the stages and the cubic can show nothing of a crossing the
+//!   interpolant has. So a crossing that goes up and back within one step is found where the
+//!   samples show it or come near; the property tests scan every guard on the dense output at
+//!   many other points per step, and on the re-integrated trajectory, and count what this
+//!   misses.
 //! * A crossing is the first sample at or above zero after a sample below it.
 //! * A guard that starts the step on its surface (within [`ON_SURFACE`] of its scale, or within
 //!   the rest band for the slip→stick guard of a slip from rest) counts as just below it: the
@@ -30,6 +34,12 @@ pub const ON_SURFACE: f64 = 1e-10;
 /// An interior extremum of the cubic within this fraction of the guard's range over the step of
 /// zero is checked on the true guard.
 pub const NEAR: f64 = 0.25;
+/// A guard whose cubic comes within [`NEAR`] of zero and whose samples in a step (ends, stages,
+/// the cubic's extrema) come within this fraction of its scale of its surface is also sampled
+/// on the true guard at [`DENSE_SAMPLES`] evenly spaced interior points (the midpoints of 8
+/// equal parts).
+pub const DENSE_NEAR: f64 = 1e-2;
+pub const DENSE_SAMPLES: usize = 8;
 
 /// The value a guard on its surface at the start of a step counts as.
 pub const JUST_BELOW: f64 = -f64::MIN_POSITIVE;
@@ -178,8 +188,8 @@ fn first_of(
 }
 
 /// The most samples of one guard in a step: both ends, the interior stages of the largest
-/// tableau, and the cubic's two extrema.
-const MAX_POINTS: usize = 2 + crate::integrate::rk::MAX_STAGES + 2;
+/// tableau, the cubic's two extrema, and the samples of a guard near its surface.
+const MAX_POINTS: usize = 2 + crate::integrate::rk::MAX_STAGES + 2 + DENSE_SAMPLES;
 
 /// A guard's samples in one step, on the stack: `(s, value, whether it is the true guard's)`.
 struct Points {
@@ -264,6 +274,14 @@ pub fn crossings(
             pts.insert_sorted((s, hermite(g0, d0, g1, d1, s), false));
         }
         pts.push((1.0, g1, true));
+        // Near its surface: also sampled on the true guard, evenly over the step.
+        let top = pts.as_mut_slice().iter().fold(f64::NEG_INFINITY, |m, p| m.max(p.1));
+        if top >= -DENSE_NEAR * scale(guard) {
+            for j in 0..DENSE_SAMPLES {
+                let s = (j as f64 + 0.5) / DENSE_SAMPLES as f64;
+                pts.insert_sorted((s, within(true_guard(guard, t0 + s * h)?), true));
+            }
+        }
         let pts = pts.as_mut_slice();
         // The largest approximate sample, if near zero, is checked on the true guard.
         if let Some(k) = (1..pts.len() - 1).max_by(|&a, &b| pts[a].1.total_cmp(&pts[b].1))
@@ -374,6 +392,46 @@ mod tests {
     }
 
     #[test]
+    fn a_narrow_excursion_near_the_surface_is_found_on_the_interpolant() {
+        // A smooth part that comes near zero, and a narrow spike through it that neither the
+        // ends nor the cubic show (a fast lip oscillation inside one step).
+        let spike = |s: f64| 0.003 * (-((s - 0.3125) / 0.02).powi(2)).exp();
+        let g = |s: f64| -0.003 + 0.01 * s * (1.0 - s) + spike(s);
+        let (a, b, c, d) = ([g(0.0)], [0.01], [g(1.0)], [-0.01]);
+        let ends = Ends { t0: 0.0, h: 1.0, g0: &a, d0: &b, g1: &c, d1: &d, interior: &[], armed: None };
+        let mut evaluated = Vec::new();
+        let x = crossings(
+            &[Guard::SlipToStick],
+            &ends,
+            MODE,
+            |_| 1.0,
+            |_, t| {
+                evaluated.push(t);
+                Ok(g(t))
+            },
+        )
+        .unwrap();
+        assert_eq!(x.len(), 1, "{evaluated:?}");
+        assert!(x[0].t_lo < 0.3125 && x[0].t_hi >= 0.3125 && g(x[0].t_hi) >= 0.0, "{x:?}");
+        // Far from its surface (1e-2 of its scale), the same shape costs no evaluation.
+        let (a, c) = ([g(0.0) - 0.02], [g(1.0) - 0.02]);
+        let ends = Ends { t0: 0.0, h: 1.0, g0: &a, d0: &b, g1: &c, d1: &d, interior: &[], armed: None };
+        let mut n = 0;
+        let x = crossings(
+            &[Guard::SlipToStick],
+            &ends,
+            MODE,
+            |_| 1.0,
+            |_, t| {
+                n += 1;
+                Ok(g(t) - 0.02)
+            },
+        )
+        .unwrap();
+        assert!(x.is_empty() && n == 0, "{x:?}, {n} evaluations");
+    }
+
+    #[test]
     fn a_guard_on_its_surface_is_armed_past_it_fires_and_nan_is_an_error() {
         // Starts at +1e-12 (on the surface), goes in, comes back out by the end.
         let g = |s: f64| 1e-12 - s * (1.0 - s) + 0.1 * s * s;
@@ -382,7 +440,8 @@ mod tests {
         let (a, b, c, d) = ends_of(g(0.0));
         let ends = Ends { t0: 0.0, h: 1.0, g0: &a, d0: &b, g1: &c, d1: &d, interior: &[], armed: None };
         let x = crossings(&[Guard::SlipToStick], &ends, MODE, |_| 1.0, |_, t| Ok(g(t))).unwrap()[0];
-        assert!(x.t_lo > 0.0 && x.t_hi == 1.0, "{x:?}");
+        // The way out, at s = 1/1.1, bracketed (near its surface, on dense samples).
+        assert!(x.t_lo > 0.0 && x.t_lo < 1.0 / 1.1 && x.t_hi > 1.0 / 1.1 && x.kind == Kind::Bracket, "{x:?}");
         // Past the surface at the start: a crossing at the start.
         let (a, b, c, d) = ends_of(1e-3);
         let ends = Ends { t0: 0.0, h: 1.0, g0: &a, d0: &b, g1: &c, d1: &d, interior: &[], armed: None };

@@ -41,4 +41,4 @@ pub use summary::{FlightSummary, Status, Summary};
 /// The version of the results: bumped whenever a change alters any value a run produces, bit
 /// for bit (`tests/results_version.rs` fails until it is). It is part of every run id, and a
 /// dataset refuses runs of another version.
-pub const RESULTS_VERSION: u32 = 10;
+pub const RESULTS_VERSION: u32 = 11;
