@@ -210,15 +210,15 @@ impl<'a> Layout<'a> {
 
 /// The runs among `wanted` stored in the parts of `dir`, read holding the dataset lock shared
 /// (so that no compaction replaces the parts meanwhile).
-fn scan(dir: &Path, lock: &DatasetLock, wanted: &HashSet<u64>) -> Result<HashMap<u64, Seen>, SweepError> {
+fn scan(dir: &Path, ds: &crate::dataset::Dataset, wanted: &HashSet<u64>) -> Result<HashMap<u64, Seen>, SweepError> {
     let mut found = HashMap::new();
     if wanted.is_empty() {
         return Ok(found);
     }
-    let _held = lock.shared()?;
+    let _held = ds.lock.shared()?;
     for p in parts(dir)? {
         let path = dir.join(p);
-        if read_ids(&path)?.iter().any(|id| wanted.contains(id)) {
+        if read_ids(&path, &ds.study_key)?.iter().any(|id| wanted.contains(id)) {
             for r in read_rows(&path, |id| wanted.contains(&id))? {
                 found.insert(r.id().expect("read ids parse"), Seen::of(&r));
             }
@@ -316,7 +316,7 @@ pub fn run_boundary(
         let unknown: HashSet<u64> = asks.iter().map(|a| id(&a.1)).filter(|i| !cache.contains_key(i)).collect();
         // Wanted before the look, so that a part committed after it is noted by the writer.
         skip.want(unknown.iter().copied());
-        match scan(&dir, &ds.lock, &unknown) {
+        match scan(&dir, &ds, &unknown) {
             Ok(found) => cache.extend(found),
             Err(e) => break Err(e),
         }
@@ -361,7 +361,7 @@ pub fn run_boundary(
             break Ok(());
         }
         // Runs another writer stored while this round ran: read back.
-        match scan(&dir, &ds.lock, &elsewhere) {
+        match scan(&dir, &ds, &elsewhere) {
             Ok(found) if found.len() == elsewhere.len() => cache.extend(found),
             Ok(_) => break Err(SweepError::dataset(&dir, "a run stored by another writer vanished from the dataset")),
             Err(e) => break Err(e),

@@ -347,7 +347,7 @@ pub fn merge(
         }
         // Every part and run id must be readable before anything is written.
         for p in crate::dataset::parts(&src)? {
-            crate::parquet_io::read_ids(&src.join(p))?;
+            crate::parquet_io::read_ids(&src.join(p), &st.fingerprint())?;
         }
         match &mut study {
             Some(s) => {

@@ -119,9 +119,30 @@ pub fn metadata_value(meta: &[KeyValue], key: &str) -> Option<String> {
     meta.iter().find(|kv| kv.key == key).and_then(|kv| kv.value.clone())
 }
 
-/// The run ids of a part file (only its `run_id` column is read).
-fn read_ids_unguarded(path: &Path) -> Result<Vec<u64>, SweepError> {
+/// The key of a part's study fingerprint in its metadata ([`crate::dataset::study::Study::fingerprint`]).
+pub const STUDY_KEY: &str = "wiper_jump.study";
+
+/// The error for a part of another study (or of none).
+pub fn foreign(path: &Path, found: Option<&str>, want: &str) -> SweepError {
+    let what = match found {
+        Some(f) => format!("it is a part of another study (fingerprint {f}, this dataset's is {want})"),
+        None => "it carries no study fingerprint (not a part of this wiper-jump)".to_string(),
+    };
+    SweepError::File {
+        path: path.to_path_buf(),
+        msg: format!("{what}: move it out of the dataset and run again with --resume to recompute its runs"),
+    }
+}
+
+/// The run ids of a part file of the study `study` (its fingerprint; only the `run_id` column
+/// is read); a part of another study is refused.
+fn read_ids_unguarded(path: &Path, study: &str) -> Result<Vec<u64>, SweepError> {
     let b = open(path)?;
+    let meta = b.metadata().file_metadata().key_value_metadata();
+    let found = meta.and_then(|m| metadata_value(m, STUDY_KEY));
+    if found.as_deref() != Some(study) {
+        return Err(foreign(path, found.as_deref(), study));
+    }
     let idx = b.schema().index_of("run_id").map_err(|_| corrupt(path, "no run_id column: not a runs dataset"))?;
     let mask = ProjectionMask::roots(b.parquet_schema(), [idx]);
     let mut out = Vec::new();
@@ -225,9 +246,10 @@ pub fn metadata(path: &Path) -> Result<Vec<KeyValue>, SweepError> {
     guarded(path, || metadata_unguarded(path))
 }
 
-/// The run ids of a part file (only its `run_id` column is read).
-pub fn read_ids(path: &Path) -> Result<Vec<u64>, SweepError> {
-    guarded(path, || read_ids_unguarded(path))
+/// The run ids of a part file of the study with fingerprint `study` (only its `run_id` column
+/// is read); a part of another study is refused with its name.
+pub fn read_ids(path: &Path, study: &str) -> Result<Vec<u64>, SweepError> {
+    guarded(path, || read_ids_unguarded(path, study))
 }
 
 /// Every row of a part file, in file order. `keep(id)` selects the rows to decode (all others

@@ -192,7 +192,7 @@ impl State {
             if self.known.contains(&p) {
                 continue;
             }
-            let ids = match read_ids(&self.ds.dir.join(&p)) {
+            let ids = match read_ids(&self.ds.dir.join(&p), &self.ds.study_key) {
                 Ok(ids) => ids,
                 // Replaced by a compaction between the listing and the read: its rows are in
                 // the new parts, which the next look reads.

@@ -526,11 +526,13 @@ fn maintenance_commands_refuse_what_they_cannot_do_safely() {
     let mut rows = sweep::parquet_io::read_rows(&dir.join(&p), |_| true).unwrap();
     rows[0].run_id = "bogus".into();
     let batch = sweep::parquet_io::runs_batch(&rows).unwrap();
+    let mut meta = sweep::parquet_io::metadata(&dir.join(&p)).unwrap();
+    meta.retain(|kv| kv.key != sweep::dataset::verify::DIGEST_KEY);
     sweep::parquet_io::write_file(
         &dir,
         "part-bad-00000.parquet",
         &batch,
-        sweep::dataset::verify::with_digest(&[], &rows),
+        sweep::dataset::verify::with_digest(&meta, &rows),
     )
     .unwrap();
     std::fs::remove_file(dir.join(&p)).unwrap();
@@ -670,8 +672,9 @@ fn no_flipped_bit_in_a_part_passes_as_complete() {
     assert!(named > 500, "{named} named");
 }
 
-/// A part of another study copied into a dataset is refused by name: `status` does not count
-/// it, and neither `compact` nor `merge` carries its rows on. A stray `.parquet` file is named.
+/// A part of another study copied into a dataset is refused by name by every command: `status`
+/// does not count it, `run --resume` and `compact` write nothing, `merge` does not carry its
+/// rows on. A stray `.parquet` file is named.
 #[test]
 fn a_foreign_part_is_refused_by_name() {
     let t = tempfile::tempdir().unwrap();
@@ -688,12 +691,21 @@ fn a_foreign_part_is_refused_by_name() {
     let r = sweep(&["status", a.to_str().unwrap()]);
     assert_eq!(r.status.code(), Some(2));
     let text = String::from_utf8_lossy(&r.stdout);
-    assert!(text.contains(&copied) && text.contains("not the study's"), "{text}");
+    assert!(text.contains(&copied) && text.contains("a part of another study"), "{text}");
     let before = snapshot(&a);
-    let r = sweep(&["compact", a.to_str().unwrap()]);
-    assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
+    for args in [
+        vec!["compact", a.to_str().unwrap()],
+        vec!["run", s.to_str().unwrap(), "--out", a.to_str().unwrap(), "--resume", "--quiet"],
+    ] {
+        let r = sweep(&args);
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {}", stderr(&r));
+        assert!(stderr(&r).contains(&copied) && stderr(&r).contains("another study"), "{args:?}: {}", stderr(&r));
+        assert_eq!(snapshot(&a), before, "{args:?}");
+    }
+    let c = t.path().join("c");
+    let r = sweep(&["merge", c.to_str().unwrap(), a.to_str().unwrap()]);
+    assert_ne!(r.status.code(), Some(0), "merge carried a foreign part: {}", stderr(&r));
     assert!(stderr(&r).contains(&copied), "{}", stderr(&r));
-    assert_eq!(snapshot(&a), before);
     std::fs::remove_file(a.join("runs").join(&copied)).unwrap();
     std::fs::write(a.join("runs").join("foreign.parquet"), b"not a part").unwrap();
     let r = sweep(&["status", a.to_str().unwrap()]);
@@ -704,9 +716,9 @@ fn a_foreign_part_is_refused_by_name() {
 /// What a reader of `runs/*.parquet` reads: the ids of every part listed, or `None` where a
 /// listed part vanished before it was read (a reader then reads again).
 fn glob_read(dir: &Path) -> Option<Vec<u64>> {
-    let mut ids = Vec::new();
+    let (mut ids, study) = (Vec::new(), sweep::dataset::study::Study::load(dir).ok()??.fingerprint());
     for name in sweep::dataset::parts(dir).ok()? {
-        ids.extend(sweep::parquet_io::read_ids(&dir.join(name)).ok()?);
+        ids.extend(sweep::parquet_io::read_ids(&dir.join(name), &study).ok()?);
     }
     ids.sort_unstable();
     Some(ids)

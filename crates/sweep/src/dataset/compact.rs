@@ -278,8 +278,9 @@ pub fn merge(
 ) -> Result<Report, SweepError> {
     let mut r = Report::default();
     let mut seen = HashSet::new();
+    let key = crate::parquet_io::metadata_value(meta, crate::parquet_io::STUDY_KEY).unwrap_or_default();
     for p in parts(dir)? {
-        seen.extend(read_ids(&dir.join(p))?);
+        seen.extend(read_ids(&dir.join(p), &key)?);
     }
     let mut sink = Sink::new(dir, namer, meta, max_rows, false);
     for (src, study) in sources {

@@ -23,7 +23,7 @@ use std::sync::Arc;
 use parquet::file::metadata::KeyValue;
 
 use crate::error::SweepError;
-use crate::parquet_io::read_ids;
+use crate::parquet_io::{STUDY_KEY, read_ids};
 use lock::{DatasetLock, Liveness, WriterInfo, WriterLock};
 use names::Namer;
 use recover::Recovery;
@@ -52,9 +52,11 @@ pub fn parts(dir: &Path) -> Result<Vec<String>, SweepError> {
     Ok(list(dir)?.into_iter().filter(|n| names::is_part(n)).collect())
 }
 
-/// The ids among `wanted` that the parts of `dir` (other than those `skip` names) hold.
+/// The ids among `wanted` that the parts of `dir` (other than those `skip` names) hold; each
+/// part must be of the study with fingerprint `study`.
 pub fn stored_among(
     dir: &Path,
+    study: &str,
     wanted: &HashSet<u64>,
     skip: impl Fn(&str) -> bool,
 ) -> Result<HashSet<u64>, SweepError> {
@@ -63,7 +65,7 @@ pub fn stored_among(
         return Ok(found);
     }
     for p in parts(dir)?.iter().filter(|p| !skip(p)) {
-        found.extend(read_ids(&dir.join(p))?.into_iter().filter(|id| wanted.contains(id)));
+        found.extend(read_ids(&dir.join(p), study)?.into_iter().filter(|id| wanted.contains(id)));
     }
     Ok(found)
 }
@@ -73,8 +75,10 @@ pub struct Dataset {
     pub dir: PathBuf,
     pub lock: Arc<DatasetLock>,
     pub namer: Namer,
-    /// Key-value metadata for every part this writer writes.
+    /// Key-value metadata for every part this writer writes (with the study's fingerprint).
     pub meta: Vec<KeyValue>,
+    /// The study's fingerprint, which every part of the dataset carries.
+    pub study_key: String,
     _writer: WriterLock,
 }
 
@@ -109,7 +113,10 @@ impl Dataset {
     /// a live writer running the same spec on an overlapping shard; with it, recovers the dead
     /// writers' journals; cleans up leftovers; finds which wanted runs are stored (refused
     /// without `resume`); registers this writer and its plan.
-    pub fn open(dir: &Path, req: Open<'_>) -> Result<Opened, SweepError> {
+    pub fn open(dir: &Path, mut req: Open<'_>) -> Result<Opened, SweepError> {
+        let study_key = req.study.fingerprint();
+        req.meta.retain(|kv| kv.key != STUDY_KEY);
+        req.meta.push(KeyValue::new(STUDY_KEY.to_string(), study_key.clone()));
         let existed = dir.exists();
         if let Some(study) = Study::load(dir)? {
             let diffs = study.differences(req.study);
@@ -140,7 +147,7 @@ impl Dataset {
         // Refusals first, so that a refused request changes nothing.
         if !req.resume {
             refuse_without_resume(dir, &namer.tag, &req.info)?;
-            let stored = stored_among(dir, req.wanted, |_| false)?;
+            let stored = stored_among(dir, &study_key, req.wanted, |_| false)?;
             if !stored.is_empty() {
                 return Err(SweepError::dataset(
                     dir,
@@ -157,7 +164,7 @@ impl Dataset {
             recovery.add(recover::recover_dead(dir, &namer, &req.meta)?);
         }
         let parts_seen: HashSet<String> = parts(dir)?.into_iter().collect();
-        let stored = stored_among(dir, req.wanted, |_| false)?;
+        let stored = stored_among(dir, &study_key, req.wanted, |_| false)?;
         let writer = WriterLock::register(dir, &namer.tag, &req.info)?;
         match &mut study {
             Some(s) => s.extend(req.study),
@@ -165,7 +172,7 @@ impl Dataset {
         }
         study.expect("set above").save(dir)?;
         drop(held);
-        let ds = Dataset { dir: dir.to_path_buf(), lock, namer, meta: req.meta, _writer: writer };
+        let ds = Dataset { dir: dir.to_path_buf(), lock, namer, meta: req.meta, study_key, _writer: writer };
         Ok(Opened { ds, recovery, stored, parts_seen })
     }
 }

@@ -126,7 +126,8 @@ pub fn recover_dead(dir: &Path, namer: &Namer, meta: &[KeyValue]) -> Result<Reco
     }
     r.journals = done_journals.len();
     if !rows.is_empty() {
-        let stored = stored_among(dir, &seen, |_| false)?;
+        let key = crate::parquet_io::metadata_value(meta, crate::parquet_io::STUDY_KEY).unwrap_or_default();
+        let stored = stored_among(dir, &key, &seen, |_| false)?;
         let before = rows.len();
         rows.retain(|row| !row.id().is_some_and(|id| stored.contains(&id)));
         r.duplicates += before - rows.len();

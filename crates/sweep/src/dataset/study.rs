@@ -84,6 +84,14 @@ pub fn spec_hash(spec: &Spec) -> String {
 }
 
 impl Study {
+    /// The fingerprint of what every run of the study shares and no extension changes (results
+    /// version, span, solver options, attack-angle table), carried by each of its parts
+    /// ([`crate::parquet_io::STUDY_KEY`]) so that every command refuses a part of another study.
+    pub fn fingerprint(&self) -> String {
+        let shared = serde_json::json!([self.results_version, self.span, self.solver, self.profile]);
+        format!("{:016x}", crate::id::fnv1a(shared.to_string().as_bytes()))
+    }
+
     /// The study of running `spec` with `command` in `shards` shards; `searched` is the
     /// parameter a boundary search varies besides the spec's axes.
     pub fn of(spec: &Spec, command: &str, shards: usize, searched: Option<&str>) -> Study {

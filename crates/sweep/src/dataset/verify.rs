@@ -1,7 +1,8 @@
 //! Verifying what a dataset stores. Every part carries a checksum of its rows in its metadata
 //! ([`DIGEST_KEY`], written with the part); every row's `run_id` is the hash of its own inputs
 //! (parameters, solver options, span, results version); and every row belongs to the dataset's
-//! study (its span, solver options, fixed parameters and attack-angle table). A part that fails
+//! study (its fingerprint, [`STUDY_KEY`], and its span, solver options, fixed parameters and
+//! attack-angle table). A part that fails
 //! any of these is named, with the run where it is one, and no command carries its rows on.
 
 use std::path::Path;
@@ -11,7 +12,7 @@ use parquet::file::metadata::KeyValue;
 use super::study::{SolverRecord, Study};
 use crate::columns::{Digest, RunRow};
 use crate::error::SweepError;
-use crate::parquet_io::{metadata, metadata_value, read_rows};
+use crate::parquet_io::{STUDY_KEY, foreign, metadata, metadata_value, read_rows};
 
 /// The key of a part's row checksum in its metadata: `ROWS:HASH` ([`Digest::text`]).
 pub const DIGEST_KEY: &str = "wiper_jump.rows_digest";
@@ -40,7 +41,12 @@ fn refused(path: &Path, why: impl std::fmt::Display) -> SweepError {
 /// Every row of part `path` of a dataset with `study`, each verified (see the module docs);
 /// an error naming the part, and the run where one is wrong, otherwise.
 pub fn verified_rows(path: &Path, study: &Study) -> Result<Vec<RunRow>, SweepError> {
-    let stored = metadata_value(&metadata(path)?, DIGEST_KEY)
+    let meta = metadata(path)?;
+    let (found, want) = (metadata_value(&meta, STUDY_KEY), study.fingerprint());
+    if found.as_deref() != Some(want.as_str()) {
+        return Err(foreign(path, found.as_deref(), &want));
+    }
+    let stored = metadata_value(&meta, DIGEST_KEY)
         .ok_or_else(|| refused(path, "it has no checksum of its rows (not a part of this wiper-jump)"))?;
     let rows = read_rows(path, |_| true)?;
     let read = Digest::of(&rows);
