@@ -128,15 +128,37 @@ pub fn plan(spec_path: &Path, force: bool, jobs: Option<usize>, stop: &AtomicBoo
             let _ = writeln!(s, "  axis {n}: [{}{more}]{zipped}", shown.join(", "));
         }
     }
-    for r in (0..plan.len.min(5)).map(|i| plan.run(i)) {
+    if let Some(d) = &plan.spec.sample {
+        let per = if d.method == crate::design::Method::Saltelli {
+            format!("{} base points × {} rows (A, AB_1..AB_{}, B)", d.n, d.params.len() + 2, d.params.len())
+        } else {
+            format!("{} points", d.n)
+        };
+        let names: Vec<&str> = d.params.iter().map(|p| p.0).collect();
         let _ = writeln!(
             s,
-            "  run {:>5} {}  t_end = {:.4} s  id {}",
-            r.index,
-            describe(&r.params, &plan.dims),
-            r.span.t_end,
-            r.run_id
+            "  sample: {per} of `{}` (seed {}) at each of {} grid point(s), over {}",
+            d.method.as_str(),
+            d.seed,
+            plan.len / plan.per_point,
+            names.join(", ")
         );
+    }
+    for r in (0..plan.len.min(5)).map(|i| plan.run(i)) {
+        let what = match &plan.spec.sample {
+            None => describe(&r.params, &plan.dims),
+            Some(d) => {
+                let vals: Vec<String> =
+                    d.params.iter().map(|(n, _)| format!("{n}={:.6}", r.params.get(n).expect("a parameter"))).collect();
+                format!(
+                    "grid point {} sample {}: {}",
+                    r.index as usize / plan.per_point,
+                    r.index as usize % plan.per_point,
+                    vals.join(", ")
+                )
+            }
+        };
+        let _ = writeln!(s, "  run {:>5} {}  t_end = {:.4} s  id {}", r.index, what, r.span.t_end, r.run_id);
     }
     if plan.len > 5 {
         let _ = writeln!(s, "  …");

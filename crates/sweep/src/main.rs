@@ -97,6 +97,20 @@ enum Cmd {
         #[arg(long)]
         json: bool,
     },
+    /// Summarise the sampled plans of a dataset per grid point: the probability of a jump with
+    /// its 95% Wilson interval, quantiles of t_jump, jump_margin and n_min, and for Saltelli
+    /// designs first-order and total Sobol indices. Also writes summary.parquet (and
+    /// sensitivity.parquet) beside runs/.
+    Summary {
+        /// Output directory (holding runs/) or the runs dataset directory.
+        dir: PathBuf,
+        /// Print the summary as JSON (a list of objects, one per grid point).
+        #[arg(long)]
+        json: bool,
+        /// A further numeric column whose Sobol indices to compute (repeatable).
+        #[arg(long = "output", value_name = "COLUMN")]
+        outputs: Vec<String>,
+    },
     /// Rewrite a dataset's part files into a few large ones, dropping duplicate runs; atomic.
     Compact {
         /// Output directory (holding runs/) or the runs dataset directory.
@@ -252,6 +266,19 @@ fn run(cli: Cli) -> Result<ExitCode, SweepError> {
                 print_out(&sweep::dataset::status::text(&s))?;
             }
             Ok(ExitCode::from(s.exit_code()))
+        }
+        Cmd::Summary { dir, json, outputs } => {
+            let (out, runs) = commands::dataset_dirs(&dir);
+            let points = sweep::summary::summarise(&runs, &outputs)?;
+            sweep::summary::write_tables(&out, &points)?;
+            if json {
+                print_out(
+                    &(serde_json::to_string_pretty(&sweep::summary::to_json(&points)).expect("plain values") + "\n"),
+                )?;
+            } else {
+                print_out(&sweep::summary::to_text(&points))?;
+            }
+            Ok(ExitCode::SUCCESS)
         }
         Cmd::Compact { dir, max_rows } => {
             stop_on_signal(stop.clone())?;

@@ -49,6 +49,8 @@ pub struct Plan {
     pub dims: Vec<Dim>,
     /// Number of runs.
     pub len: usize,
+    /// Runs per grid point: 1, or the rows of the spec's sampled design.
+    pub per_point: usize,
 }
 
 /// The dimensions of the product, in the order of the spec's axes.
@@ -112,8 +114,15 @@ impl Plan {
     /// The plan of a spec, not validated (see [`Plan::build`]).
     pub fn expand(spec: Spec) -> Result<Plan, SweepError> {
         let dims = dims(&spec);
-        let len = product_len(&dims, "axes")?;
-        Ok(Plan { spec, dims, len })
+        let points = product_len(&dims, "axes")?;
+        let per_point = spec.sample.as_ref().map_or(1, |d| d.rows());
+        let len = points.checked_mul(per_point).ok_or_else(|| {
+            SweepError::spec(
+                "sample.n",
+                format!("gives {per_point} runs at each of {points} grid points, more than can be counted"),
+            )
+        })?;
+        Ok(Plan { spec, dims, len, per_point })
     }
 
     /// Expands and validates the spec, looking at `stop` as it goes. A run is valid when each
@@ -125,6 +134,10 @@ impl Plan {
         let plan = Plan::expand(spec)?;
         if plan.len > MAX_RUNS && !force {
             return Err(over_cap("plan", plan.len));
+        }
+        if plan.spec.sample.is_some() {
+            plan.validate_samples(stop)?;
+            return Ok(plan);
         }
         let invalid = |i: usize, p: &Params, e: wiper_core::ParamError| {
             if plan.dims.is_empty() {
@@ -168,9 +181,42 @@ impl Plan {
         Ok(plan)
     }
 
+    /// A sampled plan's every run: each distribution fits its parameter's range at each grid
+    /// point, and each run is valid (the samples tie any parameters together).
+    fn validate_samples(&self, stop: &AtomicBool) -> Result<(), SweepError> {
+        let design = self.spec.sample.as_ref().expect("a sampled plan");
+        for g in 0..self.len / self.per_point {
+            if stop.load(Ordering::Relaxed) {
+                return Err(SweepError::Interrupted);
+            }
+            let p = point(&self.spec.base, &self.dims, g);
+            design.check_at(&p, &describe(&p, &self.dims))?;
+            for j in 0..self.per_point {
+                let mut q = p.clone();
+                design.apply(&mut q, j);
+                q.validate().map_err(|e| {
+                    SweepError::spec(
+                        "sample",
+                        format!("gives an invalid run (sample {j} at {}): {e}", describe(&p, &self.dims)),
+                    )
+                })?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The parameters of run `i` of the plan.
+    pub fn params(&self, i: usize) -> Params {
+        let mut p = point(&self.spec.base, &self.dims, i / self.per_point);
+        if let Some(d) = &self.spec.sample {
+            d.apply(&mut p, i % self.per_point);
+        }
+        p
+    }
+
     /// Run `i` of the plan.
     pub fn run(&self, i: usize) -> PlannedRun {
-        let p = point(&self.spec.base, &self.dims, i);
+        let p = self.params(i);
         let span = self.spec.span.of(&p);
         let run_id = run_id(&p, &self.spec.solver, span);
         PlannedRun { index: i as u64, params: p, span, run_id }

@@ -172,6 +172,8 @@ pub struct Spec {
     pub span: Span,
     pub solver: SolverOptions,
     pub boundary: Option<BoundarySpec>,
+    /// A sampled design at every grid point (`sample`), if any.
+    pub sample: Option<crate::design::Design>,
     /// The spec as given, stored in the metadata of every output file.
     pub source: Value,
 }
@@ -410,13 +412,20 @@ fn parse_span(v: &Value, path: &str) -> R<Span> {
 
 /// `restitution` acts only after a lift-off, so a spec that sets or sweeps it must continue
 /// after the jump (in the paper's mode it would only split identical runs).
-fn check_restitution(base: &Params, axes: &[Axis], span: &Span) -> R<()> {
+fn check_restitution(base: &Params, axes: &[Axis], sample: Option<&crate::design::Design>, span: &Span) -> R<()> {
     if span.after_jump == AfterJump::Continue {
         return Ok(());
     }
     let swept = axes.iter().any(|a| a.name == "restitution");
-    if swept || base.restitution != 0.0 {
-        let path = if swept { "axes.restitution" } else { "base.restitution" };
+    let sampled = sample.is_some_and(|d| d.params.iter().any(|(n, _)| *n == "restitution"));
+    if swept || sampled || base.restitution != 0.0 {
+        let path = if swept {
+            "axes.restitution"
+        } else if sampled {
+            "sample.params.restitution"
+        } else {
+            "base.restitution"
+        };
         return err(path, "acts only after a lift-off: set span.after_jump to \"continue\"");
     }
     Ok(())
@@ -521,7 +530,7 @@ impl Spec {
         check_keys(
             m,
             "spec",
-            &["name", "description", "base", "profile", "axes", "zip", "span", "solver", "boundary"],
+            &["name", "description", "base", "profile", "axes", "zip", "span", "solver", "boundary", "sample"],
         )?;
         let name = match m.get("name") {
             None => String::new(),
@@ -626,12 +635,20 @@ impl Spec {
             None => Span::DEFAULT,
             Some(s) => parse_span(s, "span")?,
         };
-        check_restitution(&base, &axes, &span)?;
+        let swept: Vec<&str> = axes.iter().map(|a| a.name).collect();
+        let sample = m.get("sample").map(|d| crate::design::parse(d, &swept)).transpose()?;
+        check_restitution(&base, &axes, sample.as_ref(), &span)?;
         let solver = match m.get("solver") {
             None => SolverOptions::default(),
             Some(s) => parse_solver(s, "solver")?,
         };
         let boundary = m.get("boundary").map(|b| parse_boundary(b, "boundary", &axes, &zip)).transpose()?;
-        Ok(Spec { name, description, base, axes, zip, span, solver, boundary, source: v })
+        if boundary.is_some() && sample.is_some() {
+            return err(
+                "sample",
+                "cannot be combined with a boundary search: search the nominal design, sample in another spec",
+            );
+        }
+        Ok(Spec { name, description, base, axes, zip, span, solver, boundary, sample, source: v })
     }
 }

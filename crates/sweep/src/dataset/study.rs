@@ -95,7 +95,8 @@ impl Study {
     /// The study of running `spec` with `command` in `shards` shards; `searched` is the
     /// parameter a boundary search varies besides the spec's axes.
     pub fn of(spec: &Spec, command: &str, shards: usize, searched: Option<&str>) -> Study {
-        let swept = |n: &str| spec.axes.iter().any(|a| a.name == n) || searched == Some(n);
+        let sampled = |n: &str| spec.sample.as_ref().is_some_and(|d| d.params.iter().any(|(p, _)| *p == n));
+        let swept = |n: &str| spec.axes.iter().any(|a| a.name == n) || searched == Some(n) || sampled(n);
         let fixed = PARAMS.iter().filter(|p| !swept(p.name)).map(|p| (p.name.to_string(), p.get(&spec.base))).collect();
         Study {
             format: FORMAT,

@@ -1,0 +1,383 @@
+//! The distribution of one uncertain parameter, drawn by its inverse distribution function from
+//! a point of the unit interval (so that Latin-hypercube and Sobol points keep their balance).
+//!
+//! A distribution that gives no centre (`normal` without `mean`, `lognormal` without `median`,
+//! `uniform` or `triangular` as `offset`, `truncnormal` with `offset` bounds) is centred on the
+//! grid point's value of the parameter (or the base value). Bounded distributions must lie in the
+//! parameter's allowed range at every grid point; the unbounded ones (`normal`, `lognormal`) are
+//! truncated to it, and refused where that cuts off more than [`MAX_CUT`] of their probability.
+
+use serde_json::{Map, Value};
+use statrs::distribution::{ContinuousCDF, Normal};
+use wiper_core::params::Range;
+
+/// The largest probability an unbounded distribution may lose to the parameter's range.
+pub const MAX_CUT: f64 = 1e-6;
+
+/// Where a distribution's centre comes from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Centre {
+    /// Given in the spec.
+    Given(f64),
+    /// The grid point's (or base) value.
+    Point,
+}
+
+impl Centre {
+    fn at(self, point: f64) -> f64 {
+        match self {
+            Centre::Given(c) => c,
+            Centre::Point => point,
+        }
+    }
+}
+
+/// A distribution, as the spec gives it.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Dist {
+    /// Uniform over `[c + lo, c + hi]` (`{"offset": [lo, hi]}`, centre the point) or `[lo, hi]`.
+    Uniform { centre: Centre, lo: f64, hi: f64 },
+    /// Normal with mean `mean` and standard deviation `sd`.
+    Normal { mean: Centre, sd: f64 },
+    /// Normal cut to `[c + lo, c + hi]` (bounds given as `offset`, or absolute with `Given(0)`).
+    TruncNormal { mean: Centre, sd: f64, lo: f64, hi: f64, relative: bool },
+    /// `median · exp(sigma · z)`, z standard normal.
+    LogNormal { median: Centre, sigma: f64 },
+    /// Triangular over `[c + lo, c + hi]` with its mode at `c + mode`.
+    Triangular { centre: Centre, lo: f64, mode: f64, hi: f64 },
+    /// One of `values`, each with probability proportional to its weight.
+    Choice { values: Vec<f64>, weights: Vec<f64> },
+}
+
+fn std_normal() -> Normal {
+    Normal::standard()
+}
+
+/// `x` of a standard normal cut to `[a, b]` (in standard units) at the quantile `u` ∈ (0, 1).
+fn cut_normal(u: f64, a: f64, b: f64) -> f64 {
+    let n = std_normal();
+    // In the upper tail, work with the survival function, where it keeps its digits.
+    if a > 0.0 {
+        let (sa, sb) = (n.sf(a), n.sf(b));
+        return -n.inverse_cdf(sa - u * (sa - sb));
+    }
+    let (fa, fb) = (n.cdf(a), n.cdf(b));
+    n.inverse_cdf(fa + u * (fb - fa))
+}
+
+/// The probability of a standard normal outside `[a, b]`.
+fn outside(a: f64, b: f64) -> f64 {
+    let n = std_normal();
+    n.cdf(a) + n.sf(b)
+}
+
+impl Dist {
+    /// Whether the spec gives the distribution's position absolutely (then it must not be set
+    /// on a swept parameter, whose grid values it would overwrite).
+    pub fn absolute(&self) -> bool {
+        match self {
+            Dist::Uniform { centre, .. } | Dist::Triangular { centre, .. } => *centre != Centre::Point,
+            Dist::Normal { mean, .. } | Dist::TruncNormal { mean, .. } => *mean != Centre::Point,
+            Dist::LogNormal { median, .. } => *median != Centre::Point,
+            Dist::Choice { .. } => true,
+        }
+    }
+
+    /// The value at the quantile `u` ∈ (0, 1), with the grid point's value `point`, inside `range`.
+    pub fn quantile(&self, u: f64, point: f64, range: &Range) -> f64 {
+        match *self {
+            Dist::Uniform { centre, lo, hi } => {
+                let c = centre.at(point);
+                (c + lo) + u * (hi - lo)
+            }
+            Dist::Normal { mean, sd } => {
+                let m = mean.at(point);
+                m + sd * cut_normal(u, (range.min - m) / sd, (range.max - m) / sd)
+            }
+            Dist::TruncNormal { mean, sd, lo, hi, relative } => {
+                let m = mean.at(point);
+                let (lo, hi) = if relative { (m + lo, m + hi) } else { (lo, hi) };
+                m + sd * cut_normal(u, (lo - m) / sd, (hi - m) / sd)
+            }
+            Dist::LogNormal { median, sigma } => {
+                let m = median.at(point);
+                let a = if range.min > 0.0 { (range.min / m).ln() / sigma } else { f64::NEG_INFINITY };
+                m * (sigma * cut_normal(u, a, (range.max / m).ln() / sigma)).exp()
+            }
+            Dist::Triangular { centre, lo, mode, hi } => {
+                let c = centre.at(point);
+                let (a, m, b) = (c + lo, c + mode, c + hi);
+                let f = (m - a) / (b - a);
+                if u < f { a + (u * (b - a) * (m - a)).sqrt() } else { b - ((1.0 - u) * (b - a) * (b - m)).sqrt() }
+            }
+            Dist::Choice { ref values, ref weights } => {
+                let total: f64 = weights.iter().sum();
+                let mut acc = 0.0;
+                for (v, w) in values.iter().zip(weights) {
+                    acc += w;
+                    if u * total < acc {
+                        return *v;
+                    }
+                }
+                *values.last().expect("a choice has values")
+            }
+        }
+    }
+
+    /// Why the distribution does not fit in `range` at the grid point's value `point`, if it
+    /// does not (see the module docs).
+    pub fn misfit(&self, point: f64, range: &Range) -> Option<String> {
+        let (lo, hi) = match *self {
+            Dist::Uniform { centre, lo, hi } => (centre.at(point) + lo, centre.at(point) + hi),
+            Dist::Triangular { centre, lo, hi, .. } => (centre.at(point) + lo, centre.at(point) + hi),
+            Dist::TruncNormal { mean, lo, hi, relative, .. } => {
+                let m = mean.at(point);
+                if relative { (m + lo, m + hi) } else { (lo, hi) }
+            }
+            Dist::Choice { ref values, .. } => {
+                let bad = values.iter().find(|v| !range.contains(**v))?;
+                return Some(format!("offers {bad}, outside the allowed range {range}"));
+            }
+            Dist::Normal { mean, sd } => {
+                let m = mean.at(point);
+                let cut = outside((range.min - m) / sd, (range.max - m) / sd);
+                return (cut > MAX_CUT || !m.is_finite()).then(|| {
+                    format!(
+                        "with mean {m} puts {cut:.3e} of its probability outside the allowed range {range} (at most {MAX_CUT}); give a truncnormal with bounds inside it"
+                    )
+                });
+            }
+            Dist::LogNormal { median, sigma } => {
+                let m = median.at(point);
+                if m <= 0.0 {
+                    return Some(format!("has median {m}; a lognormal needs a median > 0"));
+                }
+                let a = if range.min > 0.0 { (range.min / m).ln() / sigma } else { f64::NEG_INFINITY };
+                let cut = outside(a, (range.max / m).ln() / sigma);
+                return (cut > MAX_CUT).then(|| {
+                    format!(
+                        "with median {m} puts {cut:.3e} of its probability outside the allowed range {range} (at most {MAX_CUT})"
+                    )
+                });
+            }
+        };
+        let inside = |x: f64| x.is_finite() && x >= range.min && x <= range.max;
+        let ends_ok = (range.min_inclusive || lo > range.min) && (range.max_inclusive || hi < range.max);
+        (!(inside(lo) && inside(hi) && ends_ok))
+            .then(|| format!("spans [{lo}, {hi}], which leaves the allowed range {range}"))
+    }
+}
+
+type R<T> = Result<T, String>;
+
+fn number(m: &Map<String, Value>, k: &str) -> R<Option<f64>> {
+    match m.get(k) {
+        None => Ok(None),
+        Some(v) => match v.as_f64() {
+            Some(x) if x.is_finite() => Ok(Some(x)),
+            _ => Err(format!(".{k}: must be a finite number, got {v}")),
+        },
+    }
+}
+
+fn pair(v: &Value, what: &str) -> R<(f64, f64)> {
+    let p = v.as_array().filter(|a| a.len() == 2).and_then(|a| Some((a[0].as_f64()?, a[1].as_f64()?)));
+    match p {
+        Some((a, b)) if a.is_finite() && b.is_finite() && a < b => Ok((a, b)),
+        Some((a, b)) if a.is_finite() && b.is_finite() => Err(format!("{what}: must have lo < hi, got [{a}, {b}]")),
+        _ => Err(format!("{what}: must be a pair of finite numbers [lo, hi], got {v}")),
+    }
+}
+
+fn keys(m: &Map<String, Value>, allowed: &[&str]) -> R<()> {
+    match m.keys().find(|k| !allowed.contains(&k.as_str())) {
+        Some(k) => Err(format!(".{k}: is not a known key (allowed: {})", allowed.join(", "))),
+        None => Ok(()),
+    }
+}
+
+fn positive(m: &Map<String, Value>, k: &str) -> R<f64> {
+    match number(m, k)? {
+        Some(x) if x > 0.0 => Ok(x),
+        Some(x) => Err(format!(".{k}: must be > 0, got {x}")),
+        None => Err(format!(".{k}: is required")),
+    }
+}
+
+/// Parses `{"KIND": BODY}`; an error is the path below the distribution and its message.
+pub fn parse(v: &Value) -> R<Dist> {
+    const KINDS: &str = "uniform, normal, truncnormal, lognormal, triangular, choice";
+    let m = v
+        .as_object()
+        .filter(|m| m.len() == 1)
+        .ok_or_else(|| format!(": must be one of {{KIND: ...}} with KIND one of {KINDS}, got {v}"))?;
+    let (kind, body) = m.iter().next().expect("one key");
+    let at = |e: String| format!(".{kind}{e}");
+    let obj = |b: &Value| b.as_object().cloned().ok_or_else(|| at(format!(": must be an object, got {b}")));
+    let d = match kind.as_str() {
+        "uniform" | "triangular" if body.is_array() => {
+            let a = body.as_array().expect("an array");
+            if kind == "uniform" {
+                let (lo, hi) = pair(body, "").map_err(at)?;
+                Dist::Uniform { centre: Centre::Given(0.0), lo, hi }
+            } else {
+                let t: Option<Vec<f64>> = a.iter().map(Value::as_f64).collect();
+                match t.as_deref() {
+                    Some(&[lo, mode, hi]) if lo <= mode && mode <= hi && lo < hi => {
+                        Dist::Triangular { centre: Centre::Given(0.0), lo, mode, hi }
+                    }
+                    _ => {
+                        return Err(at(format!(
+                            ": must be [lo, mode, hi] with lo ≤ mode ≤ hi and lo < hi, got {body}"
+                        )));
+                    }
+                }
+            }
+        }
+        "uniform" | "triangular" => {
+            let o = obj(body)?;
+            keys(&o, &["offset"]).map_err(at)?;
+            let (lo, hi) =
+                pair(o.get("offset").ok_or_else(|| at(".offset: is required".into()))?, ".offset").map_err(at)?;
+            if kind == "uniform" {
+                Dist::Uniform { centre: Centre::Point, lo, hi }
+            } else {
+                if lo > 0.0 || hi < 0.0 {
+                    return Err(at(format!(
+                        ".offset: must contain 0 (the mode is the grid point's value), got [{lo}, {hi}]"
+                    )));
+                }
+                Dist::Triangular { centre: Centre::Point, lo, mode: 0.0, hi }
+            }
+        }
+        "normal" => {
+            let o = obj(body)?;
+            keys(&o, &["mean", "sd"]).map_err(at)?;
+            let sd = positive(&o, "sd").map_err(at)?;
+            let mean = number(&o, "mean").map_err(at)?.map_or(Centre::Point, Centre::Given);
+            Dist::Normal { mean, sd }
+        }
+        "truncnormal" => {
+            let o = obj(body)?;
+            keys(&o, &["mean", "sd", "lo", "hi", "offset"]).map_err(at)?;
+            let sd = positive(&o, "sd").map_err(at)?;
+            let mean = number(&o, "mean").map_err(at)?.map_or(Centre::Point, Centre::Given);
+            let (lo, hi, relative) =
+                match (o.get("offset"), number(&o, "lo").map_err(at)?, number(&o, "hi").map_err(at)?) {
+                    (Some(off), None, None) => {
+                        let (lo, hi) = pair(off, ".offset").map_err(at)?;
+                        (lo, hi, true)
+                    }
+                    (None, Some(lo), Some(hi)) if lo < hi => (lo, hi, false),
+                    (None, Some(lo), Some(hi)) => {
+                        return Err(at(format!(": must have lo < hi, got lo = {lo}, hi = {hi}")));
+                    }
+                    _ => {
+                        return Err(at(
+                            ": needs its bounds as either lo and hi (values) or offset [lo, hi] (from the mean)".into(),
+                        ));
+                    }
+                };
+            if !relative && mean == Centre::Point {
+                return Err(at(
+                    ": with absolute lo and hi, give the mean too (or the bounds as offset from the grid point)".into(),
+                ));
+            }
+            Dist::TruncNormal { mean, sd, lo, hi, relative }
+        }
+        "lognormal" => {
+            let o = obj(body)?;
+            keys(&o, &["median", "sigma"]).map_err(at)?;
+            let sigma = positive(&o, "sigma").map_err(at)?;
+            let median = match number(&o, "median").map_err(at)? {
+                Some(m) if m <= 0.0 => return Err(at(format!(".median: must be > 0, got {m}"))),
+                Some(m) => Centre::Given(m),
+                None => Centre::Point,
+            };
+            Dist::LogNormal { median, sigma }
+        }
+        "choice" => {
+            let o = obj(body)?;
+            keys(&o, &["values", "weights"]).map_err(at)?;
+            let list = |k: &str| -> R<Option<Vec<f64>>> {
+                match o.get(k) {
+                    None => Ok(None),
+                    Some(Value::Array(a)) if !a.is_empty() => a
+                        .iter()
+                        .map(|x| x.as_f64().filter(|x| x.is_finite()))
+                        .collect::<Option<Vec<f64>>>()
+                        .map(Some)
+                        .ok_or_else(|| format!(".{k}: must be a list of finite numbers")),
+                    Some(x) => Err(format!(".{k}: must be a non-empty list of numbers, got {x}")),
+                }
+            };
+            let values = list("values").map_err(at)?.ok_or_else(|| at(".values: is required".into()))?;
+            let weights = list("weights").map_err(at)?.unwrap_or_else(|| vec![1.0; values.len()]);
+            if weights.len() != values.len() {
+                return Err(at(format!(
+                    ".weights: must have one weight per value ({}), got {}",
+                    values.len(),
+                    weights.len()
+                )));
+            }
+            if let Some(w) = weights.iter().find(|w| **w <= 0.0) {
+                return Err(at(format!(".weights: must all be > 0, got {w}")));
+            }
+            Dist::Choice { values, weights }
+        }
+        other => return Err(format!(".{other}: is not a distribution (allowed: {KINDS})")),
+    };
+    Ok(d)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn open() -> Range {
+        Range { min: f64::NEG_INFINITY, max: f64::INFINITY, min_inclusive: false, max_inclusive: false }
+    }
+
+    #[test]
+    fn quantiles_match_the_closed_forms() {
+        let r = open();
+        let n = Dist::Normal { mean: Centre::Point, sd: 2.0 };
+        assert!((n.quantile(0.975, 1.0, &r) - (1.0 + 2.0 * 1.959963984540054)).abs() < 1e-12);
+        assert_eq!(n.quantile(0.5, 1.0, &r), 1.0);
+        let t = Dist::Triangular { centre: Centre::Given(0.0), lo: 0.0, mode: 1.0, hi: 2.0 };
+        assert!((t.quantile(0.5, 0.0, &r) - 1.0).abs() < 1e-15);
+        assert!((t.quantile(0.125, 0.0, &r) - 0.5).abs() < 1e-15);
+        let l = Dist::LogNormal { median: Centre::Given(3.0), sigma: 0.5 };
+        assert!((l.quantile(0.5, 0.0, &r) - 3.0).abs() < 1e-15);
+        let c = Dist::Choice { values: vec![1.0, 2.0, 3.0], weights: vec![1.0, 2.0, 1.0] };
+        let got: Vec<f64> = [0.1, 0.3, 0.7, 0.9].iter().map(|u| c.quantile(*u, 0.0, &r)).collect();
+        assert_eq!(got, [1.0, 2.0, 2.0, 3.0]);
+    }
+
+    #[test]
+    fn a_cut_normal_stays_in_its_bounds_and_keeps_its_shape() {
+        // Cut at one sd above the mean, deep in the upper tail and symmetric about it.
+        for (a, b) in [(-1.0, 1.0), (5.0, 9.0), (-9.0, -5.0), (-f64::INFINITY, 0.0)] {
+            let xs: Vec<f64> = (1..1000).map(|i| cut_normal(i as f64 / 1000.0, a, b)).collect();
+            assert!(xs.iter().all(|x| *x >= a && *x <= b), "[{a}, {b}]");
+            assert!(xs.windows(2).all(|w| w[0] < w[1]), "monotone on [{a}, {b}]");
+        }
+        // The median of the normal cut to [0, inf) is Φ⁻¹(0.75).
+        assert!((cut_normal(0.5, 0.0, f64::INFINITY) - 0.6744897501960817).abs() < 1e-12);
+    }
+
+    #[test]
+    fn misfits_name_the_range() {
+        let r = Range { min: 0.0, max: 10.0, min_inclusive: true, max_inclusive: true };
+        assert!(
+            Dist::Uniform { centre: Centre::Point, lo: -1.0, hi: 1.0 }.misfit(0.5, &r).unwrap().contains("[0, 10]")
+        );
+        assert!(Dist::Uniform { centre: Centre::Point, lo: -1.0, hi: 1.0 }.misfit(5.0, &r).is_none());
+        assert!(Dist::Normal { mean: Centre::Point, sd: 1.0 }.misfit(1.0, &r).is_some());
+        assert!(Dist::Normal { mean: Centre::Point, sd: 1.0 }.misfit(5.0, &r).is_none());
+        let err = parse(&serde_json::json!({"normal": {"sd": 0}})).unwrap_err();
+        assert_eq!(err, ".normal.sd: must be > 0, got 0");
+        let err = parse(&serde_json::json!({"uniform": [2, 1]})).unwrap_err();
+        assert!(err.contains("lo < hi"), "{err}");
+    }
+}

@@ -1,0 +1,180 @@
+//! The statistics of sampled designs: a binomial proportion's Wilson interval, quantiles, and
+//! first-order and total Sobol indices from a Saltelli design with bootstrap intervals.
+
+use crate::design::points::{bits, open_unit};
+
+/// Φ⁻¹(0.975): the normal quantile of a two-sided 95 % interval.
+pub const Z95: f64 = 1.959_963_984_540_054;
+
+/// The Wilson score interval (Wilson, JASA 22 (1927) 209) of `k` successes in `n` trials at
+/// normal quantile `z`; `(0, 1)` for `n = 0`.
+pub fn wilson(k: usize, n: usize, z: f64) -> (f64, f64) {
+    if n == 0 {
+        return (0.0, 1.0);
+    }
+    let (k, n) = (k as f64, n as f64);
+    let p = k / n;
+    let z2 = z * z;
+    let centre = (p + z2 / (2.0 * n)) / (1.0 + z2 / n);
+    let half = z / (1.0 + z2 / n) * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
+    // At k = 0 or k = n an end is exactly 0 or 1; rounding must not move it.
+    let lo = if k == 0.0 { 0.0 } else { (centre - half).max(0.0) };
+    let hi = if k == n { 1.0 } else { (centre + half).min(1.0) };
+    (lo, hi)
+}
+
+/// The `q`-quantile of sorted `x` by linear interpolation between order statistics (numpy's
+/// default, Hyndman–Fan type 7); `None` when empty.
+pub fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
+    let n = sorted.len();
+    if n == 0 {
+        return None;
+    }
+    let h = (n - 1) as f64 * q;
+    let (lo, frac) = (h.floor() as usize, h - h.floor());
+    let hi = (lo + 1).min(n - 1);
+    Some(sorted[lo] + frac * (sorted[hi] - sorted[lo]))
+}
+
+/// Sobol indices of one output for one input, with the half-widths of their 95 % intervals.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Indices {
+    /// First-order index S_i.
+    pub first: f64,
+    pub first_conf: f64,
+    /// Total index S_Ti.
+    pub total: f64,
+    pub total_conf: f64,
+}
+
+/// The outputs of a Saltelli design for one output: `a[k]`, `b[k]`, `ab[i][k]` over base points k.
+pub struct Saltelli<'a> {
+    pub a: &'a [f64],
+    pub b: &'a [f64],
+    pub ab: &'a [Vec<f64>],
+}
+
+/// The number of bootstrap resamples of an index's interval.
+pub const BOOTSTRAP: usize = 1000;
+
+/// First-order (Saltelli et al. 2010, eq. (b) of table 2) and total (Jansen 1999) estimators on
+/// base points `idx`, the variance that of A and B together: SALib's `sobol.analyze`.
+fn estimate(s: &Saltelli<'_>, i: usize, idx: &[usize]) -> (f64, f64) {
+    let n = idx.len() as f64;
+    let all = idx.iter().flat_map(|&k| [s.a[k], s.b[k]]);
+    let mean = all.clone().sum::<f64>() / (2.0 * n);
+    // numpy's var (population, ddof 0) over A and B stacked, as SALib computes it.
+    let var = all.map(|y| (y - mean) * (y - mean)).sum::<f64>() / (2.0 * n);
+    if var == 0.0 {
+        return (f64::NAN, f64::NAN);
+    }
+    let ab = &s.ab[i];
+    let first = idx.iter().map(|&k| s.b[k] * (ab[k] - s.a[k])).sum::<f64>() / n / var;
+    let total = idx.iter().map(|&k| (s.a[k] - ab[k]).powi(2)).sum::<f64>() / (2.0 * n) / var;
+    (first, total)
+}
+
+/// Sample standard deviation (ddof 1) of the finite `x`.
+fn sd(x: &[f64]) -> f64 {
+    let v: Vec<f64> = x.iter().copied().filter(|v| v.is_finite()).collect();
+    let n = v.len() as f64;
+    if n < 2.0 {
+        return f64::NAN;
+    }
+    let m = v.iter().sum::<f64>() / n;
+    (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
+}
+
+/// The indices of every input, with bootstrap intervals: `z`·(sd over [`BOOTSTRAP`] resamples
+/// of the base points), as SALib gives them; the resamples are drawn from `seed` by counter,
+/// so the same outputs give the same intervals.
+pub fn sobol_indices(s: &Saltelli<'_>, seed: u64) -> Vec<Indices> {
+    let n = s.a.len();
+    let all: Vec<usize> = (0..n).collect();
+    (0..s.ab.len())
+        .map(|i| {
+            let (first, total) = estimate(s, i, &all);
+            let (mut f, mut t) = (Vec::with_capacity(BOOTSTRAP), Vec::with_capacity(BOOTSTRAP));
+            for r in 0..BOOTSTRAP {
+                let idx: Vec<usize> = (0..n)
+                    .map(|k| {
+                        ((open_unit(bits(seed, 0x5a17e11, (r * n + k) as u64, i as u64)) * n as f64) as usize)
+                            .min(n - 1)
+                    })
+                    .collect();
+                let (a, b) = estimate(s, i, &idx);
+                f.push(a);
+                t.push(b);
+            }
+            Indices { first, first_conf: Z95 * sd(&f), total, total_conf: Z95 * sd(&t) }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::design::points::{Method, coordinate};
+
+    #[test]
+    fn wilson_matches_its_closed_form_and_ends() {
+        // 5 of 20 at 95 %: (0.1119, 0.4687) (Newcombe, Stat. Med. 17 (1998) 857, table I).
+        let (lo, hi) = wilson(5, 20, Z95);
+        assert!((lo - 0.1119).abs() < 5e-5 && (hi - 0.4687).abs() < 5e-5, "{lo} {hi}");
+        assert_eq!(wilson(0, 10, Z95).0, 0.0);
+        assert_eq!(wilson(10, 10, Z95).1, 1.0);
+        // 0 of 29: upper end z²/(n+z²).
+        let (_, hi) = wilson(0, 29, Z95);
+        assert!((hi - Z95 * Z95 / (29.0 + Z95 * Z95)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn quantiles_are_numpys() {
+        let x = [1.0, 2.0, 3.0, 4.0];
+        assert_eq!(quantile(&x, 0.5), Some(2.5));
+        assert_eq!(quantile(&x, 0.0), Some(1.0));
+        assert_eq!(quantile(&x, 1.0), Some(4.0));
+        assert!((quantile(&x, 0.05).unwrap() - 1.15).abs() < 1e-15);
+        assert_eq!(quantile(&[], 0.5), None);
+    }
+
+    /// The Ishigami function f = sin x1 + 7 sin² x2 + 0.1 x3⁴ sin x1 on [−π, π]³ (Ishigami &
+    /// Homma 1990) has analytic indices S = (0.3139, 0.4424, 0), S_T = (0.5576, 0.4424, 0.2437)
+    /// (Sobol' & Levitan 1999); the estimates from a 2^13-point Saltelli design are within their
+    /// intervals and within 0.02 of them.
+    #[test]
+    fn ishigami_indices_are_the_analytic_ones() {
+        let (n, d) = (1usize << 13, 3);
+        let pi = std::f64::consts::PI;
+        let f = |x: &[f64]| x[0].sin() + 7.0 * x[1].sin().powi(2) + 0.1 * x[2].powi(4) * x[0].sin();
+        let row = |r: usize| -> Vec<f64> {
+            (0..d).map(|j| -pi + 2.0 * pi * coordinate(Method::Saltelli, 7, n, d, r, j)).collect()
+        };
+        let y: Vec<f64> = (0..n * (d + 2)).map(|r| f(&row(r))).collect();
+        let a: Vec<f64> = (0..n).map(|k| y[k * (d + 2)]).collect();
+        let b: Vec<f64> = (0..n).map(|k| y[k * (d + 2) + d + 1]).collect();
+        let ab: Vec<Vec<f64>> = (0..d).map(|i| (0..n).map(|k| y[k * (d + 2) + 1 + i]).collect()).collect();
+        let got = sobol_indices(&Saltelli { a: &a, b: &b, ab: &ab }, 1);
+        let (a7, b1) = (7.0f64, 0.1f64);
+        let v1 = 0.5 * (1.0 + b1 * pi.powi(4) / 5.0).powi(2);
+        let v2 = a7 * a7 / 8.0;
+        let v13 = b1 * b1 * pi.powi(8) * (1.0 / 18.0 - 1.0 / 50.0);
+        let v = v1 + v2 + v13;
+        let want = [(v1 / v, (v1 + v13) / v), (v2 / v, v2 / v), (0.0, v13 / v)];
+        for (i, (g, w)) in got.iter().zip(want).enumerate() {
+            eprintln!(
+                "x{}: S {:.4} ± {:.4} (exact {:.4}), ST {:.4} ± {:.4} (exact {:.4})",
+                i + 1,
+                g.first,
+                g.first_conf,
+                w.0,
+                g.total,
+                g.total_conf,
+                w.1
+            );
+            assert!((g.first - w.0).abs() < g.first_conf.max(0.005) && (g.first - w.0).abs() < 0.02, "S{}", i + 1);
+            assert!((g.total - w.1).abs() < g.total_conf.max(0.005) && (g.total - w.1).abs() < 0.02, "ST{}", i + 1);
+            assert!(g.first_conf > 0.0 && g.first_conf < 0.05 && g.total_conf < 0.05);
+        }
+    }
+}

@@ -1,0 +1,401 @@
+//! `sweep summary`: the sampled plans of a dataset reduced per grid point: the probability of a
+//! jump with its Wilson interval, quantiles of the jump metrics, and (Saltelli designs) Sobol
+//! indices. Every run is found by its id in the verified parts, so the summary is the same
+//! whatever the sharding, order or compaction that stored the runs.
+//!
+//! Failed runs are counted apart (`failed`), never as "no jump": `p_jump` is jumps over the
+//! samples that finished (`n − failed − missing`). In a Saltelli design only the rows of A and B
+//! (2n independent points) count for `p_jump` and the quantiles; the AB rows share coordinates
+//! with them. A base point enters the indices only when all its d+2 runs finished.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use serde_json::{Value as Json, json};
+
+use crate::columns::{Kind, RunRow, column};
+use crate::dataset::study::Study;
+use crate::design::Method;
+use crate::error::SweepError;
+use crate::plan::Plan;
+use crate::spec::Spec;
+use crate::stats::{Indices, Saltelli, Z95, quantile, sobol_indices, wilson};
+
+/// The quantiles reported for each metric.
+pub const QUANTILES: [f64; 3] = [0.05, 0.5, 0.95];
+
+/// The outputs whose Sobol indices are always computed.
+pub const DEFAULT_OUTPUTS: [&str; 2] = ["jumped", "jump_margin"];
+
+/// What one stored run contributes.
+#[derive(Clone, Debug)]
+struct Outcome {
+    failed: bool,
+    jumped: bool,
+    t_jump: Option<f64>,
+    jump_margin: Option<f64>,
+    n_min: f64,
+    /// The value of each requested output (NaN where null).
+    outputs: Vec<f64>,
+}
+
+/// The summary of one grid point of one sampled plan.
+#[derive(Clone, Debug)]
+pub struct PointSummary {
+    pub plan: String,
+    /// The grid point's index in its plan's grid.
+    pub grid_point: usize,
+    /// The grid point's axis values, in the spec's order.
+    pub point: Vec<(&'static str, f64)>,
+    pub method: Method,
+    /// Samples counted (all rows, or A and B for Saltelli).
+    pub n: usize,
+    pub missing: usize,
+    pub failed: usize,
+    pub jumps: usize,
+    pub p_jump: Option<f64>,
+    pub ci_low: f64,
+    pub ci_high: f64,
+    /// Quantiles ([`QUANTILES`]) of `t_jump` (jumped runs), `jump_margin` and `n_min` (finished runs).
+    pub t_jump: Vec<Option<f64>>,
+    pub jump_margin: Vec<Option<f64>>,
+    pub n_min: Vec<Option<f64>>,
+    /// Saltelli designs: base points used, and per output the indices of every parameter.
+    pub sobol_n: usize,
+    pub sobol: Vec<(String, Vec<(&'static str, Indices)>)>,
+}
+
+fn numeric(name: &str) -> Result<&'static crate::columns::Column, SweepError> {
+    match column(name) {
+        Some(c) if c.kind != Kind::Str => Ok(c),
+        Some(_) => Err(SweepError::Usage(format!("--output {name}: not a numeric column"))),
+        None => Err(SweepError::Usage(format!("--output {name}: no such column (the README lists them)"))),
+    }
+}
+
+fn outcome(r: &RunRow, outputs: &[&'static crate::columns::Column]) -> Outcome {
+    let s = &r.summary;
+    let num = |c: &crate::columns::Column| {
+        let v = c.value(r);
+        v.f64().or(v.i64().map(|i| i as f64)).or(v.bool().map(|b| f64::from(u8::from(b)))).unwrap_or(f64::NAN)
+    };
+    Outcome {
+        failed: s.status == wiper_core::Status::Failed,
+        jumped: s.jumped(),
+        t_jump: s.t_jump,
+        jump_margin: s.jump_margin,
+        n_min: s.n_min,
+        outputs: outputs.iter().map(|c| num(c)).collect(),
+    }
+}
+
+/// Every verified run of the dataset in `runs`, by id, read under the shared lock.
+fn stored(
+    runs: &Path,
+    study: &Study,
+    outputs: &[&'static crate::columns::Column],
+) -> Result<HashMap<u64, Outcome>, SweepError> {
+    let lock = crate::dataset::lock::DatasetLock::open(runs)?;
+    let _held = lock.shared()?;
+    let mut m = HashMap::new();
+    for p in crate::dataset::parts(runs)? {
+        for r in crate::dataset::verify::verified_rows(&runs.join(p), study)? {
+            if let Some(id) = r.id() {
+                m.insert(id, outcome(&r, outputs));
+            }
+        }
+    }
+    Ok(m)
+}
+
+fn quantiles(mut x: Vec<f64>) -> Vec<Option<f64>> {
+    x.retain(|v| v.is_finite());
+    x.sort_by(f64::total_cmp);
+    QUANTILES.iter().map(|q| quantile(&x, *q)).collect()
+}
+
+/// Summarises the sampled plans of the dataset in `runs`; `extra` names further numeric
+/// columns whose Sobol indices to compute (Saltelli designs).
+pub fn summarise(runs: &Path, extra: &[String]) -> Result<Vec<PointSummary>, SweepError> {
+    let study = Study::load(runs)?
+        .ok_or_else(|| SweepError::dataset(runs, "has no _study.json: not a runs dataset of this wiper-jump"))?;
+    let mut names: Vec<&str> = DEFAULT_OUTPUTS.to_vec();
+    names.extend(extra.iter().map(String::as_str).filter(|n| !DEFAULT_OUTPUTS.contains(n)));
+    let outputs = names.iter().map(|n| numeric(n)).collect::<Result<Vec<_>, _>>()?;
+    let sampled: Vec<Spec> = study
+        .plans
+        .iter()
+        .filter(|p| p.command == "run")
+        .map(|p| Spec::from_value(p.spec.clone()))
+        .collect::<Result<Vec<_>, _>>()?
+        .into_iter()
+        .filter(|s| s.sample.is_some())
+        .collect();
+    if sampled.is_empty() {
+        return Err(SweepError::dataset(
+            runs,
+            "holds no sampled plan (a spec with a `sample` section); `sweep status` describes its grids",
+        ));
+    }
+    let have = stored(runs, &study, &outputs)?;
+    let mut out = Vec::new();
+    for spec in sampled {
+        let name = spec.name.clone();
+        let plan = Plan::expand(spec)?;
+        let design = plan.spec.sample.clone().expect("sampled");
+        let d = design.params.len();
+        for g in 0..plan.len / plan.per_point {
+            let rows: Vec<Option<&Outcome>> = (0..plan.per_point)
+                .map(|j| {
+                    let id = crate::columns::parse_id(&plan.run(g * plan.per_point + j).run_id).expect("our ids");
+                    have.get(&id)
+                })
+                .collect();
+            let counted: Vec<Option<&Outcome>> = if design.method == Method::Saltelli {
+                rows.iter()
+                    .enumerate()
+                    .filter(|(j, _)| j % (d + 2) == 0 || j % (d + 2) == d + 1)
+                    .map(|(_, r)| *r)
+                    .collect()
+            } else {
+                rows.clone()
+            };
+            let missing = counted.iter().filter(|r| r.is_none()).count();
+            let done: Vec<&Outcome> = counted.iter().flatten().copied().collect();
+            let failed = done.iter().filter(|o| o.failed).count();
+            let fine: Vec<&Outcome> = done.iter().copied().filter(|o| !o.failed).collect();
+            let jumps = fine.iter().filter(|o| o.jumped).count();
+            let (ci_low, ci_high) = wilson(jumps, fine.len(), Z95);
+            let p = plan.params(g * plan.per_point);
+            let point =
+                plan.dims.iter().flat_map(|dm| dm.names.iter()).map(|n| (*n, p.get(n).expect("a parameter"))).collect();
+            let mut s = PointSummary {
+                plan: name.clone(),
+                grid_point: g,
+                point,
+                method: design.method,
+                n: counted.len(),
+                missing,
+                failed,
+                jumps,
+                p_jump: (!fine.is_empty()).then(|| jumps as f64 / fine.len() as f64),
+                ci_low,
+                ci_high,
+                t_jump: quantiles(fine.iter().filter_map(|o| o.t_jump).collect()),
+                jump_margin: quantiles(fine.iter().filter_map(|o| o.jump_margin).collect()),
+                n_min: quantiles(fine.iter().map(|o| o.n_min).collect()),
+                sobol_n: 0,
+                sobol: Vec::new(),
+            };
+            if design.method == Method::Saltelli {
+                let base: Vec<usize> = (0..design.n)
+                    .filter(|k| rows[k * (d + 2)..(k + 1) * (d + 2)].iter().all(|r| r.is_some_and(|o| !o.failed)))
+                    .collect();
+                s.sobol_n = base.len();
+                for (oi, oname) in names.iter().enumerate() {
+                    let y = |k: usize, c: usize| rows[k * (d + 2) + c].expect("complete").outputs[oi];
+                    let usable: Vec<usize> =
+                        base.iter().copied().filter(|&k| (0..d + 2).all(|c| y(k, c).is_finite())).collect();
+                    if usable.len() < 2 {
+                        continue;
+                    }
+                    let a: Vec<f64> = usable.iter().map(|&k| y(k, 0)).collect();
+                    let b: Vec<f64> = usable.iter().map(|&k| y(k, d + 1)).collect();
+                    let ab: Vec<Vec<f64>> = (0..d).map(|i| usable.iter().map(|&k| y(k, 1 + i)).collect()).collect();
+                    let idx = sobol_indices(&Saltelli { a: &a, b: &b, ab: &ab }, design.seed ^ g as u64);
+                    s.sobol.push((oname.to_string(), design.params.iter().map(|(n, _)| *n).zip(idx).collect()));
+                }
+            }
+            out.push(s);
+        }
+    }
+    Ok(out)
+}
+
+fn q_json(q: &[Option<f64>]) -> Json {
+    json!({"q05": q[0], "q50": q[1], "q95": q[2]})
+}
+
+fn finite(x: f64) -> Json {
+    if x.is_finite() { json!(x) } else { Json::Null }
+}
+
+/// The summary as JSON: a list of objects, one per grid point.
+pub fn to_json(points: &[PointSummary]) -> Json {
+    Json::Array(
+        points
+            .iter()
+            .map(|s| {
+                let mut o = json!({
+                    "plan": s.plan,
+                    "grid_point": s.grid_point,
+                    "point": s.point.iter().map(|(n, v)| (n.to_string(), json!(v))).collect::<serde_json::Map<_, _>>(),
+                    "method": s.method.as_str(),
+                    "n": s.n, "missing": s.missing, "failed": s.failed, "jumps": s.jumps,
+                    "p_jump": s.p_jump, "ci_low": s.ci_low, "ci_high": s.ci_high,
+                    "t_jump": q_json(&s.t_jump), "jump_margin": q_json(&s.jump_margin), "n_min": q_json(&s.n_min),
+                });
+                if s.method == Method::Saltelli {
+                    o["sobol_n"] = json!(s.sobol_n);
+                    o["sobol"] = s
+                        .sobol
+                        .iter()
+                        .map(|(out, ps)| {
+                            let per = ps
+                                .iter()
+                                .map(|(n, i)| {
+                                    (n.to_string(), json!({"S1": finite(i.first), "S1_conf": finite(i.first_conf), "ST": finite(i.total), "ST_conf": finite(i.total_conf)}))
+                                })
+                                .collect::<serde_json::Map<_, _>>();
+                            (out.clone(), Json::Object(per))
+                        })
+                        .collect::<serde_json::Map<_, _>>()
+                        .into();
+                }
+                o
+            })
+            .collect(),
+    )
+}
+
+fn fmt_opt(x: Option<f64>) -> String {
+    x.map_or("-".into(), |v| format!("{v:.4}"))
+}
+
+/// The summary as text: one line per grid point, then the indices of Saltelli designs.
+pub fn to_text(points: &[PointSummary]) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{:<16} {:<28} {:>6} {:>6} {:>6} {:>7}  {:<17} {:>10}",
+        "plan", "grid point", "n", "jumps", "failed", "p_jump", "95% interval", "t_jump q50"
+    );
+    for p in points {
+        let at = if p.point.is_empty() {
+            "base".to_string()
+        } else {
+            p.point.iter().map(|(n, v)| format!("{n}={v}")).collect::<Vec<_>>().join(" ")
+        };
+        let _ = writeln!(
+            s,
+            "{:<16} {:<28} {:>6} {:>6} {:>6} {:>7}  [{:.4}, {:.4}]  {:>10}{}",
+            p.plan,
+            at,
+            p.n,
+            p.jumps,
+            p.failed,
+            fmt_opt(p.p_jump),
+            p.ci_low,
+            p.ci_high,
+            fmt_opt(p.t_jump[1]),
+            if p.missing > 0 { format!("  ({} not run yet)", p.missing) } else { String::new() }
+        );
+    }
+    for p in points.iter().filter(|p| !p.sobol.is_empty()) {
+        let _ = writeln!(
+            s,
+            "\nSobol indices, {} grid point {} ({} base points, ± 95% bootstrap):",
+            p.plan, p.grid_point, p.sobol_n
+        );
+        for (out, ps) in &p.sobol {
+            let _ = writeln!(s, "  {out}:");
+            for (n, i) in ps {
+                let _ = writeln!(
+                    s,
+                    "    {n:<14} S1 {:>7.4} ± {:.4}   ST {:>7.4} ± {:.4}",
+                    i.first, i.first_conf, i.total, i.total_conf
+                );
+            }
+        }
+    }
+    s
+}
+
+/// Writes the summary as `summary.parquet` (one row per grid point) and, for Saltelli designs,
+/// `sensitivity.parquet` (one row per grid point, output and parameter) into `out`, beside
+/// `runs/`; each replaced atomically. The grid point's values are columns named after the axes
+/// (null where a plan has no such axis).
+pub fn write_tables(out: &Path, points: &[PointSummary]) -> Result<(), SweepError> {
+    use std::sync::Arc;
+
+    use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray, UInt64Array};
+    use arrow_schema::{DataType, Field, Schema};
+
+    let mut axes: Vec<&str> = Vec::new();
+    for p in points {
+        for (n, _) in &p.point {
+            if !axes.contains(n) {
+                axes.push(n);
+            }
+        }
+    }
+    let axis_of = |p: &PointSummary, a: &str| p.point.iter().find(|(n, _)| *n == a).map(|x| x.1);
+    let batch = |cols: Vec<(String, ArrayRef)>| -> Result<RecordBatch, SweepError> {
+        let fields: Vec<Field> = cols.iter().map(|(n, a)| Field::new(n, a.data_type().clone(), true)).collect();
+        RecordBatch::try_new(Arc::new(Schema::new(fields)), cols.into_iter().map(|c| c.1).collect())
+            .map_err(crate::error::SweepError::file(&out.join("summary.parquet")))
+    };
+    let f = |v: Vec<Option<f64>>| Arc::new(Float64Array::from(v)) as ArrayRef;
+    let u = |v: Vec<u64>| Arc::new(UInt64Array::from(v)) as ArrayRef;
+    let s = |v: Vec<String>| Arc::new(StringArray::from(v)) as ArrayRef;
+    let mut cols = vec![
+        ("plan".to_string(), s(points.iter().map(|p| p.plan.clone()).collect())),
+        ("grid_point".to_string(), u(points.iter().map(|p| p.grid_point as u64).collect())),
+    ];
+    for a in &axes {
+        cols.push((a.to_string(), f(points.iter().map(|p| axis_of(p, a)).collect())));
+    }
+    cols.push(("method".into(), s(points.iter().map(|p| p.method.as_str().to_string()).collect())));
+    for (name, get) in [
+        ("n", (|p: &PointSummary| p.n) as fn(&PointSummary) -> usize),
+        ("missing", |p| p.missing),
+        ("failed", |p| p.failed),
+        ("jumps", |p| p.jumps),
+    ] {
+        cols.push((name.into(), u(points.iter().map(|p| get(p) as u64).collect())));
+    }
+    cols.push(("p_jump".into(), f(points.iter().map(|p| p.p_jump).collect())));
+    cols.push(("ci_low".into(), f(points.iter().map(|p| Some(p.ci_low)).collect())));
+    cols.push(("ci_high".into(), f(points.iter().map(|p| Some(p.ci_high)).collect())));
+    for (metric, get) in [
+        ("t_jump", (|p: &PointSummary| &p.t_jump) as fn(&PointSummary) -> &Vec<Option<f64>>),
+        ("jump_margin", |p| &p.jump_margin),
+        ("n_min", |p| &p.n_min),
+    ] {
+        for (qi, q) in ["q05", "q50", "q95"].iter().enumerate() {
+            cols.push((format!("{metric}_{q}"), f(points.iter().map(|p| get(p)[qi]).collect())));
+        }
+    }
+    let meta = crate::parquet_io::base_metadata();
+    crate::parquet_io::write_file(out, "summary.parquet", &batch(cols)?, meta.clone())?;
+    let rows: Vec<(&PointSummary, &str, &str, &Indices)> = points
+        .iter()
+        .flat_map(|p| p.sobol.iter().flat_map(move |(o, ps)| ps.iter().map(move |(n, i)| (p, o.as_str(), *n, i))))
+        .collect();
+    let sens = out.join("sensitivity.parquet");
+    if rows.is_empty() {
+        return match std::fs::remove_file(&sens) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(SweepError::io(&sens)(e)),
+            _ => Ok(()),
+        };
+    }
+    let fin = |x: f64| x.is_finite().then_some(x);
+    let mut cols = vec![
+        ("plan".to_string(), s(rows.iter().map(|r| r.0.plan.clone()).collect())),
+        ("grid_point".to_string(), u(rows.iter().map(|r| r.0.grid_point as u64).collect())),
+    ];
+    for a in &axes {
+        cols.push((a.to_string(), f(rows.iter().map(|r| axis_of(r.0, a)).collect())));
+    }
+    cols.push(("output".into(), s(rows.iter().map(|r| r.1.to_string()).collect())));
+    cols.push(("param".into(), s(rows.iter().map(|r| r.2.to_string()).collect())));
+    cols.push(("s1".into(), f(rows.iter().map(|r| fin(r.3.first)).collect())));
+    cols.push(("s1_conf".into(), f(rows.iter().map(|r| fin(r.3.first_conf)).collect())));
+    cols.push(("st".into(), f(rows.iter().map(|r| fin(r.3.total)).collect())));
+    cols.push(("st_conf".into(), f(rows.iter().map(|r| fin(r.3.total_conf)).collect())));
+    cols.push(("sobol_n".into(), u(rows.iter().map(|r| r.0.sobol_n as u64).collect())));
+    crate::parquet_io::write_file(out, "sensitivity.parquet", &batch(cols)?, meta)?;
+    let _ = DataType::Float64;
+    Ok(())
+}

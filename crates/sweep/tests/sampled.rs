@@ -1,0 +1,152 @@
+//! Sampled designs end to end: the probability of a jump against the grid's onset, determinism
+//! under sharding, Saltelli indices from a real dataset, and the spec's errors.
+
+mod common;
+
+use common::{ok, stderr, sweep, write_spec};
+use serde_json::{Value, json};
+use wiper_core::{Params, SolverOptions, simulate::simulate};
+
+fn summary(dir: &std::path::Path) -> Vec<Value> {
+    let o = sweep(&["summary", dir.to_str().unwrap(), "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    serde_json::from_slice::<Value>(&o.stdout).unwrap().as_array().unwrap().clone()
+}
+
+fn jumps_at(theta0: f64) -> bool {
+    let p = Params { theta0_deg: theta0, h_d: 0.005, ..Params::table1() };
+    simulate(&p, &SolverOptions::default(), p.period(), None).unwrap().summary.jumped()
+}
+
+/// θ0 uniform over [8°, 10°] at Table 1 and h_d = 5 mm: p_jump is (10 − onset)/2, with the onset
+/// found by bisection of single runs to 1e-6°. The 256 scrambled-Sobol points put one point in
+/// each 1/256 of the interval, so the estimate is within 1/256 of it (not only within its
+/// Wilson interval, which it is too).
+#[test]
+fn p_jump_under_a_uniform_attack_angle_is_the_fraction_above_the_onset() {
+    let (mut lo, mut hi) = (8.0, 10.0);
+    assert!(!jumps_at(lo) && jumps_at(hi));
+    while hi - lo > 1e-6 {
+        let mid = 0.5 * (lo + hi);
+        if jumps_at(mid) { hi = mid } else { lo = mid }
+    }
+    let want = (10.0 - hi) / 2.0;
+    let t = tempfile::tempdir().unwrap();
+    let spec = json!({"name": "u", "base": {"h_d": 0.005},
+        "sample": {"n": 256, "method": "sobol", "seed": 3, "params": {"theta0_deg": {"uniform": [8, 10]}}}});
+    let out = t.path().join("o");
+    ok(&["run", write_spec(t.path(), "u", &spec).to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    let s = summary(&out);
+    assert_eq!(s.len(), 1);
+    let p = s[0]["p_jump"].as_f64().unwrap();
+    let (ci_lo, ci_hi) = (s[0]["ci_low"].as_f64().unwrap(), s[0]["ci_high"].as_f64().unwrap());
+    eprintln!("onset {hi:.6}°: want p = {want:.5}, got {p:.5} in [{ci_lo:.4}, {ci_hi:.4}]");
+    assert_eq!((s[0]["n"].as_u64(), s[0]["failed"].as_u64(), s[0]["missing"].as_u64()), (Some(256), Some(0), Some(0)));
+    assert!(ci_lo <= want && want <= ci_hi);
+    assert!((p - want).abs() <= 1.0 / 256.0 + 1e-12, "p {p} want {want}");
+    // The Parquet table beside runs/ holds the same.
+    assert!(out.join("summary.parquet").exists());
+}
+
+/// The same sampled spec in one process with 2 threads, and in 3 shards with 1 thread each,
+/// resumed after the first: the same runs, the same summary.
+#[test]
+fn a_sampled_study_is_the_same_whatever_the_sharding() {
+    let t = tempfile::tempdir().unwrap();
+    let spec = json!({"name": "d", "span": {"seconds": 0.05},
+        "axes": {"h_d": {"values": [0.004, 0.006]}},
+        "sample": {"n": 24, "method": "lhs", "seed": 9, "params": {
+            "h_d": {"normal": {"sd": 0.0002}}, "theta0_deg": {"triangular": [6, 8, 10]},
+            "k2": {"lognormal": {"sigma": 0.1}}, "A": {"choice": {"values": [0.4, 0.6], "weights": [3, 1]}}}}});
+    let s = write_spec(t.path(), "d", &spec);
+    let (a, b) = (t.path().join("a"), t.path().join("b"));
+    ok(&["run", s.to_str().unwrap(), "--out", a.to_str().unwrap(), "--quiet", "--jobs", "2"]);
+    for k in ["3/3", "1/3", "2/3"] {
+        ok(&["run", s.to_str().unwrap(), "--out", b.to_str().unwrap(), "--quiet", "--jobs", "1", "--shard", k]);
+    }
+    ok(&["run", s.to_str().unwrap(), "--out", b.to_str().unwrap(), "--quiet", "--resume"]);
+    let (sa, sb) = (summary(&a), summary(&b));
+    assert_eq!(sa, sb);
+    assert_eq!(sa.len(), 2);
+    let ids = |d: &std::path::Path| {
+        let mut v: Vec<String> = common::rows(&d.join("runs")).into_iter().map(|r| r.run_id).collect();
+        v.sort();
+        v
+    };
+    assert_eq!(ids(&a), ids(&b));
+    assert_eq!(ids(&a).len(), 48);
+    let o = sweep(&["status", a.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
+}
+
+/// A Saltelli design: n(d+2) runs per point, and first-order and total indices of `jumped`
+/// and `jump_margin` from every base point; θ0 over ±1° around 9° at h_d = 5 mm is what decides
+/// the jump, far more than ±2 % of k2.
+#[test]
+fn a_saltelli_design_gives_indices_of_its_outputs() {
+    let t = tempfile::tempdir().unwrap();
+    let spec = json!({"name": "s", "base": {"theta0_deg": 9.0, "h_d": 0.005},
+        "sample": {"n": 32, "method": "saltelli", "seed": 2, "params": {
+            "theta0_deg": {"uniform": {"offset": [-1, 1]}}, "k2": {"normal": {"sd": 2.8e-5}}}}});
+    let out = t.path().join("o");
+    let r = ok(&["run", write_spec(t.path(), "s", &spec).to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    assert!(r.contains("128 run now"), "{r}");
+    let s = summary(&out);
+    let p = &s[0];
+    assert_eq!(p["n"].as_u64(), Some(64), "A and B rows count for p_jump");
+    assert_eq!(p["sobol_n"].as_u64(), Some(32));
+    for output in ["jumped", "jump_margin"] {
+        let th = &p["sobol"][output]["theta0_deg"];
+        let k2 = &p["sobol"][output]["k2"];
+        eprintln!("{output}: theta0 {th}, k2 {k2}");
+        assert!(th["ST"].as_f64().unwrap() > 0.5, "{output}: {th}");
+        assert!(k2["ST"].as_f64().unwrap() < 0.2, "{output}: {k2}");
+        assert!(th["S1_conf"].as_f64().unwrap() > 0.0);
+    }
+    assert!(out.join("sensitivity.parquet").exists());
+    let o = sweep(&["summary", out.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("Sobol indices") && text.contains("theta0_deg"), "{text}");
+}
+
+#[test]
+fn bad_sample_sections_are_refused_naming_the_field() {
+    let t = tempfile::tempdir().unwrap();
+    let cases: Vec<(Value, &str, &str)> = vec![
+        (json!({"n": 8, "params": {"h_d": {"normal": {"sd": 0}}}}), "sample.params.h_d.normal.sd", "> 0"),
+        (
+            json!({"n": 8, "params": {"theta0_deg": {"uniform": [10, 8]}}}),
+            "sample.params.theta0_deg.uniform",
+            "lo < hi",
+        ),
+        (json!({"n": 100, "method": "sobol", "params": {"h_d": {"normal": {"sd": 1e-4}}}}), "sample.n", "power of two"),
+        (
+            json!({"n": 8, "params": {"A": {"normal": {"mean": 0.1, "sd": 0.1}}}}),
+            "sample.params.A",
+            "outside the allowed range",
+        ),
+        (
+            json!({"n": 8, "params": {"theta0_deg": {"uniform": {"offset": [-70, 1]}}}}),
+            "sample.params.theta0_deg",
+            "leaves the allowed range",
+        ),
+        (json!({"n": 8, "params": {"nope": {"normal": {"sd": 1}}}}), "sample.params.nope", "unknown parameter"),
+        (json!({"n": 8, "params": {"h_d": {"gauss": {"sd": 1}}}}), "sample.params.h_d.gauss", "not a distribution"),
+        (json!({"n": 8, "params": {"A": {"choice": {"values": [0.4, 0.6]}}}}), "sample.params", "make them an axis"),
+        (json!({"n": 8, "params": {"h_d": {"uniform": [0.004, 0.006]}}}), "sample.params.h_d", "is an axis"),
+        (
+            json!({"n": 8, "method": "halton", "params": {"h_d": {"normal": {"sd": 1e-4}}}}),
+            "sample.method",
+            "random, lhs, sobol, saltelli",
+        ),
+    ];
+    for (i, (sample, path, what)) in cases.into_iter().enumerate() {
+        let spec = json!({"name": "e", "axes": {"h_d": {"values": [0.005]}}, "sample": sample});
+        let out = t.path().join(format!("o{i}"));
+        let o = sweep(&["run", write_spec(t.path(), "e", &spec).to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "case {i}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(e.contains(path) && e.contains(what), "case {i}: want `{path}` … `{what}`, got {e}");
+        assert!(!out.exists(), "case {i} wrote something");
+    }
+}
