@@ -44,7 +44,17 @@ j = d.filter(pl.col('status') == 'jumped')
 assert len(j) >= 3 and (j['lift_offs'] >= 1).all() and (j['airborne_time'] > 0).all(), j.select(['theta0_deg', 'h_d', 'lift_offs'])
 print('chatter ok:', j.select(['theta0_deg', 'h_d', 'lift_offs', 'chatter_rate']).to_dicts())"
 "$PY" scripts/plot_map.py "$out/chat" --color lift_offs -o "$out/chat.png"
-for png in "$out/map.png" "$out/bo.png" "$out/trace.png" "$out/flight.png" "$out/chat.png"; do
+# Sampled designs: a probability map (Sobol samples at a grid) and a Saltelli design whose
+# indices are checked against SALib on the same runs.
+printf '{"name":"tol","axes":{"h_d":{"values":[0.004,0.005]},"theta0_deg":{"values":[7,9,11]}},"sample":{"n":16,"method":"sobol","seed":1,"params":{"h_d":{"normal":{"sd":0.0002}},"theta0_deg":{"uniform":{"offset":[-0.5,0.5]}},"B":{"uniform":[3,7]}}}}\n' > "$out/tol.json"
+"$sweep" run "$out/tol.json" --out "$out/tol" --jobs 2 --quiet
+"$sweep" summary "$out/tol"
+"$PY" scripts/plot_map.py "$out/tol" --color p_jump --onset "$out/smoke" -o "$out/tol.png"
+printf '{"name":"sal","axes":{"h_d":{"values":[0.004,0.005]}},"base":{"theta0_deg":8},"sample":{"n":32,"method":"saltelli","seed":2,"params":{"theta0_deg":{"uniform":{"offset":[-1,1]}},"k2":{"normal":{"sd":0.00014}},"B":{"uniform":[3,7]}}}}\n' > "$out/sal.json"
+"$sweep" run "$out/sal.json" --out "$out/sal" --jobs 2 --quiet
+"$PY" scripts/check_salib.py "$out/sal" --sweep "$sweep"
+"$PY" scripts/plot_sensitivity.py "$out/sal" --out "$out/sens.png"
+for png in "$out/map.png" "$out/bo.png" "$out/trace.png" "$out/flight.png" "$out/chat.png" "$out/tol.png" "$out/sens.png"; do
   size=$(stat -c %s "$png")
   "$PY" -c "
 import matplotlib.image as m, sys

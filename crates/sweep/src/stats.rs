@@ -58,8 +58,11 @@ pub struct Saltelli<'a> {
 pub const BOOTSTRAP: usize = 1000;
 
 /// First-order (Saltelli et al. 2010, eq. (b) of table 2) and total (Jansen 1999) estimators on
-/// base points `idx`, the variance that of A and B together: SALib's `sobol.analyze`.
-fn estimate(s: &Saltelli<'_>, i: usize, idx: &[usize]) -> (f64, f64) {
+/// base points `idx`, the variance that of A and B together, the outputs less `centre` (the
+/// mean over every row of the design, taken once before resampling): SALib's `sobol.analyze`,
+/// which standardises the outputs so. The total index does not depend on the centre; the
+/// first-order one does in a finite sample, and far less once centred.
+fn estimate(s: &Saltelli<'_>, i: usize, idx: &[usize], centre: f64) -> (f64, f64) {
     let n = idx.len() as f64;
     let all = idx.iter().flat_map(|&k| [s.a[k], s.b[k]]);
     let mean = all.clone().sum::<f64>() / (2.0 * n);
@@ -69,7 +72,7 @@ fn estimate(s: &Saltelli<'_>, i: usize, idx: &[usize]) -> (f64, f64) {
         return (f64::NAN, f64::NAN);
     }
     let ab = &s.ab[i];
-    let first = idx.iter().map(|&k| s.b[k] * (ab[k] - s.a[k])).sum::<f64>() / n / var;
+    let first = idx.iter().map(|&k| (s.b[k] - centre) * (ab[k] - s.a[k])).sum::<f64>() / n / var;
     let total = idx.iter().map(|&k| (s.a[k] - ab[k]).powi(2)).sum::<f64>() / (2.0 * n) / var;
     (first, total)
 }
@@ -85,15 +88,18 @@ fn sd(x: &[f64]) -> f64 {
     (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
 }
 
-/// The indices of every input, with bootstrap intervals: `z`·(sd over [`BOOTSTRAP`] resamples
+/// The indices of every input (NaN where the output does not vary over A and B), with
+/// bootstrap intervals: `z`·(sd over [`BOOTSTRAP`] resamples
 /// of the base points), as SALib gives them; the resamples are drawn from `seed` by counter,
 /// so the same outputs give the same intervals.
 pub fn sobol_indices(s: &Saltelli<'_>, seed: u64) -> Vec<Indices> {
     let n = s.a.len();
     let all: Vec<usize> = (0..n).collect();
+    let rows = s.a.iter().chain(s.b).chain(s.ab.iter().flatten());
+    let centre = rows.clone().sum::<f64>() / rows.count() as f64;
     (0..s.ab.len())
         .map(|i| {
-            let (first, total) = estimate(s, i, &all);
+            let (first, total) = estimate(s, i, &all, centre);
             let (mut f, mut t) = (Vec::with_capacity(BOOTSTRAP), Vec::with_capacity(BOOTSTRAP));
             for r in 0..BOOTSTRAP {
                 let idx: Vec<usize> = (0..n)
@@ -102,7 +108,7 @@ pub fn sobol_indices(s: &Saltelli<'_>, seed: u64) -> Vec<Indices> {
                             .min(n - 1)
                     })
                     .collect();
-                let (a, b) = estimate(s, i, &idx);
+                let (a, b) = estimate(s, i, &idx, centre);
                 f.push(a);
                 t.push(b);
             }
@@ -175,6 +181,14 @@ mod tests {
             assert!((g.first - w.0).abs() < g.first_conf.max(0.005) && (g.first - w.0).abs() < 0.02, "S{}", i + 1);
             assert!((g.total - w.1).abs() < g.total_conf.max(0.005) && (g.total - w.1).abs() < 0.02, "ST{}", i + 1);
             assert!(g.first_conf > 0.0 && g.first_conf < 0.05 && g.total_conf < 0.05);
+        }
+        // Centred as SALib centres them, the estimates do not move when the output is shifted.
+        let up = |v: &[f64]| v.iter().map(|y| y + 100.0).collect::<Vec<f64>>();
+        let ab_up: Vec<Vec<f64>> = ab.iter().map(|v| up(v)).collect();
+        let shifted = sobol_indices(&Saltelli { a: &up(&a), b: &up(&b), ab: &ab_up }, 1);
+        for (g, h) in got.iter().zip(&shifted) {
+            assert!((g.first - h.first).abs() < 1e-9 && (g.total - h.total).abs() < 1e-9);
+            assert!((g.first_conf - h.first_conf).abs() < 1e-9);
         }
     }
 }

@@ -166,7 +166,7 @@ pub fn summarise(runs: &Path, extra: &[String]) -> Result<Vec<PointSummary>, Swe
             let fine: Vec<&Outcome> = done.iter().copied().filter(|o| !o.failed).collect();
             let jumps = fine.iter().filter(|o| o.jumped).count();
             let (ci_low, ci_high) = wilson(jumps, fine.len(), Z95);
-            let p = plan.params(g * plan.per_point);
+            let p = crate::plan::point(&plan.spec.base, &plan.dims, g);
             let point =
                 plan.dims.iter().flat_map(|dm| dm.names.iter()).map(|n| (*n, p.get(n).expect("a parameter"))).collect();
             let mut s = PointSummary {
@@ -301,6 +301,10 @@ pub fn to_text(points: &[PointSummary]) -> String {
         for (out, ps) in &p.sobol {
             let _ = writeln!(s, "  {out}:");
             for (n, i) in ps {
+                if i.first.is_nan() {
+                    let _ = writeln!(s, "    {n:<14} (the output does not vary: no indices)");
+                    continue;
+                }
                 let _ = writeln!(
                     s,
                     "    {n:<14} S1 {:>7.4} ± {:.4}   ST {:>7.4} ± {:.4}",

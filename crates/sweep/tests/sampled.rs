@@ -68,6 +68,9 @@ fn a_sampled_study_is_the_same_whatever_the_sharding() {
     let (sa, sb) = (summary(&a), summary(&b));
     assert_eq!(sa, sb);
     assert_eq!(sa.len(), 2);
+    // Each summary names its grid point's own values, not a sample's.
+    assert_eq!(sa[0]["point"], json!({"h_d": 0.004}));
+    assert_eq!(sa[1]["point"], json!({"h_d": 0.006}));
     let ids = |d: &std::path::Path| {
         let mut v: Vec<String> = common::rows(&d.join("runs")).into_iter().map(|r| r.run_id).collect();
         v.sort();
