@@ -116,6 +116,10 @@ pub fn plan(spec_path: &Path, force: bool, jobs: Option<usize>, stop: &AtomicBoo
     let plan = Plan::build(spec, force, stop)?;
     let mut s = String::new();
     let _ = writeln!(s, "sweep `{}`: {} run{}", plan.spec.name, plan.len, if plan.len == 1 { "" } else { "s" });
+    if plan.spec.sample.is_some() && plan.distinct() < plan.len {
+        let _ =
+            writeln!(s, "  {} distinct: the samples draw some runs more than once (each runs once)", plan.distinct());
+    }
     if !plan.spec.description.is_empty() {
         let _ = writeln!(s, "  {}", plan.spec.description);
     }

@@ -51,6 +51,9 @@ pub struct Plan {
     pub len: usize,
     /// Runs per grid point: 1, or the rows of the spec's sampled design.
     pub per_point: usize,
+    /// A sampled plan's runs that are no repeat of an earlier run of the plan (discrete choices
+    /// can draw a run twice); computed when first asked.
+    firsts: std::sync::OnceLock<Vec<bool>>,
 }
 
 /// The dimensions of the product, in the order of the spec's axes.
@@ -122,7 +125,7 @@ impl Plan {
                 format!("gives {per_point} runs at each of {points} grid points, more than can be counted"),
             )
         })?;
-        Ok(Plan { spec, dims, len, per_point })
+        Ok(Plan { spec, dims, len, per_point, firsts: Default::default() })
     }
 
     /// Expands and validates the spec, looking at `stop` as it goes. A run is valid when each
@@ -222,9 +225,34 @@ impl Plan {
         PlannedRun { index: i as u64, params: p, span, run_id }
     }
 
+    /// Whether run `i` is the first of the plan with its run id: always in a grid (its runs
+    /// are distinct); in a sampled plan a run drawn again belongs to its first index, and so to
+    /// that index's shard.
+    pub fn is_first(&self, i: usize) -> bool {
+        if self.spec.sample.is_none() {
+            return true;
+        }
+        let firsts = self.firsts.get_or_init(|| {
+            let mut seen = std::collections::HashSet::with_capacity(self.len);
+            (0..self.len)
+                .map(|j| {
+                    let p = self.params(j);
+                    seen.insert(run_id(&p, &self.spec.solver, self.spec.span.of(&p)))
+                })
+                .collect()
+        });
+        firsts[i]
+    }
+
+    /// The number of distinct runs (fewer than `len` where a sampled plan repeats a run).
+    pub fn distinct(&self) -> usize {
+        (0..self.len).filter(|&i| self.is_first(i)).count()
+    }
+
     /// The run indices of shard `k` of `n` (0-based): every n-th run starting at k, so that
-    /// shards are balanced along every axis. The union over k = 0..n is the whole plan.
+    /// shards are balanced along every axis, without repeats ([`Plan::is_first`]). The union
+    /// over k = 0..n is every distinct run of the plan, each in one shard.
     pub fn shard(&self, k: usize, n: usize) -> impl Iterator<Item = usize> + '_ {
-        (k..self.len).step_by(n)
+        (k..self.len).step_by(n).filter(|&i| self.is_first(i))
     }
 }

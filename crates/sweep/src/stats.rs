@@ -62,13 +62,15 @@ pub const BOOTSTRAP: usize = 1000;
 /// mean over every row of the design, taken once before resampling): SALib's `sobol.analyze`,
 /// which standardises the outputs so. The total index does not depend on the centre; the
 /// first-order one does in a finite sample, and far less once centred.
-fn estimate(s: &Saltelli<'_>, i: usize, idx: &[usize], centre: f64) -> (f64, f64) {
+fn estimate(s: &Saltelli<'_>, i: usize, idx: &[usize], centre: f64, floor: f64) -> (f64, f64) {
     let n = idx.len() as f64;
     let all = idx.iter().flat_map(|&k| [s.a[k], s.b[k]]);
     let mean = all.clone().sum::<f64>() / (2.0 * n);
     // numpy's var (population, ddof 0) over A and B stacked, as SALib computes it.
     let var = all.map(|y| (y - mean) * (y - mean)).sum::<f64>() / (2.0 * n);
-    if var == 0.0 {
+    // A variance at the rounding level of the outputs (or a resample that drew only points
+    // of one value) gives no index.
+    if var <= floor {
         return (f64::NAN, f64::NAN);
     }
     let ab = &s.ab[i];
@@ -88,18 +90,34 @@ fn sd(x: &[f64]) -> f64 {
     (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
 }
 
+/// The variance of A and B together (numpy's, ddof 0).
+fn ab_variance(s: &Saltelli<'_>) -> f64 {
+    let all = s.a.iter().chain(s.b);
+    let m = all.clone().sum::<f64>() / (2 * s.a.len()) as f64;
+    all.map(|y| (y - m) * (y - m)).sum::<f64>() / (2 * s.a.len()) as f64
+}
+
+/// A resample whose variance is below this fraction of the sample's drew (nearly) one value
+/// only: its indices are 0/0 and it is left out of the interval (SALib keeps it, and its
+/// interval can then reach 1e13 on a discrete output with a few base points).
+pub const DEGENERATE: f64 = 1e-6;
+
 /// The indices of every input (NaN where the output does not vary over A and B), with
-/// bootstrap intervals: `z`·(sd over [`BOOTSTRAP`] resamples
-/// of the base points), as SALib gives them; the resamples are drawn from `seed` by counter,
-/// so the same outputs give the same intervals.
+/// bootstrap intervals: `z`·(sd over [`BOOTSTRAP`] resamples of the base points, those of
+/// [`DEGENERATE`] variance left out), as SALib gives them; the resamples are drawn from `seed`
+/// by counter, so the same outputs give the same intervals.
 pub fn sobol_indices(s: &Saltelli<'_>, seed: u64) -> Vec<Indices> {
     let n = s.a.len();
     let all: Vec<usize> = (0..n).collect();
     let rows = s.a.iter().chain(s.b).chain(s.ab.iter().flatten());
-    let centre = rows.clone().sum::<f64>() / rows.count() as f64;
+    let centre = rows.clone().sum::<f64>() / rows.clone().count() as f64;
+    // The rounding level of the outputs' variance: below it a variance is noise.
+    let scale = rows.fold(0.0f64, |m, y| m.max((y - centre).abs()));
+    let floor = (1e-12 * scale).powi(2).max(f64::MIN_POSITIVE);
+    let resample_floor = floor.max(DEGENERATE * ab_variance(s));
     (0..s.ab.len())
         .map(|i| {
-            let (first, total) = estimate(s, i, &all, centre);
+            let (first, total) = estimate(s, i, &all, centre, floor);
             let (mut f, mut t) = (Vec::with_capacity(BOOTSTRAP), Vec::with_capacity(BOOTSTRAP));
             for r in 0..BOOTSTRAP {
                 let idx: Vec<usize> = (0..n)
@@ -108,7 +126,7 @@ pub fn sobol_indices(s: &Saltelli<'_>, seed: u64) -> Vec<Indices> {
                             .min(n - 1)
                     })
                     .collect();
-                let (a, b) = estimate(s, i, &idx, centre);
+                let (a, b) = estimate(s, i, &idx, centre, resample_floor);
                 f.push(a);
                 t.push(b);
             }

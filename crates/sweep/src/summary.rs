@@ -43,6 +43,8 @@ struct Outcome {
 #[derive(Clone, Debug)]
 pub struct PointSummary {
     pub plan: String,
+    /// The hash of the plan's spec, which tells plans of one name apart.
+    pub spec_hash: String,
     /// The grid point's index in its plan's grid.
     pub grid_point: usize,
     /// The grid point's axis values, in the spec's order.
@@ -122,15 +124,13 @@ pub fn summarise(runs: &Path, extra: &[String]) -> Result<Vec<PointSummary>, Swe
     let mut names: Vec<&str> = DEFAULT_OUTPUTS.to_vec();
     names.extend(extra.iter().map(String::as_str).filter(|n| !DEFAULT_OUTPUTS.contains(n)));
     let outputs = names.iter().map(|n| numeric(n)).collect::<Result<Vec<_>, _>>()?;
-    let sampled: Vec<Spec> = study
-        .plans
-        .iter()
-        .filter(|p| p.command == "run")
-        .map(|p| Spec::from_value(p.spec.clone()))
-        .collect::<Result<Vec<_>, _>>()?
-        .into_iter()
-        .filter(|s| s.sample.is_some())
-        .collect();
+    let mut sampled: Vec<(String, Spec)> = Vec::new();
+    for p in study.plans.iter().filter(|p| p.command == "run") {
+        let spec = Spec::from_value(p.spec.clone())?;
+        if spec.sample.is_some() {
+            sampled.push((p.spec_hash.clone(), spec));
+        }
+    }
     if sampled.is_empty() {
         return Err(SweepError::dataset(
             runs,
@@ -139,7 +139,7 @@ pub fn summarise(runs: &Path, extra: &[String]) -> Result<Vec<PointSummary>, Swe
     }
     let have = stored(runs, &study, &outputs)?;
     let mut out = Vec::new();
-    for spec in sampled {
+    for (spec_hash, spec) in sampled {
         let name = spec.name.clone();
         let plan = Plan::expand(spec)?;
         let design = plan.spec.sample.clone().expect("sampled");
@@ -171,6 +171,7 @@ pub fn summarise(runs: &Path, extra: &[String]) -> Result<Vec<PointSummary>, Swe
                 plan.dims.iter().flat_map(|dm| dm.names.iter()).map(|n| (*n, p.get(n).expect("a parameter"))).collect();
             let mut s = PointSummary {
                 plan: name.clone(),
+                spec_hash: spec_hash.clone(),
                 grid_point: g,
                 point,
                 method: design.method,
@@ -228,6 +229,7 @@ pub fn to_json(points: &[PointSummary]) -> Json {
             .map(|s| {
                 let mut o = json!({
                     "plan": s.plan,
+                    "spec_hash": s.spec_hash,
                     "grid_point": s.grid_point,
                     "point": s.point.iter().map(|(n, v)| (n.to_string(), json!(v))).collect::<serde_json::Map<_, _>>(),
                     "method": s.method.as_str(),
@@ -271,6 +273,11 @@ pub fn to_text(points: &[PointSummary]) -> String {
         "{:<16} {:<28} {:>6} {:>6} {:>6} {:>7}  {:<17} {:>10}",
         "plan", "grid point", "n", "jumps", "failed", "p_jump", "95% interval", "t_jump q50"
     );
+    // Plans of one name (a spec changed and run again) are told apart by their spec's hash.
+    let label = |p: &PointSummary| {
+        let shared = points.iter().any(|q| q.plan == p.plan && q.spec_hash != p.spec_hash);
+        if shared { format!("{}@{}", p.plan, p.spec_hash) } else { p.plan.clone() }
+    };
     for p in points {
         let at = if p.point.is_empty() {
             "base".to_string()
@@ -280,7 +287,7 @@ pub fn to_text(points: &[PointSummary]) -> String {
         let _ = writeln!(
             s,
             "{:<16} {:<28} {:>6} {:>6} {:>6} {:>7}  [{:.4}, {:.4}]  {:>10}{}",
-            p.plan,
+            label(p),
             at,
             p.n,
             p.jumps,
@@ -296,7 +303,9 @@ pub fn to_text(points: &[PointSummary]) -> String {
         let _ = writeln!(
             s,
             "\nSobol indices, {} grid point {} ({} base points, ± 95% bootstrap):",
-            p.plan, p.grid_point, p.sobol_n
+            label(p),
+            p.grid_point,
+            p.sobol_n
         );
         for (out, ps) in &p.sobol {
             let _ = writeln!(s, "  {out}:");
@@ -345,6 +354,7 @@ pub fn write_tables(out: &Path, points: &[PointSummary]) -> Result<(), SweepErro
     let s = |v: Vec<String>| Arc::new(StringArray::from(v)) as ArrayRef;
     let mut cols = vec![
         ("plan".to_string(), s(points.iter().map(|p| p.plan.clone()).collect())),
+        ("spec_hash".to_string(), s(points.iter().map(|p| p.spec_hash.clone()).collect())),
         ("grid_point".to_string(), u(points.iter().map(|p| p.grid_point as u64).collect())),
     ];
     for a in &axes {
@@ -387,6 +397,7 @@ pub fn write_tables(out: &Path, points: &[PointSummary]) -> Result<(), SweepErro
     let fin = |x: f64| x.is_finite().then_some(x);
     let mut cols = vec![
         ("plan".to_string(), s(rows.iter().map(|r| r.0.plan.clone()).collect())),
+        ("spec_hash".to_string(), s(rows.iter().map(|r| r.0.spec_hash.clone()).collect())),
         ("grid_point".to_string(), u(rows.iter().map(|r| r.0.grid_point as u64).collect())),
     ];
     for a in &axes {

@@ -115,16 +115,7 @@ pub fn run_sweep(plan: &Plan, args: &RunArgs, signal: Arc<AtomicBool>) -> Result
     )?;
     let planned = wanted.len();
     // Only the indices still to do are kept (8 bytes a run); runs are rebuilt from them.
-    // A sampled design may draw the same run twice (discrete choices): it runs once.
-    let mut first = HashSet::new();
-    let todo: Vec<usize> = plan
-        .shard(k, n)
-        .filter(|&i| {
-            let id = id(i);
-            !opened.stored.contains(&id) && (plan.spec.sample.is_none() || first.insert(id))
-        })
-        .collect();
-    drop(first);
+    let todo: Vec<usize> = plan.shard(k, n).filter(|&i| !opened.stored.contains(&id(i))).collect();
     let still: HashSet<u64> = wanted.difference(&opened.stored).copied().collect();
     drop(wanted);
     let label = if n > 1 { format!("{} shard {}/{}", plan.spec.name, k + 1, n) } else { plan.spec.name.clone() };

@@ -153,3 +153,30 @@ fn bad_sample_sections_are_refused_naming_the_field() {
         assert!(!out.exists(), "case {i} wrote something");
     }
 }
+
+/// Discrete choices draw some runs more than once: each is run once, by the shard of its first
+/// index, so shards run into one directory without `--resume` never find each other's runs;
+/// `plan` and `status` count the distinct runs.
+#[test]
+fn repeated_samples_run_once_in_the_shard_of_their_first_index() {
+    let t = tempfile::tempdir().unwrap();
+    let spec = json!({"name": "dup", "span": {"seconds": 0.05}, "base": {"theta0_deg": 10},
+        "sample": {"n": 16, "method": "random", "seed": 4, "params": {
+            "A": {"choice": {"values": [0.3, 0.4, 0.5, 0.45]}},
+            "theta0_deg": {"uniform": {"offset": [-1e-16, 1e-16]}}}}});
+    let s = write_spec(t.path(), "dup", &spec);
+    let o = sweep(&["plan", s.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!(text.contains("16 runs") && text.contains("4 distinct"), "{text}");
+    let out = t.path().join("o");
+    for k in ["1/2", "2/2"] {
+        ok(&["run", s.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet", "--shard", k]);
+    }
+    assert_eq!(common::rows(&out.join("runs")).len(), 4);
+    let o = sweep(&["status", out.to_str().unwrap()]);
+    let st = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{st}");
+    assert!(st.contains("4 expected, 4 stored"), "{st}");
+    let p = &summary(&out)[0];
+    assert_eq!((p["n"].as_u64(), p["missing"].as_u64()), (Some(16), Some(0)), "every sample counts, repeats too");
+}

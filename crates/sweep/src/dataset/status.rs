@@ -182,7 +182,8 @@ pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<Status, SweepEr
         let n = rec.shards.max(1);
         let mut per_shard = vec![Counts::default(); n];
         let mut t = Counts::default();
-        for i in 0..plan.len {
+        // A sampled plan's repeated run counts once, in the shard of its first index.
+        for i in (0..plan.len).filter(|&i| plan.is_first(i)) {
             let id = parse_id(&plan.run(i).run_id).expect("our own ids");
             let c = &mut per_shard[i % n];
             let first = in_plans.insert(id, ()).is_none();

@@ -55,14 +55,27 @@ fn std_normal() -> Normal {
 
 /// `x` of a standard normal cut to `[a, b]` (in standard units) at the quantile `u` ∈ (0, 1).
 fn cut_normal(u: f64, a: f64, b: f64) -> f64 {
+    if b < 0.0 {
+        return -cut_normal(1.0 - u, -b, -a);
+    }
     let n = std_normal();
     // In the upper tail, work with the survival function, where it keeps its digits.
-    if a > 0.0 {
+    let x = if a > 0.0 {
         let (sa, sb) = (n.sf(a), n.sf(b));
-        return -n.inverse_cdf(sa - u * (sa - sb));
+        -n.inverse_cdf(sa - u * (sa - sb))
+    } else {
+        let (fa, fb) = (n.cdf(a), n.cdf(b));
+        n.inverse_cdf(fa + u * (fb - fa))
+    };
+    if x.is_finite() && x >= a && x <= b {
+        return x;
     }
-    let (fa, fb) = (n.cdf(a), n.cdf(b));
-    n.inverse_cdf(fa + u * (fb - fa))
+    // Beyond about 37 sd the tail's probability underflows: there the density is
+    // exp(−x²/2) ∝ exp(−a(x − a)) to a factor exp(−(x − a)²/2) ≈ 1 over the few 1/a that hold
+    // its mass, so the cut tail is an exponential of rate a cut at b (its quantiles within
+    // about 1e-3 of their distance from a).
+    let w = b - a;
+    (a - (u * (-(a * w)).exp_m1()).ln_1p() / a).clamp(a, b)
 }
 
 /// The probability of a standard normal outside `[a, b]`.
@@ -312,7 +325,7 @@ pub fn parse(v: &Value) -> R<Dist> {
                 }
             };
             let values = list("values").map_err(at)?.ok_or_else(|| at(".values: is required".into()))?;
-            let weights = list("weights").map_err(at)?.unwrap_or_else(|| vec![1.0; values.len()]);
+            let mut weights = list("weights").map_err(at)?.unwrap_or_else(|| vec![1.0; values.len()]);
             if weights.len() != values.len() {
                 return Err(at(format!(
                     ".weights: must have one weight per value ({}), got {}",
@@ -323,6 +336,9 @@ pub fn parse(v: &Value) -> R<Dist> {
             if let Some(w) = weights.iter().find(|w| **w <= 0.0) {
                 return Err(at(format!(".weights: must all be > 0, got {w}")));
             }
+            // Scaled by the largest, so that their sum cannot overflow.
+            let top = weights.iter().copied().fold(0.0, f64::max);
+            weights.iter_mut().for_each(|w| *w /= top);
             Dist::Choice { values, weights }
         }
         other => return Err(format!(".{other}: is not a distribution (allowed: {KINDS})")),
@@ -352,6 +368,14 @@ mod tests {
         let c = Dist::Choice { values: vec![1.0, 2.0, 3.0], weights: vec![1.0, 2.0, 1.0] };
         let got: Vec<f64> = [0.1, 0.3, 0.7, 0.9].iter().map(|u| c.quantile(*u, 0.0, &r)).collect();
         assert_eq!(got, [1.0, 2.0, 2.0, 3.0]);
+        // Weights whose sum would overflow still split evenly.
+        let Dist::Choice { values, weights } =
+            parse(&serde_json::json!({"choice": {"values": [1, 2], "weights": [1e308, 1e308]}})).unwrap()
+        else {
+            panic!("a choice")
+        };
+        let big = Dist::Choice { values, weights };
+        assert_eq!([big.quantile(0.25, 0.0, &r), big.quantile(0.75, 0.0, &r)], [1.0, 2.0]);
     }
 
     #[test]
@@ -364,6 +388,17 @@ mod tests {
         }
         // The median of the normal cut to [0, inf) is Φ⁻¹(0.75).
         assert!((cut_normal(0.5, 0.0, f64::INFINITY) - 0.6744897501960817).abs() < 1e-12);
+        // Far in a tail, where its probability underflows: inside the bounds, monotone, and
+        // close to the exact inverse where that still works (a = 30: 1.5e-3 of the distance from a).
+        for (a, b) in [(100.0, 110.0), (-110.0, -100.0), (40.0, f64::INFINITY)] {
+            let xs: Vec<f64> = (1..100).map(|i| cut_normal(i as f64 / 100.0, a, b)).collect();
+            assert!(xs.iter().all(|x| x.is_finite() && *x >= a && *x <= b), "[{a}, {b}]: {xs:?}");
+            assert!(xs.windows(2).all(|w| w[0] <= w[1]), "[{a}, {b}]");
+        }
+        let w = 0.5;
+        let exact = cut_normal(0.5, 30.0, 30.0 + w);
+        let tail = 30.0 - (0.5 * (-(30.0 * w)).exp_m1()).ln_1p() / 30.0;
+        assert!((exact - tail).abs() < 3e-3 * (exact - 30.0), "{exact} {tail}");
     }
 
     #[test]
