@@ -147,6 +147,13 @@ pub fn plan(spec_path: &Path, force: bool, jobs: Option<usize>, stop: &AtomicBoo
             plan.len / plan.per_point,
             names.join(", ")
         );
+        if let Some(t) = d.target_ci {
+            let _ = writeln!(
+                s,
+                "  in rounds: {} samples per grid point, doubled while p_jump's 95% interval is wider than ±{t} (the {} runs above are the most)",
+                d.n0, plan.len
+            );
+        }
     }
     for r in (0..plan.len.min(5)).map(|i| plan.run(i)) {
         let what = match &plan.spec.sample {
@@ -492,6 +499,9 @@ pub fn report_text(r: &Report) -> String {
         r.failed,
         r.parts
     );
+    if r.rounds > 0 {
+        s += &format!("; in {} round(s) of sampling", r.rounds);
+    }
     if r.stored_elsewhere + r.duplicates_dropped > 0 {
         s += &format!(
             "; other writers stored {} of them meanwhile ({} not started, {} computed twice and dropped)",

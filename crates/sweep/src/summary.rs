@@ -45,6 +45,9 @@ pub struct PointSummary {
     pub plan: String,
     /// The hash of the plan's spec, which tells plans of one name apart.
     pub spec_hash: String,
+    /// Sampling in rounds: whether the point has stopped (its interval narrow enough, or n
+    /// reached); None for a fixed n.
+    pub stopped: Option<bool>,
     /// The grid point's index in its plan's grid.
     pub grid_point: usize,
     /// The grid point's axis values, in the spec's order.
@@ -110,6 +113,14 @@ fn stored(
     Ok(m)
 }
 
+/// What the stored runs of the dataset in `runs` tell sampling in rounds, by id.
+pub fn seen(runs: &Path, study: &Study) -> Result<HashMap<u64, crate::design::rounds::Seen>, SweepError> {
+    Ok(stored(runs, study, &[])?
+        .into_iter()
+        .map(|(id, o)| (id, crate::design::rounds::Seen { failed: o.failed, jumped: o.jumped }))
+        .collect())
+}
+
 fn quantiles(mut x: Vec<f64>) -> Vec<Option<f64>> {
     x.retain(|v| v.is_finite());
     x.sort_by(f64::total_cmp);
@@ -145,12 +156,21 @@ pub fn summarise(runs: &Path, extra: &[String]) -> Result<Vec<PointSummary>, Swe
         let design = plan.spec.sample.clone().expect("sampled");
         let d = design.params.len();
         for g in 0..plan.len / plan.per_point {
-            let rows: Vec<Option<&Outcome>> = (0..plan.per_point)
+            let mut rows: Vec<Option<&Outcome>> = (0..plan.per_point)
                 .map(|j| {
                     let id = crate::columns::parse_id(&plan.run(g * plan.per_point + j).run_id).expect("our ids");
                     have.get(&id)
                 })
                 .collect();
+            // In rounds, the samples are those of the rounds reached (the last perhaps not
+            // finished: its runs not stored yet count as missing).
+            let stopped = design.target_ci.map(|_| {
+                let seen =
+                    |j: usize| rows[j].map(|o| crate::design::rounds::Seen { failed: o.failed, jumped: o.jumped });
+                let p = crate::design::rounds::progress(&design, seen);
+                rows.truncate(p.next.unwrap_or(p.complete));
+                p.next.is_none()
+            });
             let counted: Vec<Option<&Outcome>> = if design.method == Method::Saltelli {
                 rows.iter()
                     .enumerate()
@@ -172,6 +192,7 @@ pub fn summarise(runs: &Path, extra: &[String]) -> Result<Vec<PointSummary>, Swe
             let mut s = PointSummary {
                 plan: name.clone(),
                 spec_hash: spec_hash.clone(),
+                stopped,
                 grid_point: g,
                 point,
                 method: design.method,
@@ -237,6 +258,9 @@ pub fn to_json(points: &[PointSummary]) -> Json {
                     "p_jump": s.p_jump, "ci_low": s.ci_low, "ci_high": s.ci_high,
                     "t_jump": q_json(&s.t_jump), "jump_margin": q_json(&s.jump_margin), "n_min": q_json(&s.n_min),
                 });
+                if let Some(stopped) = s.stopped {
+                    o["stopped"] = json!(stopped);
+                }
                 if s.method == Method::Saltelli {
                     o["sobol_n"] = json!(s.sobol_n);
                     o["sobol"] = s
@@ -325,7 +349,7 @@ pub fn to_text(points: &[PointSummary]) -> String {
     s
 }
 
-/// Writes the summary as `summary.parquet` (one row per grid point) and, for Saltelli designs,
+/// Writes the summary as `summary.parquet` (one row per grid point; `stopped` null for a fixed n) and, for Saltelli designs,
 /// `sensitivity.parquet` (one row per grid point, output and parameter) into `out`, beside
 /// `runs/`; each replaced atomically. The grid point's values are columns named after the axes
 /// (null where a plan has no such axis).
@@ -369,6 +393,10 @@ pub fn write_tables(out: &Path, points: &[PointSummary]) -> Result<(), SweepErro
     ] {
         cols.push((name.into(), u(points.iter().map(|p| get(p) as u64).collect())));
     }
+    cols.push((
+        "stopped".into(),
+        Arc::new(arrow_array::BooleanArray::from(points.iter().map(|p| p.stopped).collect::<Vec<_>>())) as ArrayRef,
+    ));
     cols.push(("p_jump".into(), f(points.iter().map(|p| p.p_jump).collect())));
     cols.push(("ci_low".into(), f(points.iter().map(|p| Some(p.ci_low)).collect())));
     cols.push(("ci_high".into(), f(points.iter().map(|p| Some(p.ci_high)).collect())));

@@ -52,6 +52,8 @@ pub struct Report {
     pub failed: usize,
     pub parts: usize,
     pub interrupted: bool,
+    /// Rounds run (a sampled plan with `target_ci`; 0 otherwise).
+    pub rounds: usize,
 }
 
 /// The most shards a plan may be split into.
@@ -92,11 +94,80 @@ pub fn metadata(spec: &Spec, command: &str, shard: (usize, usize)) -> Vec<KeyVal
 
 /// Runs shard `args.shard` of `plan` into `args.out/runs/`.
 pub fn run_sweep(plan: &Plan, args: &RunArgs, signal: Arc<AtomicBool>) -> Result<Report, SweepError> {
+    if plan.spec.sample.as_ref().is_some_and(|d| d.target_ci.is_some()) {
+        return run_rounds(plan, args, signal);
+    }
+    let (k, n) = args.shard;
+    run_some(plan, args, signal, || plan.shard(k, n))
+}
+
+/// A sampled plan in rounds ([`crate::design::rounds`]): shard k of n takes the grid points
+/// g ≡ k (mod n), and runs, round after round, the samples that the stored runs say each
+/// still needs, until none does. Resuming reads the same decisions from the same runs.
+fn run_rounds(plan: &Plan, args: &RunArgs, signal: Arc<AtomicBool>) -> Result<Report, SweepError> {
+    use crate::design::rounds::{Seen, progress};
+    let design = plan.spec.sample.as_ref().expect("a sampled plan");
+    let dir = runs_dir(&args.out);
+    let (k, n) = args.shard;
+    let pp = plan.per_point;
+    let id = |i: usize| parse_id(&plan.run(i).run_id).expect("our own ids");
+    let mut total = Report { dataset: dir.clone(), ..Report::default() };
+    for round in 0.. {
+        let seen: std::collections::HashMap<u64, Seen> = match Study::load(&dir)? {
+            Some(study) => crate::summary::seen(&dir, &study)?,
+            None => Default::default(),
+        };
+        let mut todo = Vec::new();
+        for g in (k..plan.len / pp).step_by(n) {
+            let p = progress(design, |j| seen.get(&id(g * pp + j)).copied());
+            if let Some(size) = p.next {
+                todo.extend((g * pp + p.complete..g * pp + size).filter(|&i| plan.is_first(i)));
+            }
+        }
+        if todo.is_empty() {
+            break;
+        }
+        let r = RunArgs { resume: args.resume || round > 0, ..args.clone() };
+        let got = run_some(plan, &r, signal.clone(), || todo.iter().copied())?;
+        total.absorb(got, round == 0);
+        if total.interrupted {
+            break;
+        }
+    }
+    Ok(total)
+}
+
+impl Report {
+    /// Adds what a further round of the same shard did.
+    fn absorb(&mut self, r: Report, first: bool) {
+        if first {
+            self.recovery = r.recovery;
+        }
+        self.planned += r.planned;
+        self.already_done += r.already_done;
+        self.ran += r.ran;
+        self.stored_elsewhere += r.stored_elsewhere;
+        self.duplicates_dropped += r.duplicates_dropped;
+        self.jumped += r.jumped;
+        self.failed += r.failed;
+        self.parts += r.parts;
+        self.interrupted |= r.interrupted;
+        self.rounds += 1;
+    }
+}
+
+/// Runs the indices `select()` gives (each a distinct run) of shard `args.shard` of `plan`.
+fn run_some<I: Iterator<Item = usize>>(
+    plan: &Plan,
+    args: &RunArgs,
+    signal: Arc<AtomicBool>,
+    select: impl Fn() -> I,
+) -> Result<Report, SweepError> {
     let dir = runs_dir(&args.out);
     let (k, n) = args.shard;
     let id = |i: usize| parse_id(&plan.run(i).run_id).expect("our own ids");
     let mut wanted: HashSet<u64> = HashSet::new();
-    for (j, i) in plan.shard(k, n).enumerate() {
+    for (j, i) in select().enumerate() {
         if j % 65_536 == 0 && signal.load(std::sync::atomic::Ordering::Relaxed) {
             return Err(SweepError::Interrupted);
         }
@@ -115,7 +186,7 @@ pub fn run_sweep(plan: &Plan, args: &RunArgs, signal: Arc<AtomicBool>) -> Result
     )?;
     let planned = wanted.len();
     // Only the indices still to do are kept (8 bytes a run); runs are rebuilt from them.
-    let todo: Vec<usize> = plan.shard(k, n).filter(|&i| !opened.stored.contains(&id(i))).collect();
+    let todo: Vec<usize> = select().filter(|&i| !opened.stored.contains(&id(i))).collect();
     let still: HashSet<u64> = wanted.difference(&opened.stored).copied().collect();
     drop(wanted);
     let label = if n > 1 { format!("{} shard {}/{}", plan.spec.name, k + 1, n) } else { plan.spec.name.clone() };
@@ -155,5 +226,6 @@ pub fn run_sweep(plan: &Plan, args: &RunArgs, signal: Arc<AtomicBool>) -> Result
         failed: ran.iter().filter(|r| r.1).count(),
         parts: stats.parts,
         interrupted: done.iter().any(|d| matches!(d, Done::Halted)),
+        rounds: 0,
     })
 }

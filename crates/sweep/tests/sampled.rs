@@ -180,3 +180,46 @@ fn repeated_samples_run_once_in_the_shard_of_their_first_index() {
     let p = &summary(&out)[0];
     assert_eq!((p["n"].as_u64(), p["missing"].as_u64()), (Some(16), Some(0)), "every sample counts, repeats too");
 }
+
+/// Sampling in rounds: points far from the onset stop after the first round, the point at the
+/// onset doubles until its interval is narrow; the same runs in 2 shards as in one, and status
+/// expects what the rounds reached.
+#[test]
+fn rounds_spend_samples_where_the_answer_is_uncertain() {
+    let t = tempfile::tempdir().unwrap();
+    let spec = json!({"name": "r", "base": {"h_d": 0.005}, "axes": {"theta0_deg": {"values": [6, 9, 12]}},
+        "sample": {"n": 2048, "method": "sobol", "seed": 1, "target_ci": 0.1,
+            "params": {"theta0_deg": {"uniform": {"offset": [-0.5, 0.5]}}}}});
+    let s = write_spec(t.path(), "r", &spec);
+    let (a, b) = (t.path().join("a"), t.path().join("b"));
+    let r = ok(&["run", s.to_str().unwrap(), "--out", a.to_str().unwrap(), "--quiet"]);
+    assert!(r.contains("160 run now") && r.contains("in 4 round(s)"), "{r}");
+    for k in ["2/2", "1/2"] {
+        ok(&["run", s.to_str().unwrap(), "--out", b.to_str().unwrap(), "--quiet", "--shard", k]);
+    }
+    let (sa, sb) = (summary(&a), summary(&b));
+    assert_eq!(sa, sb);
+    let n: Vec<u64> = sa.iter().map(|p| p["n"].as_u64().unwrap()).collect();
+    assert_eq!(n, [16, 128, 16], "the default first round is 16 for ±0.1");
+    for p in &sa {
+        assert_eq!(p["stopped"], json!(true));
+        let hw = (p["ci_high"].as_f64().unwrap() - p["ci_low"].as_f64().unwrap()) / 2.0;
+        assert!(hw <= 0.1, "{p}");
+    }
+    let o = sweep(&["status", b.to_str().unwrap()]);
+    let st = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{st}");
+    assert!(st.contains("160 expected, 160 stored"), "{st}");
+    // A first round half done (the first 8 samples of every point, by a fixed-n plan of the
+    // same sequence): the rounds reuse them and reach the same answer.
+    let c = t.path().join("c");
+    let mut half = spec.clone();
+    half["name"] = json!("h");
+    half["sample"]["n"] = json!(8);
+    half["sample"].as_object_mut().unwrap().remove("target_ci");
+    ok(&["run", write_spec(t.path(), "h", &half).to_str().unwrap(), "--out", c.to_str().unwrap(), "--quiet"]);
+    let r = ok(&["run", s.to_str().unwrap(), "--out", c.to_str().unwrap(), "--quiet", "--resume"]);
+    assert!(r.contains("24 already stored, 136 run now"), "{r}");
+    let sc: Vec<Value> = summary(&c).into_iter().filter(|p| p["plan"] == "r").collect();
+    assert_eq!(sc, sa);
+}

@@ -182,10 +182,32 @@ pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<Status, SweepEr
         let n = rec.shards.max(1);
         let mut per_shard = vec![Counts::default(); n];
         let mut t = Counts::default();
-        // A sampled plan's repeated run counts once, in the shard of its first index.
-        for i in (0..plan.len).filter(|&i| plan.is_first(i)) {
-            let id = parse_id(&plan.run(i).run_id).expect("our own ids");
-            let c = &mut per_shard[i % n];
+        // A sampled plan's repeated run counts once, in the shard of its first index. In
+        // rounds, the runs expected are those of the rounds the stored runs reach, and a grid
+        // point belongs to shard g mod n.
+        let id_of = |i: usize| parse_id(&plan.run(i).run_id).expect("our own ids");
+        let expected: Vec<(usize, usize)> = match plan.spec.sample.as_ref().filter(|d| d.target_ci.is_some()) {
+            None => (0..plan.len).filter(|&i| plan.is_first(i)).map(|i| (i, i % n)).collect(),
+            Some(d) => {
+                let pp = plan.per_point;
+                let mut v = Vec::new();
+                for g in 0..plan.len / pp {
+                    let seen = |j: usize| {
+                        lookup(id_of(g * pp + j)).map(|st| crate::design::rounds::Seen {
+                            failed: st == RunStatus::Failed,
+                            jumped: st == RunStatus::Jumped,
+                        })
+                    };
+                    let p = crate::design::rounds::progress(d, seen);
+                    let reach = p.next.unwrap_or(p.complete);
+                    v.extend((g * pp..g * pp + reach).filter(|&i| plan.is_first(i)).map(|i| (i, g % n)));
+                }
+                v
+            }
+        };
+        for (i, shard) in expected {
+            let id = id_of(i);
+            let c = &mut per_shard[shard];
             let first = in_plans.insert(id, ()).is_none();
             let s = lookup(id);
             for c in [c, &mut t] {

@@ -6,6 +6,7 @@
 
 pub mod dist;
 pub mod points;
+pub mod rounds;
 
 use serde_json::Value;
 use wiper_core::{Params, param_info};
@@ -27,6 +28,10 @@ pub struct Design {
     pub seed: u64,
     /// The uncertain parameters in the spec's order (dimension k is the k-th).
     pub params: Vec<(&'static str, Dist)>,
+    /// Sample in rounds until p_jump's interval is at most this half-width ([`rounds`]).
+    pub target_ci: Option<f64>,
+    /// The first round's samples (with `target_ci`; otherwise `n`).
+    pub n0: usize,
 }
 
 impl Design {
@@ -69,8 +74,11 @@ pub fn parse(v: &Value, swept: &[&str]) -> Result<Design, SweepError> {
     let path = "sample";
     let m = v.as_object().ok_or_else(|| SweepError::spec(path, format!("must be an object, got {v}")))?;
     for k in m.keys() {
-        if !["n", "method", "seed", "params"].contains(&k.as_str()) {
-            return spec_err(&format!("{path}.{k}"), "is not a known key (allowed: n, method, seed, params)");
+        if !["n", "method", "seed", "params", "target_ci", "n0"].contains(&k.as_str()) {
+            return spec_err(
+                &format!("{path}.{k}"),
+                "is not a known key (allowed: n, method, seed, params, target_ci, n0)",
+            );
         }
     }
     let method = match m.get("method") {
@@ -147,5 +155,37 @@ pub fn parse(v: &Value, swept: &[&str]) -> Result<Design, SweepError> {
             "are all discrete choices, whose samples repeat the same runs: make them an axis instead",
         );
     }
-    Ok(Design { n, method, seed, params })
+    let target_ci = match m.get("target_ci") {
+        None => None,
+        Some(x) => match x.as_f64() {
+            Some(t) if t > 0.0 && t < 0.5 => Some(t),
+            _ => return spec_err(&format!("{path}.target_ci"), format!("must be a number in (0, 0.5), got {x}")),
+        },
+    };
+    let n0 = match (target_ci, m.get("n0")) {
+        (None, None) => n,
+        (None, Some(_)) => {
+            return spec_err(&format!("{path}.n0"), "is the first round of target_ci: give target_ci too");
+        }
+        (Some(t), None) => rounds::default_n0(t).min(n),
+        (Some(_), Some(x)) => match x.as_u64() {
+            Some(k) if k >= 1 && k as usize <= n && (method != Method::Sobol || k.is_power_of_two()) => k as usize,
+            _ => {
+                return spec_err(
+                    &format!("{path}.n0"),
+                    format!("must be a whole number in [1, n = {n}] (a power of two for sobol), got {x}"),
+                );
+            }
+        },
+    };
+    if target_ci.is_some() && matches!(method, Method::Lhs | Method::Saltelli) {
+        return spec_err(
+            &format!("{path}.target_ci"),
+            format!(
+                "needs samples whose every prefix is a sample (random or sobol); {} is balanced only as a whole",
+                method.as_str()
+            ),
+        );
+    }
+    Ok(Design { n, method, seed, params, target_ci, n0 })
 }

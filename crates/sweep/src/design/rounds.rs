@@ -1,0 +1,99 @@
+//! Sampling in rounds (`target_ci`): at each grid point the first `n0` samples, then twice as
+//! many, and so on up to `n`, until the Wilson interval of p_jump is at most twice `target_ci`
+//! wide. Round sizes are prefixes of the one sequence (sample j does not depend on n), so a
+//! round adds runs and never changes one; whether a point needs another round depends only on
+//! its own stored runs, so the rounds give the same runs whatever the sharding, order or resume.
+//! The runner ([`crate::sweep`]), `sweep status` and `sweep summary` all read a point's progress
+//! from the same [`progress`].
+
+use super::Design;
+use crate::stats::{Z95, wilson};
+
+/// What a finished run tells the rounds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Seen {
+    pub failed: bool,
+    pub jumped: bool,
+}
+
+/// Where one grid point stands.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Progress {
+    /// The samples of its largest complete round (0 before the first).
+    pub complete: usize,
+    /// The size of the round still to run, if any (None: the point has stopped).
+    pub next: Option<usize>,
+}
+
+/// The half-width of the Wilson interval of the samples `0..len` (failed runs left out).
+pub fn half_width(len: usize, seen: &impl Fn(usize) -> Option<Seen>) -> f64 {
+    let done: Vec<Seen> = (0..len).filter_map(seen).filter(|s| !s.failed).collect();
+    let jumps = done.iter().filter(|s| s.jumped).count();
+    let (lo, hi) = wilson(jumps, done.len(), Z95);
+    (hi - lo) / 2.0
+}
+
+/// The progress of a grid point whose sample j has finished as `seen(j)` (None: not stored).
+pub fn progress(d: &Design, seen: impl Fn(usize) -> Option<Seen>) -> Progress {
+    let (target, mut size) = (d.target_ci.expect("a design in rounds"), d.n0);
+    let mut complete = 0;
+    loop {
+        if (complete..size).any(|j| seen(j).is_none()) {
+            return Progress { complete, next: Some(size) };
+        }
+        complete = size;
+        if size == d.n || half_width(size, &seen) <= target {
+            return Progress { complete, next: None };
+        }
+        size = (2 * size).min(d.n);
+    }
+}
+
+/// The smallest power of two of samples whose interval is within `target` when they all agree
+/// (p_jump 0 or 1: the half-width is z²/(2(n + z²))), so that points far from the onset stop
+/// after the first round.
+pub fn default_n0(target: f64) -> usize {
+    let z2 = Z95 * Z95;
+    let n = (z2 / (2.0 * target) - z2).max(1.0).ceil() as usize;
+    n.next_power_of_two()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::design::{Dist, Method, dist::Centre};
+
+    fn design(n: usize, n0: usize, target: f64) -> Design {
+        Design {
+            n,
+            method: Method::Sobol,
+            seed: 0,
+            params: vec![("theta0_deg", Dist::Uniform { centre: Centre::Point, lo: -1.0, hi: 1.0 })],
+            target_ci: Some(target),
+            n0,
+        }
+    }
+
+    #[test]
+    fn a_point_that_never_jumps_stops_after_its_first_round() {
+        assert_eq!(default_n0(0.02), 128);
+        let d = design(4096, default_n0(0.02), 0.02);
+        let never = |_| Some(Seen { failed: false, jumped: false });
+        assert_eq!(progress(&d, never), Progress { complete: 128, next: None });
+        assert!(half_width(128, &never) <= 0.02 && half_width(64, &never) > 0.02);
+    }
+
+    #[test]
+    fn an_even_point_doubles_until_its_interval_is_narrow() {
+        // p = 1/2: the half-width is about z/(2√n) ≤ 0.02 from n ≈ 2401, the round of 4096.
+        let d = design(8192, 128, 0.02);
+        let half = |j: usize| Some(Seen { failed: false, jumped: j.is_multiple_of(2) });
+        assert_eq!(progress(&d, half), Progress { complete: 4096, next: None });
+        // Runs stored only up to 1000: the round of 1024 is still to finish.
+        let partial = |j: usize| (j < 1000).then_some(Seen { failed: false, jumped: j.is_multiple_of(2) });
+        assert_eq!(progress(&d, partial), Progress { complete: 512, next: Some(1024) });
+        // Never beyond n.
+        let d = design(1024, 128, 0.001);
+        assert_eq!(progress(&d, half), Progress { complete: 1024, next: None });
+    }
+}
