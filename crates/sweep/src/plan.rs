@@ -64,9 +64,12 @@ pub fn dims(spec: &Spec) -> Vec<Dim> {
             Some(g) if g[0] != ax.name => {} // added with the first member of its group
             Some(g) => out.push(Dim {
                 names: g.clone(),
-                values: g.iter().map(|n| spec.axis(n).expect("zip names are axes").values.expand()).collect(),
+                values: g
+                    .iter()
+                    .map(|n| spec.axis(n).expect("zip names are axes").values.expand_as(spec.exact_grid))
+                    .collect(),
             }),
-            None => out.push(Dim { names: vec![ax.name], values: vec![ax.values.expand()] }),
+            None => out.push(Dim { names: vec![ax.name], values: vec![ax.values.expand_as(spec.exact_grid)] }),
         }
     }
     out

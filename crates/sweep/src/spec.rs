@@ -24,9 +24,33 @@ pub enum AxisValues {
     Range { start: f64, stop: f64, step: f64 },
 }
 
+/// `v` rounded to 15 significant digits: the decimal a user writes for a value of a decimal
+/// grid (0.0045 for 0.002 + 5 · 0.0005, which is 0.0045000000000000005 in binary); any other
+/// value moves by less than 5e-15 of itself.
+pub fn decimal(v: f64) -> f64 {
+    format!("{v:.14e}").parse().expect("a formatted number parses")
+}
+
 impl AxisValues {
-    /// The values, each computed from its index (never accumulated).
+    /// The values, each computed from its index (never accumulated) and rounded to the
+    /// decimal it stands for ([`decimal`]): a `range` or `linspace` value equals the same value
+    /// in a `values` list, and so has the same run id.
     pub fn expand(&self) -> Vec<f64> {
+        self.expand_as(true)
+    }
+
+    /// [`AxisValues::expand`], or without the rounding to decimals (`exact = false`), as
+    /// studies of format 1 expanded their axes.
+    pub fn expand_as(&self, exact: bool) -> Vec<f64> {
+        let raw = self.raw();
+        match self {
+            AxisValues::Values(_) => raw,
+            _ if exact => raw.into_iter().map(decimal).collect(),
+            _ => raw,
+        }
+    }
+
+    fn raw(&self) -> Vec<f64> {
         match *self {
             AxisValues::Values(ref v) => v.clone(),
             AxisValues::Linspace { start, stop, num } => {
@@ -174,6 +198,9 @@ pub struct Spec {
     pub boundary: Option<BoundarySpec>,
     /// A sampled design at every grid point (`sample`), if any.
     pub sample: Option<crate::design::Design>,
+    /// Whether computed axis values are rounded to their decimals ([`AxisValues::expand`]);
+    /// false only for a plan stored by a study of format 1.
+    pub exact_grid: bool,
     /// The spec as given, stored in the metadata of every output file.
     pub source: Value,
 }
@@ -431,7 +458,7 @@ fn check_restitution(base: &Params, axes: &[Axis], sample: Option<&crate::design
     Ok(())
 }
 
-fn parse_boundary(v: &Value, path: &str, axes: &[Axis], zip: &[Vec<&'static str>]) -> R<BoundarySpec> {
+fn parse_boundary(v: &Value, path: &str, axes: &[Axis], zip: &[Vec<&'static str>], exact: bool) -> R<BoundarySpec> {
     let m = object(v, path)?;
     check_keys(m, path, &["axis", "min", "max", "coarse", "tol", "scan_every"])?;
     let axis = match m.get("axis") {
@@ -457,7 +484,7 @@ fn parse_boundary(v: &Value, path: &str, axes: &[Axis], zip: &[Vec<&'static str>
                     "must not be given when the scan is the axis's own values; give min and max too",
                 );
             }
-            a.values.expand()
+            a.values.expand_as(exact)
         }
         (Some(min), Some(max), _) => {
             if min >= max {
@@ -526,6 +553,12 @@ impl Spec {
 
     /// Validates a spec given as JSON.
     pub fn from_value(v: Value) -> R<Spec> {
+        Spec::from_value_as(v, true)
+    }
+
+    /// [`Spec::from_value`], with computed axis values rounded to decimals or not (`exact`:
+    /// see [`Spec::exact_grid`]).
+    pub fn from_value_as(v: Value, exact: bool) -> R<Spec> {
         let m = object(&v, "spec")?;
         check_keys(
             m,
@@ -642,13 +675,13 @@ impl Spec {
             None => SolverOptions::default(),
             Some(s) => parse_solver(s, "solver")?,
         };
-        let boundary = m.get("boundary").map(|b| parse_boundary(b, "boundary", &axes, &zip)).transpose()?;
+        let boundary = m.get("boundary").map(|b| parse_boundary(b, "boundary", &axes, &zip, exact)).transpose()?;
         if boundary.is_some() && sample.is_some() {
             return err(
                 "sample",
                 "cannot be combined with a boundary search: search the nominal design, sample in another spec",
             );
         }
-        Ok(Spec { name, description, base, axes, zip, span, solver, boundary, sample, source: v })
+        Ok(Spec { name, description, base, axes, zip, span, solver, boundary, sample, exact_grid: exact, source: v })
     }
 }

@@ -137,7 +137,7 @@ pub fn summarise(runs: &Path, extra: &[String]) -> Result<Vec<PointSummary>, Swe
     let outputs = names.iter().map(|n| numeric(n)).collect::<Result<Vec<_>, _>>()?;
     let mut sampled: Vec<(String, Spec)> = Vec::new();
     for p in study.plans.iter().filter(|p| p.command == "run") {
-        let spec = Spec::from_value(p.spec.clone())?;
+        let spec = study.plan_spec(p)?;
         if spec.sample.is_some() {
             sampled.push((p.spec_hash.clone(), spec));
         }

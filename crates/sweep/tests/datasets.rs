@@ -979,3 +979,28 @@ fn one_sigterm_stops_a_sweep_within_a_second_even_with_long_runs_in_flight() {
     let (code, text) = status(&out);
     assert!(matches!(code, Some(0 | 1)), "{text}");
 }
+
+/// A dataset planned before computed axis values were exact decimals (study format 1) keeps its
+/// plans as they were, and refuses a spec with a computed axis, naming why; `values` lists pass.
+#[test]
+fn a_format_1_study_refuses_computed_axes_and_keeps_its_plans() {
+    use serde_json::json;
+    let t = tempfile::tempdir().unwrap();
+    let listed = json!({"name": "v", "span": {"seconds": 0.02}, "axes": {"h_d": {"values": [0.004, 0.0045]}}});
+    let ranged = json!({"name": "r", "span": {"seconds": 0.02}, "axes": {"h_d": {"range": {"start": 0.004, "stop": 0.0045, "step": 0.00025}}}});
+    let a = t.path().join("a");
+    ok(&["run", write_spec(t.path(), "v", &listed).to_str().unwrap(), "--out", a.to_str().unwrap(), "--quiet"]);
+    let study = a.join("runs").join("_study.json");
+    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&study).unwrap()).unwrap();
+    assert_eq!(v["format"], json!(2));
+    v["format"] = json!(1);
+    std::fs::write(&study, v.to_string()).unwrap();
+    let before = snapshot(&a);
+    let r =
+        sweep(&["run", write_spec(t.path(), "r", &ranged).to_str().unwrap(), "--out", a.to_str().unwrap(), "--resume"]);
+    assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
+    assert!(stderr(&r).contains("axis values") && stderr(&r).contains("0.0045000000000000005"), "{}", stderr(&r));
+    assert_eq!(snapshot(&a), before);
+    let r = sweep(&["status", a.to_str().unwrap()]);
+    assert_eq!(r.status.code(), Some(0), "{}", String::from_utf8_lossy(&r.stdout));
+}

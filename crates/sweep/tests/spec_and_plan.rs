@@ -14,11 +14,29 @@ fn plan(v: serde_json::Value) -> Plan {
 fn axis_values_are_computed_from_their_index() {
     // Computed from the index (start + i·step), not accumulated: ten additions of 0.1 give
     // 0.9999999999999999, while 0 + 10 × 0.1 is 1.0.
-    let r = AxisValues::Range { start: 0.0, stop: 1.0, step: 0.1 }.expand();
+    let r = AxisValues::Range { start: 0.0, stop: 1.0, step: 0.1 }.expand_as(false);
     assert_eq!(r.len(), 11);
     assert_eq!(r[3], 0.30000000000000004);
     assert_eq!(r[7], 0.7000000000000001);
     assert_eq!(r[10], 1.0);
+    // ... and then rounded to the decimals they stand for, as a `values` list gives them.
+    let r = AxisValues::Range { start: 0.0, stop: 1.0, step: 0.1 }.expand();
+    assert_eq!(r, [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]);
+    let h = AxisValues::Range { start: 0.002, stop: 0.008, step: 0.0005 }.expand();
+    assert_eq!(h[5], 0.0045, "0.002 + 5 x 0.0005 is 0.0045000000000000005 in binary");
+    assert_eq!(AxisValues::Linspace { start: 0.004, stop: 0.0065, num: 6 }.expand()[5], 0.0065);
+    // A value that is no short decimal moves by less than 5e-15 of itself.
+    let third = AxisValues::Linspace { start: 0.0, stop: 1.0, num: 4 }.expand()[1];
+    assert!((third - 1.0 / 3.0).abs() < 5e-15 / 3.0, "{third}");
+    // So a range and a list of the same points plan the same runs.
+    let ids = |axis: serde_json::Value| -> Vec<String> {
+        let p = plan(json!({"name": "t", "axes": {"h_d": axis}}));
+        (0..p.len).map(|i| p.run(i).run_id).collect()
+    };
+    assert_eq!(
+        ids(json!({"range": {"start": 0.004, "stop": 0.005, "step": 0.00025}})),
+        ids(json!({"values": [0.004, 0.00425, 0.0045, 0.00475, 0.005]}))
+    );
     let mut acc = 0.0;
     for _ in 0..10 {
         acc += 0.1;

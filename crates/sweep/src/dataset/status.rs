@@ -172,7 +172,7 @@ pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<Status, SweepEr
     let mut total = Counts::default();
     let mut boundaries = Vec::new();
     for rec in &study.plans {
-        let spec = Spec::from_value(rec.spec.clone())?;
+        let spec = study.plan_spec(rec)?;
         if rec.command == "boundary" {
             let (shards_done, assembled) = boundary(&spec, rec.shards)?;
             boundaries.push(BoundaryStatus { name: rec.name.clone(), shards: rec.shards, shards_done, assembled });

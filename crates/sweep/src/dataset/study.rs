@@ -75,8 +75,14 @@ pub struct Study {
     pub plans: Vec<PlanRecord>,
 }
 
-/// The format of `_study.json`.
-const FORMAT: u32 = 1;
+/// The format of `_study.json`: 2 since computed axis values are exact decimals
+/// ([`crate::spec::AxisValues::expand`]); the plans of a format-1 study keep their old values.
+pub const FORMAT: u32 = 2;
+
+/// Whether a stored spec has an axis whose values are computed (`range`, `linspace`, `logspace`).
+fn computes_values(spec: &serde_json::Value) -> bool {
+    spec.get("axes").and_then(|a| a.as_object()).is_some_and(|axes| axes.values().any(|a| a.get("values").is_none()))
+}
 
 /// The hash of a spec's text, naming it in plans and writer locks.
 pub fn spec_hash(spec: &Spec) -> String {
@@ -124,6 +130,15 @@ impl Study {
     /// [`Study::differences_from`] a spec.
     pub fn differences(&self, new: &Study) -> Vec<String> {
         let mut d = Vec::new();
+        let old_plans = |st: &Study| st.format < 2 && st.plans.iter().any(|p| computes_values(&p.spec));
+        if (self.format < 2 && new.plans.iter().any(|p| computes_values(&p.spec)))
+            || (new.format < 2 && old_plans(new) && self.format >= 2)
+        {
+            d.push(
+                "axis values: the dataset was planned by an older wiper-jump, whose range, linspace and logspace values carry binary rounding noise (0.0045000000000000005 for 0.0045); they are exact decimals now, so this spec's runs are other runs: use another --out (or list the old values with `values`)"
+                    .to_string(),
+            );
+        }
         if self.results_version != new.results_version {
             d.push(format!(
                 "results version: the dataset holds results of version {}, this wiper-jump computes version {} (the results differ)",
@@ -191,6 +206,11 @@ impl Study {
                 None => self.plans.push(p.clone()),
             }
         }
+    }
+
+    /// The spec of a plan stored in this study, expanded as the study expanded it.
+    pub fn plan_spec(&self, plan: &PlanRecord) -> Result<Spec, SweepError> {
+        Spec::from_value_as(plan.spec.clone(), self.format >= 2)
     }
 
     /// The study of dataset directory `dir`, if it has one.
