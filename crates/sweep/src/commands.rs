@@ -21,13 +21,38 @@ use crate::runner::execute;
 use crate::spec::Spec;
 use crate::sweep::{Report, RunArgs, run_sweep};
 
-/// `sweep params`: every parameter with unit, default and range.
+/// `sweep params`: every parameter with unit, default and range, in aligned columns.
 pub fn params() -> String {
-    let mut s = format!("{:<12} {:<10} {:>13}  {:<12} meaning\n", "name", "unit", "default", "range");
-    for p in PARAMS {
-        let d = format!("{:.6e}", p.default);
-        let doc = p.doc.split(" (").next().unwrap_or(p.doc);
-        let _ = writeln!(s, "{:<12} {:<10} {:>13}  {:<12} {}", p.name, p.unit, d, p.range.to_string(), doc);
+    let short = |v: f64| {
+        let r: f64 = format!("{v:.14e}").parse().expect("a formatted number parses");
+        if r != 0.0 && !(1e-3..1e5).contains(&r.abs()) { format!("{r:e}") } else { format!("{r}") }
+    };
+    let rows: Vec<[String; 5]> = PARAMS
+        .iter()
+        .map(|p| {
+            let doc = p.doc.split(" (").next().unwrap_or(p.doc);
+            [p.name.to_string(), p.unit.to_string(), short(p.default), p.range.to_string(), doc.to_string()]
+        })
+        .collect();
+    let head = ["name", "unit", "default", "range", "meaning"].map(String::from);
+    let w: Vec<usize> = (0..4)
+        .map(|c| rows.iter().chain(std::iter::once(&head)).map(|r| r[c].chars().count()).max().unwrap_or(0))
+        .collect();
+    let mut s = String::new();
+    for r in std::iter::once(&head).chain(&rows) {
+        let _ = writeln!(
+            s,
+            "{:<a$}  {:<b$}  {:>c$}  {:<d$}  {}",
+            r[0],
+            r[1],
+            r[2],
+            r[3],
+            r[4],
+            a = w[0],
+            b = w[1],
+            c = w[2],
+            d = w[3]
+        );
     }
     s
 }

@@ -14,7 +14,7 @@ use wiper_core::SolverOptions;
 #[derive(Parser)]
 #[command(
     name = "sweep",
-    version,
+    version = concat!(env!("CARGO_PKG_VERSION"), " (commit ", env!("WIPER_GIT_COMMIT"), ")"),
     about = "Wiper-blade jump analysis: single runs, parameter sweeps to Parquet, jump boundaries"
 )]
 struct Cli {
@@ -50,10 +50,10 @@ enum Cmd {
         #[arg(long, default_value_t = 1e-3)]
         dt: f64,
         /// Relative tolerance of the integrator.
-        #[arg(long, default_value_t = SolverOptions::default().rtol)]
+        #[arg(long, default_value = "1e-8")]
         rtol: f64,
         /// Absolute tolerance on the angles (rad); the rates use atol/T.
-        #[arg(long, default_value_t = SolverOptions::default().atol)]
+        #[arg(long, default_value = "1e-9")]
         atol: f64,
         /// The Runge-Kutta pair: dp5, tsit5, vern6 or dop853.
         #[arg(long, default_value = SolverOptions::default().method.as_str(), value_parser = parse_method)]
@@ -203,6 +203,19 @@ fn stop_on_signal(stop: Arc<AtomicBool>) -> Result<(), SweepError> {
 
 /// How long an interrupted command may take to stop.
 const GRACE: std::time::Duration = std::time::Duration::from_secs(1);
+
+#[cfg(test)]
+mod tests {
+    /// The defaults written for `--help` are the solver's.
+    #[test]
+    fn simulate_defaults_are_the_solvers() {
+        use clap::Parser;
+        let cli = super::Cli::parse_from(["sweep", "simulate"]);
+        let super::Cmd::Simulate { rtol, atol, .. } = cli.cmd else { panic!("simulate") };
+        let d = super::SolverOptions::default();
+        assert_eq!((rtol, atol), (d.rtol, d.atol));
+    }
+}
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();

@@ -33,7 +33,15 @@ impl std::fmt::Display for Range {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let lo = if self.min_inclusive { '[' } else { '(' };
         let hi = if self.max_inclusive { ']' } else { ')' };
-        let fmt = |v: f64| if v.is_infinite() { "inf".to_string() } else { format!("{v}") };
+        // The decimal an end stands for (Table 1 value × 100 is 0.0063999999999999994 in
+        // binary: shown as 0.0064), in scientific notation when small or large.
+        let fmt = |v: f64| {
+            if v.is_infinite() {
+                return "inf".to_string();
+            }
+            let r: f64 = format!("{v:.14e}").parse().expect("a formatted number parses");
+            if r != 0.0 && !(1e-3..1e5).contains(&r.abs()) { format!("{r:e}") } else { format!("{r}") }
+        };
         write!(f, "{lo}{}, {}{hi}", fmt(self.min), fmt(self.max))
     }
 }
