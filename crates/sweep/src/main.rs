@@ -204,19 +204,6 @@ fn stop_on_signal(stop: Arc<AtomicBool>) -> Result<(), SweepError> {
 /// How long an interrupted command may take to stop.
 const GRACE: std::time::Duration = std::time::Duration::from_secs(1);
 
-#[cfg(test)]
-mod tests {
-    /// The defaults written for `--help` are the solver's.
-    #[test]
-    fn simulate_defaults_are_the_solvers() {
-        use clap::Parser;
-        let cli = super::Cli::parse_from(["sweep", "simulate"]);
-        let super::Cmd::Simulate { rtol, atol, .. } = cli.cmd else { panic!("simulate") };
-        let d = super::SolverOptions::default();
-        assert_eq!((rtol, atol), (d.rtol, d.atol));
-    }
-}
-
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     sweep::dataset::lock::set_holder(&format!("sweep {}", args.join(" ")));
@@ -315,5 +302,18 @@ fn print_out(s: &str) -> Result<ExitCode, SweepError> {
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(ExitCode::SUCCESS),
         Err(e) => Err(SweepError::Io { path: "<stdout>".into(), source: e }),
         Ok(()) => Ok(ExitCode::SUCCESS),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// The defaults written for `--help` are the solver's.
+    #[test]
+    fn simulate_defaults_are_the_solvers() {
+        use clap::Parser;
+        let cli = super::Cli::parse_from(["sweep", "simulate"]);
+        let super::Cmd::Simulate { rtol, atol, .. } = cli.cmd else { panic!("simulate") };
+        let d = super::SolverOptions::default();
+        assert_eq!((rtol, atol), (d.rtol, d.atol));
     }
 }
