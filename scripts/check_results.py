@@ -69,6 +69,15 @@ def main():
                     b"wiper_jump.results_version", b"wiper_jump.command", b"wiper_jump.shard"):
             if key not in meta:
                 fail(f"{part.name}: metadata {key.decode()} missing")
+        # Self-describing: the study in the Arrow schema's metadata too, a unit and a
+        # description on every column that has them.
+        schema = pq.read_table(part).schema
+        if b"wiper_jump.spec" not in (schema.metadata or {}):
+            fail(f"{part.name}: the Arrow schema carries no study metadata")
+        for name, unit in (("h_d", b"m"), ("t_jump", b"s"), ("theta0_deg", b"deg")):
+            fm = schema.field(name).metadata or {}
+            if fm.get(b"unit") != unit or not fm.get(b"description"):
+                fail(f"{part.name}: column {name} has field metadata {fm}, want unit {unit.decode()} and a description")
     study = runs / "_study.json"
     if not study.exists():
         fail("runs/_study.json missing")

@@ -28,11 +28,30 @@ pub fn data_type(kind: Kind) -> DataType {
     }
 }
 
-/// The Arrow schema of the runs dataset.
+/// The Arrow schema of the runs dataset, each field with its `unit` (where it has one) and
+/// `description` in its metadata, so that `pyarrow.parquet.read_schema(p).field(name).metadata`
+/// tells what a column holds.
 pub fn runs_schema() -> Arc<Schema> {
     Arc::new(Schema::new(
-        columns().iter().map(|c| Field::new(c.name, data_type(c.kind), c.nullable)).collect::<Vec<_>>(),
+        columns()
+            .iter()
+            .map(|c| {
+                let mut m = std::collections::HashMap::from([("description".to_string(), c.doc.trim().to_string())]);
+                if !c.unit.is_empty() {
+                    m.insert("unit".to_string(), c.unit.to_string());
+                }
+                Field::new(c.name, data_type(c.kind), c.nullable).with_metadata(m)
+            })
+            .collect::<Vec<_>>(),
     ))
+}
+
+/// `schema` with the file's key-value metadata as its own, so that readers of the Arrow schema
+/// (`pq.read_table(p).schema.metadata`, polars) see the study beside the Parquet footer.
+pub fn with_file_metadata(schema: &Schema, meta: &[KeyValue]) -> Arc<Schema> {
+    let m: std::collections::HashMap<String, String> =
+        meta.iter().filter_map(|kv| Some((kv.key.clone(), kv.value.clone()?))).collect();
+    Arc::new(schema.clone().with_metadata(m))
 }
 
 /// Rows to one record batch.
@@ -78,10 +97,13 @@ pub fn write_file(dir: &Path, name: &str, batch: &RecordBatch, meta: Vec<KeyValu
     let dst = dir.join(name);
     let result = (|| {
         let file = File::create(&tmp).map_err(SweepError::io(&tmp))?;
+        // The batch's fields, with this file's metadata (not what the batch was read with).
+        let schema = with_file_metadata(&Schema::new(batch.schema().fields().clone()), &meta);
+        let batch = RecordBatch::try_new(schema.clone(), batch.columns().to_vec()).map_err(SweepError::file(&tmp))?;
         let props =
             WriterProperties::builder().set_compression(Compression::SNAPPY).set_key_value_metadata(Some(meta)).build();
-        let mut w = ArrowWriter::try_new(file, batch.schema(), Some(props)).map_err(SweepError::file(&tmp))?;
-        w.write(batch).map_err(SweepError::file(&tmp))?;
+        let mut w = ArrowWriter::try_new(file, schema, Some(props)).map_err(SweepError::file(&tmp))?;
+        w.write(&batch).map_err(SweepError::file(&tmp))?;
         let file = w.into_inner().map_err(SweepError::file(&tmp))?;
         file.sync_all().map_err(SweepError::io(&tmp))?;
         std::fs::rename(&tmp, &dst).map_err(SweepError::io(&dst))

@@ -112,12 +112,14 @@ impl Sink {
                 .set_max_row_group_row_count(Some(BATCH_ROWS * 8))
                 .set_key_value_metadata(Some(self.meta.clone()))
                 .build();
-            let w = ArrowWriter::try_new(file, runs_schema(), Some(props)).map_err(SweepError::file(&tmp))?;
+            let schema = crate::parquet_io::with_file_metadata(&runs_schema(), &self.meta);
+            let w = ArrowWriter::try_new(file, schema, Some(props)).map_err(SweepError::file(&tmp))?;
             self.current = Some((w, name, 0, Digest::default()));
         }
         let (w, name, n, digest) = self.current.as_mut().expect("opened above");
         let tmp = self.dir.join(temp_name(name));
-        let batch = runs_batch(&self.buf).map_err(SweepError::file(&tmp))?;
+        let schema = crate::parquet_io::with_file_metadata(&runs_schema(), &self.meta);
+        let batch = runs_batch(&self.buf).and_then(|b| b.with_schema(schema)).map_err(SweepError::file(&tmp))?;
         w.write(&batch).map_err(SweepError::file(&tmp))?;
         self.buf.iter().for_each(|r| digest.add(r));
         *n += self.buf.len();
