@@ -1,0 +1,133 @@
+"""wiperjump: where a windshield-wiper blade jumps off the glass, from Python.
+
+The engine of the `sweep` command line (a two-link blade on an inclined glass, after Okura et
+al.), with the same inputs, outputs and error messages:
+
+    import wiperjump as wj
+    wj.params()                                  # every parameter: unit, default, range
+    s = wj.simulate(theta0_deg=10, h_d=0.005)    # one run's summary (= sweep simulate)
+    t = wj.trace(theta0_deg=10, dt=1e-4)         # its trace as a pyarrow.Table
+    wj.run({"name": "g", "axes": {...}}, "results/g", jobs=2)
+    runs, study = wj.load("results/g")           # a polars DataFrame, each run once
+
+Bad input raises ValueError with the CLI's message, a dataset or file problem WiperJumpError
+(an OSError), Ctrl-C KeyboardInterrupt once the runs in flight are stored (a later `resume=True`
+finishes the sweep). The engine runs with the GIL released.
+"""
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Any, Optional, Union
+
+from . import _wiperjump as _core
+from ._wiperjump import RESULTS_VERSION, WiperJumpError, __version__
+
+__all__ = ["params", "simulate", "trace", "run", "boundary", "status", "summary", "load",
+           "WiperJumpError", "RESULTS_VERSION", "__version__"]
+
+Spec = Union[dict, str, os.PathLike]
+
+
+def params() -> list[dict[str, Any]]:
+    """Every model parameter: name, unit, default (Table 1), range (min, max, whether each end
+    is included, and as text), meaning. `polars.DataFrame(wiperjump.params())` is a table."""
+    return json.loads(_core.params_json())
+
+
+def _sets(values: dict[str, float]) -> list[str]:
+    return [f"{k}={float(v)!r}" for k, v in values.items()]
+
+
+def _profile(profile) -> Optional[str]:
+    if profile is None:
+        return None
+    return json.dumps({"points": [list(map(float, p)) for p in profile]})
+
+
+def simulate(*, t_end: Optional[float] = None, cycles: Optional[float] = None, after_jump: str = "stop",
+             method: Optional[str] = None, rtol: Optional[float] = None, atol: Optional[float] = None,
+             profile=None, **values: float) -> dict[str, Any]:
+    """One run from the static equilibrium; its summary as `sweep simulate` prints it.
+
+    `values` are parameters by name (theta0_deg=10, h_d=0.005, ...; the rest Table 1); the span
+    is `t_end` seconds or `cycles` round trips (default one); `after_jump` is "stop" (the
+    paper's mode) or "continue"; `profile` an attack-angle table [[s, dtheta0_deg], ...]."""
+    return json.loads(_core.simulate_json(_sets(values), _profile(profile), t_end, cycles, after_jump,
+                                          method, rtol, atol, None, 1e-3))
+
+
+def trace(*, dt: float = 1e-3, t_end: Optional[float] = None, cycles: Optional[float] = None,
+          after_jump: str = "stop", method: Optional[str] = None, rtol: Optional[float] = None,
+          atol: Optional[float] = None, profile=None, **values: float):
+    """One run's trace (a point every `dt` seconds and at every event) as a `pyarrow.Table`,
+    with the run's summary in `table.schema.metadata[b"wiper_jump.summary"]`. The trace is
+    streamed to a temporary Parquet file and read back (not zero-copy); arguments as `simulate`."""
+    import pyarrow.parquet as pq
+
+    with tempfile.TemporaryDirectory() as d:
+        path = Path(d) / "trace.parquet"
+        _core.simulate_json(_sets(values), _profile(profile), t_end, cycles, after_jump, method, rtol, atol,
+                            str(path), dt)
+        table = pq.read_table(path)
+        return table.replace_schema_metadata(pq.ParquetFile(path).metadata.metadata)
+
+
+def _spec_path(spec: Spec, d: str) -> str:
+    if isinstance(spec, dict):
+        name = spec.get("name") or "sweep"
+        path = Path(d) / f"{name if isinstance(name, str) else 'sweep'}.json"
+        path.write_text(json.dumps(spec))
+        return str(path)
+    return os.fspath(spec)
+
+
+def run(spec: Spec, out: Union[str, os.PathLike, None] = None, *, jobs: Optional[int] = None,
+        shard: Optional[str] = None, resume: bool = False, force: bool = False) -> str:
+    """`sweep run`: the spec (a dict or a path to its JSON) into `out` (default results/<name>);
+    `shard` as "K/N". Returns the report line."""
+    with tempfile.TemporaryDirectory() as d:
+        return _core.run(_spec_path(spec, d), None if out is None else os.fspath(out), jobs, shard, resume, force)
+
+
+def boundary(spec: Spec, out: Union[str, os.PathLike, None] = None, *, jobs: Optional[int] = None,
+             shard: Optional[str] = None, resume: bool = False, force: bool = False) -> str:
+    """`sweep boundary`: the spec's boundary search into `out`. Returns the report."""
+    with tempfile.TemporaryDirectory() as d:
+        return _core.boundary(_spec_path(spec, d), None if out is None else os.fspath(out), jobs, shard, resume,
+                              force)
+
+
+def status(out: Union[str, os.PathLike]) -> dict[str, Any]:
+    """`sweep status --json`, with the CLI's exit code as `exit_code`."""
+    text, code = _core.status_json(os.fspath(out))
+    s = json.loads(text)
+    s["exit_code"] = code
+    return s
+
+
+def summary(out: Union[str, os.PathLike], outputs: tuple[str, ...] = ()) -> list[dict[str, Any]]:
+    """`sweep summary --json`: one object per grid point of every sampled plan."""
+    return json.loads(_core.summary_json(os.fspath(out), list(outputs)))
+
+
+def load(out: Union[str, os.PathLike]):
+    """The runs of a dataset (`out` or `out/runs`) as a polars DataFrame, each run once (a
+    reader during a compaction's swap may see a part twice), sorted by run_index, and the study
+    (`_study.json`: results version, span, solver, fixed parameters, plans) as a dict."""
+    import polars as pl
+
+    runs = Path(out)
+    if not (runs / "_study.json").exists():
+        runs = runs / "runs"
+    study_file = runs / "_study.json"
+    if not study_file.exists():
+        raise WiperJumpError(f"{runs}: no _study.json: not a runs dataset of wiper-jump")
+    study = json.loads(study_file.read_text())
+    parts = sorted(runs.glob("part-*.parquet"))
+    if not parts:
+        return pl.DataFrame(), study
+    df = pl.read_parquet([str(p) for p in parts])
+    return df.unique(subset="run_id", keep="first", maintain_order=True).sort("run_index"), study
