@@ -31,11 +31,14 @@ fn to_py(e: SweepError) -> PyErr {
     }
 }
 
-/// Runs `f` in a thread with the GIL released, looking at Python's signals every 50 ms: on
-/// Ctrl-C the stop flag is raised, the command finishes its runs in flight (as the CLI does on
-/// SIGINT) and KeyboardInterrupt is raised.
+/// Runs `f` in a thread with the GIL released, looking at Python's signals every 50 ms. A
+/// command that can stop (`stoppable`: a sweep) gets its stop flag raised at the first Ctrl-C,
+/// finishes and stores its runs in flight (as the CLI does on SIGINT), and KeyboardInterrupt is
+/// raised; a second Ctrl-C stops waiting for it. A command that cannot (one run, a status) is
+/// left to finish in the background and KeyboardInterrupt is raised at once.
 fn interruptible<T: Send + 'static>(
     py: Python<'_>,
+    stoppable: bool,
     f: impl FnOnce(Arc<AtomicBool>) -> Result<T, SweepError> + Send + 'static,
 ) -> PyResult<T> {
     let stop = Arc::new(AtomicBool::new(false));
@@ -46,14 +49,22 @@ fn interruptible<T: Send + 'static>(
     let mut interrupted = None;
     while !handle.is_finished() {
         py.detach(|| std::thread::sleep(Duration::from_millis(50)));
-        if interrupted.is_none()
-            && let Err(e) = py.check_signals()
-        {
+        if let Err(e) = py.check_signals() {
+            if !stoppable || interrupted.is_some() {
+                return Err(e);
+            }
             stop.store(true, Ordering::Relaxed);
             interrupted = Some(e);
         }
     }
-    let out = py.detach(|| handle.join()).map_err(|_| WiperJumpError::new_err("the command panicked"))?;
+    let out = py.detach(|| handle.join()).map_err(|p| {
+        let why = p
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| p.downcast_ref::<&str>().copied())
+            .unwrap_or("no message");
+        WiperJumpError::new_err(format!("the engine panicked: {why}"))
+    })?;
     match (out, interrupted) {
         (_, Some(e)) => Err(e),
         (r, None) => r.map_err(to_py),
@@ -106,7 +117,7 @@ fn simulate_json(
     }
     opts.rtol = rtol.unwrap_or(opts.rtol);
     opts.atol = atol.unwrap_or(opts.atol);
-    interruptible(py, move |_| {
+    interruptible(py, false, move |_| {
         commands::simulate(SimulateArgs {
             sets: &sets,
             profile: profile.as_deref(),
@@ -137,7 +148,7 @@ fn run(
     force: bool,
 ) -> PyResult<String> {
     let req = request(out, jobs, shard, resume, force);
-    interruptible(py, move |stop| commands::run(&spec, &req, stop).map(|r| commands::report_text(&r)))
+    interruptible(py, true, move |stop| commands::run(&spec, &req, stop).map(|r| commands::report_text(&r)))
 }
 
 /// `sweep boundary SPEC`: returns the CLI's report.
@@ -153,13 +164,13 @@ fn boundary(
     force: bool,
 ) -> PyResult<String> {
     let req = request(out, jobs, shard, resume, force);
-    interruptible(py, move |stop| commands::boundary(&spec, &req, stop).map(|r| commands::boundary_text(&r)))
+    interruptible(py, true, move |stop| commands::boundary(&spec, &req, stop).map(|r| commands::boundary_text(&r)))
 }
 
 /// `sweep status DIR --json`: the status as JSON text, and the CLI's exit code.
 #[pyfunction]
 fn status_json(py: Python<'_>, dir: PathBuf) -> PyResult<(String, u8)> {
-    interruptible(py, move |_| {
+    interruptible(py, false, move |_| {
         commands::status(&dir).map(|s| (serde_json::to_string(&s).expect("plain values"), s.exit_code()))
     })
 }
@@ -168,12 +179,42 @@ fn status_json(py: Python<'_>, dir: PathBuf) -> PyResult<(String, u8)> {
 #[pyfunction]
 #[pyo3(signature = (dir, outputs=Vec::new()))]
 fn summary_json(py: Python<'_>, dir: PathBuf, outputs: Vec<String>) -> PyResult<String> {
-    interruptible(py, move |_| {
+    interruptible(py, false, move |_| {
         let (out, runs) = commands::dataset_dirs(&dir);
         let points = sweep::summary::summarise(&runs, &outputs)?;
         sweep::summary::write_tables(&out, &points)?;
         Ok(sweep::summary::to_json(&points).to_string())
     })
+}
+
+/// The study fingerprint that every part of the runs dataset `dir` carries
+/// (`wiper_jump.study` in its metadata).
+#[pyfunction]
+fn study_key(dir: PathBuf) -> PyResult<String> {
+    match sweep::dataset::study::Study::load(&dir).map_err(to_py)? {
+        Some(s) => Ok(s.fingerprint()),
+        None => {
+            Err(WiperJumpError::new_err(format!("{}: no _study.json: not a runs dataset of wiper-jump", dir.display())))
+        }
+    }
+}
+
+/// The columns of a runs dataset: (name, kind) with kind one of f64, i64, bool, str.
+#[pyfunction]
+fn runs_columns() -> Vec<(String, String)> {
+    use sweep::columns::Kind;
+    sweep::columns::columns()
+        .iter()
+        .map(|c| {
+            let k = match c.kind {
+                Kind::F64 => "f64",
+                Kind::I64 => "i64",
+                Kind::Bool => "bool",
+                Kind::Str => "str",
+            };
+            (c.name.to_string(), k.to_string())
+        })
+        .collect()
 }
 
 #[pymodule]
@@ -187,5 +228,7 @@ fn _wiperjump(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(boundary, m)?)?;
     m.add_function(wrap_pyfunction!(status_json, m)?)?;
     m.add_function(wrap_pyfunction!(summary_json, m)?)?;
+    m.add_function(wrap_pyfunction!(study_key, m)?)?;
+    m.add_function(wrap_pyfunction!(runs_columns, m)?)?;
     Ok(())
 }

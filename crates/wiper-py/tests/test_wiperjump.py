@@ -115,3 +115,57 @@ def test_ctrl_c_stops_a_sweep_that_resume_finishes(tmp_path):
     wj.run(spec, tmp_path / "o", resume=True)
     st = wj.status(tmp_path / "o")
     assert st["exit_code"] == 0, st
+
+
+def test_notebook_mistakes_get_clear_errors(tmp_path, monkeypatch):
+    import numpy as np
+
+    monkeypatch.chdir(tmp_path)
+    # A spec's name is never a path: nothing is written outside, the engine names the field.
+    with pytest.raises(ValueError, match="name"):
+        wj.run({"name": "../escaped", "axes": {}}, tmp_path / "o")
+    assert not (tmp_path / "escaped.json").exists() and not (tmp_path.parent / "escaped.json").exists()
+    with pytest.raises(ValueError, match="t_end or cycles"):
+        wj.simulate(t_end=0.05, cycles=1)
+    with pytest.raises(ValueError, match="jobs"):
+        wj.run({"name": "j"}, tmp_path / "j", jobs=-1)
+    with pytest.raises(ValueError, match="theta0_deg"):
+        wj.simulate(theta0_deg=None)
+    with pytest.raises(ValueError, match=r"axes\.h_d\.values\[1\]"):
+        wj.run({"name": "n", "axes": {"h_d": {"values": [0.004, float("nan")]}}}, tmp_path / "n")
+    # numpy values, as np.arange gives them, are numbers.
+    spec = {"name": "np", "span": {"seconds": 0.05}, "axes": {"theta0_deg": {"values": list(np.arange(3))}}}
+    assert "3 run now" in wj.run(spec, tmp_path / "np")
+    df, _ = wj.load(tmp_path / "np")
+    assert df["theta0_deg"].to_list() == [0.0, 1.0, 2.0]
+    # One output by name, not its letters.
+    with pytest.raises(wj.WiperJumpError, match="no sampled plan"):
+        wj.summary(tmp_path / "np", "jumped")
+
+
+def test_load_refuses_foreign_parts_and_types_an_empty_dataset(tmp_path):
+    a = {"name": "a", "span": {"seconds": 0.05}, "axes": {"theta0_deg": {"values": [1, 2]}}}
+    b = {"name": "b", "span": {"seconds": 0.06}, "axes": {"theta0_deg": {"values": [1]}}}
+    wj.run(a, tmp_path / "a")
+    wj.run(b, tmp_path / "b")
+    empty = tmp_path / "e" / "runs"
+    empty.mkdir(parents=True)
+    (empty / "_study.json").write_text((tmp_path / "a" / "runs" / "_study.json").read_text())
+    df, _ = wj.load(tmp_path / "e")
+    assert df.height == 0 and "run_id" in df.columns and df.schema["t_jump"] == pl.Float64
+    part = next((tmp_path / "b" / "runs").glob("part-*.parquet"))
+    (tmp_path / "a" / "runs" / f"part-zz-{part.name}").write_bytes(part.read_bytes())
+    with pytest.raises(wj.WiperJumpError, match="another study"):
+        wj.load(tmp_path / "a")
+
+
+def test_ctrl_c_returns_from_a_long_single_run_at_once():
+    code = "import wiperjump as wj, sys\nprint('ready', flush=True)\nwj.simulate(cycles=400)\n"
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "ready"
+    time.sleep(0.5)
+    t0 = time.time()
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=30)
+    assert "KeyboardInterrupt" in err, err
+    assert time.time() - t0 < 2.0, f"took {time.time() - t0:.1f} s"

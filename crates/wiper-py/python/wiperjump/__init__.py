@@ -11,8 +11,9 @@ al.), with the same inputs, outputs and error messages:
     runs, study = wj.load("results/g")           # a polars DataFrame, each run once
 
 Bad input raises ValueError with the CLI's message, a dataset or file problem WiperJumpError
-(an OSError), Ctrl-C KeyboardInterrupt once the runs in flight are stored (a later `resume=True`
-finishes the sweep). The engine runs with the GIL released.
+(an OSError), Ctrl-C KeyboardInterrupt: a sweep first stores its runs in flight (a second Ctrl-C
+stops waiting; a later `resume=True` finishes it), a single run returns at once and finishes in
+the background. The engine runs with the GIL released.
 """
 from __future__ import annotations
 
@@ -37,8 +38,28 @@ def params() -> list[dict[str, Any]]:
     return json.loads(_core.params_json())
 
 
-def _sets(values: dict[str, float]) -> list[str]:
-    return [f"{k}={float(v)!r}" for k, v in values.items()]
+def _number(name: str, v) -> float:
+    if isinstance(v, bool) or not hasattr(v, "__float__"):
+        raise ValueError(f"parameter `{name}` must be a number, got {v!r}")
+    return float(v)
+
+
+def _sets(values: dict[str, Any]) -> list[str]:
+    return [f"{k}={_number(k, v)!r}" for k, v in values.items()]
+
+
+def _span(t_end, cycles):
+    if t_end is not None and cycles is not None:
+        raise ValueError("give t_end or cycles, not both")
+    return (None if t_end is None else _number("t_end", t_end), None if cycles is None else _number("cycles", cycles))
+
+
+def _jobs(jobs):
+    if jobs is None:
+        return None
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or not 1 <= jobs <= 1024:
+        raise ValueError(f"jobs must be a whole number between 1 and 1024, got {jobs!r}")
+    return jobs
 
 
 def _profile(profile) -> Optional[str]:
@@ -55,6 +76,7 @@ def simulate(*, t_end: Optional[float] = None, cycles: Optional[float] = None, a
     `values` are parameters by name (theta0_deg=10, h_d=0.005, ...; the rest Table 1); the span
     is `t_end` seconds or `cycles` round trips (default one); `after_jump` is "stop" (the
     paper's mode) or "continue"; `profile` an attack-angle table [[s, dtheta0_deg], ...]."""
+    t_end, cycles = _span(t_end, cycles)
     return json.loads(_core.simulate_json(_sets(values), _profile(profile), t_end, cycles, after_jump,
                                           method, rtol, atol, None, 1e-3))
 
@@ -67,6 +89,7 @@ def trace(*, dt: float = 1e-3, t_end: Optional[float] = None, cycles: Optional[f
     streamed to a temporary Parquet file and read back (not zero-copy); arguments as `simulate`."""
     import pyarrow.parquet as pq
 
+    t_end, cycles = _span(t_end, cycles)
     with tempfile.TemporaryDirectory() as d:
         path = Path(d) / "trace.parquet"
         _core.simulate_json(_sets(values), _profile(profile), t_end, cycles, after_jump, method, rtol, atol,
@@ -75,11 +98,25 @@ def trace(*, dt: float = 1e-3, t_end: Optional[float] = None, cycles: Optional[f
         return table.replace_schema_metadata(pq.ParquetFile(path).metadata.metadata)
 
 
+def _plain(v, path="spec"):
+    """`v` with numpy scalars as Python numbers; a NaN or infinity is refused naming its path."""
+    if isinstance(v, dict):
+        return {k: _plain(x, f"{path}.{k}") for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_plain(x, f"{path}[{i}]") for i, x in enumerate(v)]
+    if hasattr(v, "item") and not isinstance(v, (str, bytes)):
+        v = v.item()
+    if isinstance(v, float) and v != v or v in (float("inf"), float("-inf")):
+        raise ValueError(f"sweep spec: {path} must be a finite number, got {v}")
+    return v
+
+
 def _spec_path(spec: Spec, d: str) -> str:
     if isinstance(spec, dict):
-        name = spec.get("name") or "sweep"
-        path = Path(d) / f"{name if isinstance(name, str) else 'sweep'}.json"
-        path.write_text(json.dumps(spec))
+        # A fixed file name: the spec's name is checked by the engine, never used as a path.
+        # An unnamed spec is named `sweep`, after the file.
+        path = Path(d) / "sweep.json"
+        path.write_text(json.dumps(_plain(spec), allow_nan=False))
         return str(path)
     return os.fspath(spec)
 
@@ -89,15 +126,16 @@ def run(spec: Spec, out: Union[str, os.PathLike, None] = None, *, jobs: Optional
     """`sweep run`: the spec (a dict or a path to its JSON) into `out` (default results/<name>);
     `shard` as "K/N". Returns the report line."""
     with tempfile.TemporaryDirectory() as d:
-        return _core.run(_spec_path(spec, d), None if out is None else os.fspath(out), jobs, shard, resume, force)
+        return _core.run(_spec_path(spec, d), None if out is None else os.fspath(out), _jobs(jobs), shard, resume,
+                         force)
 
 
 def boundary(spec: Spec, out: Union[str, os.PathLike, None] = None, *, jobs: Optional[int] = None,
              shard: Optional[str] = None, resume: bool = False, force: bool = False) -> str:
     """`sweep boundary`: the spec's boundary search into `out`. Returns the report."""
     with tempfile.TemporaryDirectory() as d:
-        return _core.boundary(_spec_path(spec, d), None if out is None else os.fspath(out), jobs, shard, resume,
-                              force)
+        return _core.boundary(_spec_path(spec, d), None if out is None else os.fspath(out), _jobs(jobs), shard,
+                              resume, force)
 
 
 def status(out: Union[str, os.PathLike]) -> dict[str, Any]:
@@ -108,8 +146,10 @@ def status(out: Union[str, os.PathLike]) -> dict[str, Any]:
     return s
 
 
-def summary(out: Union[str, os.PathLike], outputs: tuple[str, ...] = ()) -> list[dict[str, Any]]:
+def summary(out: Union[str, os.PathLike], outputs: Union[str, tuple[str, ...]] = ()) -> list[dict[str, Any]]:
     """`sweep summary --json`: one object per grid point of every sampled plan."""
+    if isinstance(outputs, str):
+        outputs = (outputs,)
     return json.loads(_core.summary_json(os.fspath(out), list(outputs)))
 
 
@@ -126,8 +166,23 @@ def load(out: Union[str, os.PathLike]):
     if not study_file.exists():
         raise WiperJumpError(f"{runs}: no _study.json: not a runs dataset of wiper-jump")
     study = json.loads(study_file.read_text())
+    key = _core.study_key(str(runs)).encode()
+    kinds = {"f64": pl.Float64, "i64": pl.Int64, "bool": pl.Boolean, "str": pl.Utf8}
+    schema = {name: kinds[k] for name, k in _core.runs_columns()}
     parts = sorted(runs.glob("part-*.parquet"))
+    for p in parts:
+        import pyarrow.parquet as pq
+
+        try:
+            found = (pq.ParquetFile(p).metadata.metadata or {}).get(b"wiper_jump.study")
+        except Exception as e:  # an unreadable file
+            raise WiperJumpError(f"{p}: not a readable part ({e}): `sweep status` names what is wrong") from e
+        if found != key:
+            raise WiperJumpError(f"{p}: a part of another study (or none): move it out of the dataset")
     if not parts:
-        return pl.DataFrame(), study
-    df = pl.read_parquet([str(p) for p in parts])
+        return pl.DataFrame(schema=schema), study
+    try:
+        df = pl.read_parquet([str(p) for p in parts])
+    except Exception as e:
+        raise WiperJumpError(f"{runs}: its parts cannot be read together ({e}): `sweep status` names what is wrong") from e
     return df.unique(subset="run_id", keep="first", maintain_order=True).sort("run_index"), study
