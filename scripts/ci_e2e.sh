@@ -24,6 +24,12 @@ b = pl.read_parquet('$out/smoke/boundary.parquet')
 assert len(b) == 2 and (b['status'] == 'resolved').all() and (b['width'] <= 0.05).all(), b
 print('boundary ok:', b.select(['h_d', 'critical', 'direction']).to_dicts())"
 "$PY" scripts/plot_map.py "$out/smoke" -o "$out/map.png"
+# The README's DuckDB query on the runs.
+"$PY" -c "
+import duckdb
+r = duckdb.sql(\"SELECT h_d, min(theta0_deg) AS first_jump, avg(t_jump) FROM read_parquet('$out/smoke/runs/*.parquet') WHERE jumped GROUP BY h_d ORDER BY h_d\").fetchall()
+assert r, r
+print('duckdb ok:', r)"
 # A boundary search without a grid (coarse scan from min/max): its runs are drawn as points.
 printf '{"name":"bo","axes":{"h_d":{"values":[0.004,0.005]}},"boundary":{"axis":"theta0_deg","min":4,"max":12,"coarse":5,"tol":0.1}}\n' > "$out/bo.json"
 "$sweep" boundary "$out/bo.json" --out "$out/bo" --quiet

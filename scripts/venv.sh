@@ -1,17 +1,23 @@
 #!/usr/bin/env bash
-# Creates .venv with what the Python scripts need (idempotent). Usage: bash scripts/venv.sh
-# [--package]; with --package it also builds the wiperjump Python package (crates/wiper-py, by
-# maturin, the dev profile: our crates optimised) and installs it into .venv, with pytest.
+# Creates .venv with what the Python scripts need, pinned in scripts/requirements.txt
+# (idempotent: a second run only checks). Usage: bash scripts/venv.sh [--package]; with
+# --package it also builds the wiperjump Python package (crates/wiper-py, by maturin, the dev
+# profile: our crates optimised) and installs it into .venv, with pytest.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c "import pandas, pyarrow, polars, matplotlib, sympy, SALib" 2>/dev/null; then
+if [ ! -x .venv/bin/python ]; then
+  echo "python env: creating .venv"
   python3 -m venv .venv
-  .venv/bin/pip install --quiet --disable-pip-version-check pandas pyarrow polars matplotlib sympy SALib
 fi
-.venv/bin/python -c "import pandas, pyarrow, polars, matplotlib, sympy, SALib; from importlib.metadata import version; print('python env ok:', 'pandas', pandas.__version__, 'polars', polars.__version__, 'pyarrow', pyarrow.__version__, 'SALib', version('SALib'))"
+if .venv/bin/pip install --disable-pip-version-check --no-input --dry-run -r scripts/requirements.txt 2>/dev/null \
+    | grep -q "^Would install"; then
+  echo "python env: installing the pinned packages of scripts/requirements.txt (about a minute the first time; needs PyPI)"
+  .venv/bin/pip install --quiet --disable-pip-version-check -r scripts/requirements.txt
+fi
+.venv/bin/python -c "import pandas, pyarrow, polars, matplotlib, sympy, SALib, duckdb; from importlib.metadata import version; print('python env ok:', ', '.join(f'{m} {version(m)}' for m in ('pandas', 'pyarrow', 'polars', 'matplotlib', 'sympy', 'SALib', 'duckdb')))"
 if [ "${1:-}" = "--package" ]; then
-  .venv/bin/python -c "import maturin, pytest" 2>/dev/null \
-    || .venv/bin/pip install --quiet --disable-pip-version-check "maturin>=1.7,<2" "pytest>=7"
+  .venv/bin/pip install --quiet --disable-pip-version-check -r scripts/requirements-package.txt
+  echo "python env: building the wiperjump package (maturin develop)"
   VIRTUAL_ENV="$PWD/.venv" PATH="$PWD/.venv/bin:$PATH" .venv/bin/maturin develop --quiet -m crates/wiper-py/Cargo.toml
   .venv/bin/python -c "import wiperjump; print('wiperjump', wiperjump.__version__, 'installed in .venv')"
 fi
