@@ -151,87 +151,100 @@ pub fn summarise(runs: &Path, extra: &[String]) -> Result<Vec<PointSummary>, Swe
     let have = stored(runs, &study, &outputs)?;
     let mut out = Vec::new();
     for (spec_hash, spec) in sampled {
-        let name = spec.name.clone();
         let plan = Plan::expand(spec)?;
-        let design = plan.spec.sample.clone().expect("sampled");
-        let d = design.params.len();
         for g in 0..plan.len / plan.per_point {
-            let mut rows: Vec<Option<&Outcome>> = (0..plan.per_point)
+            let rows: Vec<Option<&Outcome>> = (0..plan.per_point)
                 .map(|j| {
-                    let id = crate::columns::parse_id(&plan.run(g * plan.per_point + j).run_id).expect("our ids");
-                    have.get(&id)
+                    have.get(&crate::columns::parse_id(&plan.run(g * plan.per_point + j).run_id).expect("our ids"))
                 })
                 .collect();
-            // In rounds, the samples are those of the rounds reached (the last perhaps not
-            // finished: its runs not stored yet count as missing).
-            let stopped = design.target_ci.map(|_| {
-                let seen =
-                    |j: usize| rows[j].map(|o| crate::design::rounds::Seen { failed: o.failed, jumped: o.jumped });
-                let p = crate::design::rounds::progress(&design, seen);
-                rows.truncate(p.next.unwrap_or(p.complete));
-                p.next.is_none()
-            });
-            let counted: Vec<Option<&Outcome>> = if design.method == Method::Saltelli {
-                rows.iter()
-                    .enumerate()
-                    .filter(|(j, _)| j % (d + 2) == 0 || j % (d + 2) == d + 1)
-                    .map(|(_, r)| *r)
-                    .collect()
-            } else {
-                rows.clone()
-            };
-            let missing = counted.iter().filter(|r| r.is_none()).count();
-            let done: Vec<&Outcome> = counted.iter().flatten().copied().collect();
-            let failed = done.iter().filter(|o| o.failed).count();
-            let fine: Vec<&Outcome> = done.iter().copied().filter(|o| !o.failed).collect();
-            let jumps = fine.iter().filter(|o| o.jumped).count();
-            let (ci_low, ci_high) = wilson(jumps, fine.len(), Z95);
-            let p = crate::plan::point(&plan.spec.base, &plan.dims, g);
-            let point =
-                plan.dims.iter().flat_map(|dm| dm.names.iter()).map(|n| (*n, p.get(n).expect("a parameter"))).collect();
-            let mut s = PointSummary {
-                plan: name.clone(),
-                spec_hash: spec_hash.clone(),
-                stopped,
-                grid_point: g,
-                point,
-                method: design.method,
-                n: counted.len(),
-                missing,
-                failed,
-                jumps,
-                p_jump: (!fine.is_empty()).then(|| jumps as f64 / fine.len() as f64),
-                ci_low,
-                ci_high,
-                t_jump: quantiles(fine.iter().filter_map(|o| o.t_jump).collect()),
-                jump_margin: quantiles(fine.iter().filter_map(|o| o.jump_margin).collect()),
-                n_min: quantiles(fine.iter().map(|o| o.n_min).collect()),
-                sobol_n: 0,
-                sobol: Vec::new(),
-            };
-            if design.method == Method::Saltelli {
-                let base: Vec<usize> = (0..design.n)
-                    .filter(|k| rows[k * (d + 2)..(k + 1) * (d + 2)].iter().all(|r| r.is_some_and(|o| !o.failed)))
-                    .collect();
-                s.sobol_n = base.len();
-                for (oi, oname) in names.iter().enumerate() {
-                    let y = |k: usize, c: usize| rows[k * (d + 2) + c].expect("complete").outputs[oi];
-                    let usable: Vec<usize> =
-                        base.iter().copied().filter(|&k| (0..d + 2).all(|c| y(k, c).is_finite())).collect();
-                    if usable.len() < 2 {
-                        continue;
-                    }
-                    let a: Vec<f64> = usable.iter().map(|&k| y(k, 0)).collect();
-                    let b: Vec<f64> = usable.iter().map(|&k| y(k, d + 1)).collect();
-                    let ab: Vec<Vec<f64>> = (0..d).map(|i| usable.iter().map(|&k| y(k, 1 + i)).collect()).collect();
-                    let idx = sobol_indices(&Saltelli { a: &a, b: &b, ab: &ab }, design.seed ^ g as u64);
-                    s.sobol.push((oname.to_string(), design.params.iter().map(|(n, _)| *n).zip(idx).collect()));
-                }
-            }
-            out.push(s);
+            out.push(point_summary(&plan, &spec_hash, g, rows, &names));
         }
     }
     Ok(out)
+}
+
+/// The summary of grid point `g` of a sampled plan from its design rows' outcomes (None: not
+/// stored); `names` are the outputs whose Sobol indices a Saltelli design gets.
+fn point_summary(
+    plan: &Plan,
+    spec_hash: &str,
+    g: usize,
+    mut rows: Vec<Option<&Outcome>>,
+    names: &[&str],
+) -> PointSummary {
+    let design = plan.spec.sample.as_ref().expect("a sampled plan");
+    let d = design.params.len();
+    // In rounds, the samples are those of the rounds reached (the last perhaps not finished:
+    // its runs not stored yet count as missing).
+    let stopped = design.target_ci.map(|_| {
+        let seen = |j: usize| rows[j].map(|o| crate::design::rounds::Seen { failed: o.failed, jumped: o.jumped });
+        let p = crate::design::rounds::progress(design, seen);
+        rows.truncate(p.next.unwrap_or(p.complete));
+        p.next.is_none()
+    });
+    // A Saltelli design's AB rows share coordinates with A and B: only those count.
+    let counted: Vec<Option<&Outcome>> = if design.method == Method::Saltelli {
+        rows.iter().enumerate().filter(|(j, _)| j % (d + 2) == 0 || j % (d + 2) == d + 1).map(|(_, r)| *r).collect()
+    } else {
+        rows.clone()
+    };
+    let done: Vec<&Outcome> = counted.iter().flatten().copied().collect();
+    let fine: Vec<&Outcome> = done.iter().copied().filter(|o| !o.failed).collect();
+    let jumps = fine.iter().filter(|o| o.jumped).count();
+    let (ci_low, ci_high) = wilson(jumps, fine.len(), Z95);
+    let p = crate::plan::point(&plan.spec.base, &plan.dims, g);
+    let (sobol_n, sobol) =
+        if design.method == Method::Saltelli { saltelli_indices(design, &rows, names, g) } else { (0, Vec::new()) };
+    PointSummary {
+        plan: plan.spec.name.clone(),
+        spec_hash: spec_hash.to_string(),
+        stopped,
+        grid_point: g,
+        point: plan.dims.iter().flat_map(|dm| dm.names.iter()).map(|n| (*n, p.get(n).expect("a parameter"))).collect(),
+        method: design.method,
+        n: counted.len(),
+        missing: counted.iter().filter(|r| r.is_none()).count(),
+        failed: done.len() - fine.len(),
+        jumps,
+        p_jump: (!fine.is_empty()).then(|| jumps as f64 / fine.len() as f64),
+        ci_low,
+        ci_high,
+        t_jump: quantiles(fine.iter().filter_map(|o| o.t_jump).collect()),
+        jump_margin: quantiles(fine.iter().filter_map(|o| o.jump_margin).collect()),
+        n_min: quantiles(fine.iter().map(|o| o.n_min).collect()),
+        sobol_n,
+        sobol,
+    }
+}
+
+/// The Sobol indices of each output over the base points whose d+2 runs all finished (and give
+/// the output a value), with the number of those base points.
+#[allow(clippy::type_complexity)]
+fn saltelli_indices(
+    design: &crate::design::Design,
+    rows: &[Option<&Outcome>],
+    names: &[&str],
+    g: usize,
+) -> (usize, Vec<(String, Vec<(&'static str, Indices)>)>) {
+    let d = design.params.len();
+    let base: Vec<usize> = (0..design.n)
+        .filter(|k| rows[k * (d + 2)..(k + 1) * (d + 2)].iter().all(|r| r.is_some_and(|o| !o.failed)))
+        .collect();
+    let mut out = Vec::new();
+    for (oi, oname) in names.iter().enumerate() {
+        let y = |k: usize, c: usize| rows[k * (d + 2) + c].expect("complete").outputs[oi];
+        let usable: Vec<usize> = base.iter().copied().filter(|&k| (0..d + 2).all(|c| y(k, c).is_finite())).collect();
+        if usable.len() < 2 {
+            continue;
+        }
+        let a: Vec<f64> = usable.iter().map(|&k| y(k, 0)).collect();
+        let b: Vec<f64> = usable.iter().map(|&k| y(k, d + 1)).collect();
+        let ab: Vec<Vec<f64>> = (0..d).map(|i| usable.iter().map(|&k| y(k, 1 + i)).collect()).collect();
+        let idx = sobol_indices(&Saltelli { a: &a, b: &b, ab: &ab }, design.seed ^ g as u64);
+        out.push((oname.to_string(), design.params.iter().map(|(n, _)| *n).zip(idx).collect()));
+    }
+    (base.len(), out)
 }
 
 fn q_json(q: &[Option<f64>]) -> Json {
