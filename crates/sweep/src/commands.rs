@@ -23,15 +23,17 @@ use crate::sweep::{Report, RunArgs, run_sweep};
 
 /// `sweep params`: every parameter with unit, default and range, in aligned columns.
 pub fn params() -> String {
-    let short = |v: f64| {
-        let r: f64 = format!("{v:.14e}").parse().expect("a formatted number parses");
-        if r != 0.0 && !(1e-3..1e5).contains(&r.abs()) { format!("{r:e}") } else { format!("{r}") }
-    };
     let rows: Vec<[String; 5]> = PARAMS
         .iter()
         .map(|p| {
             let doc = p.doc.split(" (").next().unwrap_or(p.doc);
-            [p.name.to_string(), p.unit.to_string(), short(p.default), p.range.to_string(), doc.to_string()]
+            [
+                p.name.to_string(),
+                p.unit.to_string(),
+                wiper_core::params::shown(p.default),
+                p.range.to_string(),
+                doc.to_string(),
+            ]
         })
         .collect();
     let head = ["name", "unit", "default", "range", "meaning"].map(String::from);

@@ -24,12 +24,7 @@ pub enum AxisValues {
     Range { start: f64, stop: f64, step: f64 },
 }
 
-/// `v` rounded to 15 significant digits: the decimal a user writes for a value of a decimal
-/// grid (0.0045 for 0.002 + 5 · 0.0005, which is 0.0045000000000000005 in binary); any other
-/// value moves by less than 5e-15 of itself.
-pub fn decimal(v: f64) -> f64 {
-    format!("{v:.14e}").parse().expect("a formatted number parses")
-}
+pub use wiper_core::params::decimal;
 
 impl AxisValues {
     /// The values, each computed from its index (never accumulated) and rounded to the

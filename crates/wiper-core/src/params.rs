@@ -29,19 +29,24 @@ impl Range {
     }
 }
 
+/// `v` rounded to 15 significant digits: the decimal it stands for (0.0045 for 0.002 + 5 · 0.0005,
+/// which is 0.0045000000000000005 in binary; 100 × 6.4e-5 is 0.0064, not 0.0063999999999999994);
+/// any other value moves by less than 5e-15 of itself.
+pub fn decimal(v: f64) -> f64 {
+    format!("{v:.14e}").parse().expect("a formatted number parses")
+}
+
+/// `v` for people: its [`decimal`], in scientific notation when small or large.
+pub fn shown(v: f64) -> String {
+    let r = decimal(v);
+    if r != 0.0 && !(1e-3..1e5).contains(&r.abs()) { format!("{r:e}") } else { format!("{r}") }
+}
+
 impl std::fmt::Display for Range {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let lo = if self.min_inclusive { '[' } else { '(' };
         let hi = if self.max_inclusive { ']' } else { ')' };
-        // The decimal an end stands for (Table 1 value × 100 is 0.0063999999999999994 in
-        // binary: shown as 0.0064), in scientific notation when small or large.
-        let fmt = |v: f64| {
-            if v.is_infinite() {
-                return "inf".to_string();
-            }
-            let r: f64 = format!("{v:.14e}").parse().expect("a formatted number parses");
-            if r != 0.0 && !(1e-3..1e5).contains(&r.abs()) { format!("{r:e}") } else { format!("{r}") }
-        };
+        let fmt = |v: f64| if v.is_infinite() { "inf".to_string() } else { shown(v) };
         write!(f, "{lo}{}, {}{hi}", fmt(self.min), fmt(self.max))
     }
 }
