@@ -16,7 +16,8 @@ import pandas as pd
 import polars as pl
 import pyarrow.parquet as pq
 
-TYPES = {"run_id": pl.String, "run_index": pl.Int64, "status": pl.String, "jumped": pl.Boolean,
+TYPES = {"run_id": pl.String, "run_index": pl.Int64, "status": pl.Categorical, "method": pl.Categorical,
+         "after_jump": pl.Categorical, "error_kind": pl.Categorical, "jumped": pl.Boolean,
          "error": pl.String, "t_jump": pl.Float64, "dir_jump": pl.Int64, "theta0_deg": pl.Float64,
          "h_d": pl.Float64, "A": pl.Float64, "B": pl.Float64, "E": pl.Float64, "n_min": pl.Float64,
          "slip_to_stick": pl.Int64, "stick_fraction": pl.Float64, "rhs_evals": pl.Int64}
@@ -33,7 +34,7 @@ def main():
     a = ap.parse_args()
     runs = a.out / "runs"
 
-    df = pl.read_parquet(str(runs / "*.parquet"))
+    df = pl.read_parquet(runs)
     pdf = pd.read_parquet(runs, dtype_backend="numpy_nullable")
     if len(df) != len(pdf):
         fail(f"polars reads {len(df)} rows, pandas {len(pdf)}")
@@ -61,7 +62,7 @@ def main():
     ok = df.filter(~failed)
     if len(ok) and (ok["max_event_residual"] > 1e-10).any():
         fail("an event was located with |R|/scale > 1e-10")
-    if pdf["t_jump"].dtype != "Float64" or pdf["dir_jump"].dtype != "Int64":
+    if pdf["t_jump"].dtype != "Float64" or pdf["dir_jump"].dtype != "Int64" or pdf["status"].dtype != "category":
         fail(f"pandas nullable types lost: t_jump {pdf['t_jump'].dtype}, dir_jump {pdf['dir_jump'].dtype}")
     for part in sorted(runs.glob("part-*.parquet")):
         meta = pq.ParquetFile(part).metadata.metadata or {}
@@ -78,13 +79,13 @@ def main():
             fm = schema.field(name).metadata or {}
             if fm.get(b"unit") != unit or not fm.get(b"description"):
                 fail(f"{part.name}: column {name} has field metadata {fm}, want unit {unit.decode()} and a description")
-    study = runs / "_study.json"
+    study = a.out / "runs.state" / "study.json"
     if not study.exists():
-        fail("runs/_study.json missing")
+        fail("runs.state/study.json missing")
     st = json.loads(study.read_text())
     for key in ("results_version", "span", "solver", "fixed", "plans"):
         if key not in st:
-            fail(f"_study.json lacks {key}")
+            fail(f"study.json lacks {key}")
     versions = {pq.ParquetFile(p).metadata.metadata[b"wiper_jump.results_version"].decode()
                 for p in runs.glob("part-*.parquet")}
     if versions != {str(st["results_version"])}:

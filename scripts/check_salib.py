@@ -89,7 +89,7 @@ def main():
     a = ap.parse_args()
 
     runs_dir = a.out / "runs"
-    study = json.loads((runs_dir / "_study.json").read_text())
+    study = json.loads((a.out / "runs.state" / "study.json").read_text())
     run_plans = [p for p in study["plans"] if p["command"] == "run"]
     plans = [p for p in run_plans if (p["spec"].get("sample") or {}).get("method") == "saltelli"
              and (a.plan is None or p["name"] == a.plan)]

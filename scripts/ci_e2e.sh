@@ -27,7 +27,7 @@ print('boundary ok:', b.select(['h_d', 'critical', 'direction']).to_dicts())"
 # The README's DuckDB query on the runs.
 "$PY" -c "
 import duckdb
-r = duckdb.sql(\"SELECT h_d, min(theta0_deg) AS first_jump, avg(t_jump) FROM read_parquet('$out/smoke/runs/*.parquet') WHERE jumped GROUP BY h_d ORDER BY h_d\").fetchall()
+r = duckdb.sql(\"SELECT h_d, min(theta0_deg) AS first_jump, avg(t_jump) FROM read_parquet('$out/smoke/runs/*') WHERE jumped GROUP BY h_d ORDER BY h_d\").fetchall()
 assert r, r
 print('duckdb ok:', r)"
 # A boundary search without a grid (coarse scan from min/max): its runs are drawn as points.
@@ -44,7 +44,7 @@ printf '{"name":"chat","axes":{"h_d":{"values":[0.004,0.005]},"theta0_deg":{"val
 "$sweep" run "$out/chat.json" --out "$out/chat" --jobs 2 --quiet
 "$PY" -c "
 import polars as pl
-d = pl.read_parquet('$out/chat/runs/*.parquet')
+d = pl.read_parquet('$out/chat/runs')
 assert len(d) == 6 and (d['after_jump'] == 'continue').all(), d
 j = d.filter(pl.col('status') == 'jumped')
 assert len(j) >= 3 and (j['lift_offs'] >= 1).all() and (j['airborne_time'] > 0).all(), j.select(['theta0_deg', 'h_d', 'lift_offs'])

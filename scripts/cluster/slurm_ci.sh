@@ -45,8 +45,8 @@ submit() { # submit COMMAND: the array, without waiting; prints the job id
 kill_when_journalled() { # prefix job k
   local i
   for ((i = 0; i < 600; i++)); do
-    if compgen -G "$data/runs/.journal-$1-*.jsonl" > /dev/null \
-      && [[ -n $(find "$data/runs" -name ".journal-$1-*.jsonl" -size +0 2> /dev/null) ]]; then
+    if compgen -G "$data/runs.state/journal-$1-*.jsonl" > /dev/null \
+      && [[ -n $(find "$data/runs.state" -name "journal-$1-*.jsonl" -size +0 2> /dev/null) ]]; then
       scancel --batch --signal=KILL "$2_$3"
       echo "slurm_ci: SIGKILLed array element $2_$3 after its first journalled run"
       return 0

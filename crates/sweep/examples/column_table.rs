@@ -7,6 +7,7 @@ fn main() {
             sweep::columns::Kind::I64 => "int64",
             sweep::columns::Kind::Bool => "bool",
             sweep::columns::Kind::Str => "string",
+            sweep::columns::Kind::Cat => "categorical",
         };
         let null = if c.nullable { ", nullable" } else { "" };
         let doc = c.doc.trim().split(" (").next().unwrap_or(c.doc).trim_end_matches('.');

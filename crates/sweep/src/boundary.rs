@@ -179,12 +179,17 @@ impl<'a> Layout<'a> {
     /// The key of the search: what makes two searches the same (study, base, outer points,
     /// boundary section). Boundary parts and tables carry it.
     pub fn key(&self) -> String {
+        self.key_of(wiper_core::RESULTS_VERSION)
+    }
+
+    /// [`Layout::key`] as it was at results version `version` (a stored study's).
+    pub fn key_of(&self, version: u32) -> String {
         let b = self.spec.boundary.as_ref().expect("checked in new");
         let base: Vec<(String, f64)> =
             wiper_core::PARAMS.iter().map(|p| (p.name.to_string(), p.get(&self.spec.base))).collect();
         let outer: Vec<(Vec<&str>, &Vec<Vec<f64>>)> = self.outer.iter().map(|d| (d.names.clone(), &d.values)).collect();
         let text = serde_json::json!({
-            "results_version": wiper_core::RESULTS_VERSION,
+            "results_version": version,
             "span": self.spec.span,
             "solver": crate::dataset::study::SolverRecord::from(&self.spec.solver),
             "base": base,
@@ -524,8 +529,8 @@ pub fn assemble_for(out: &Path, spec: &Spec, n: usize) -> Result<Vec<usize>, Swe
 
 /// For `sweep status`: the shards (1-based) of `spec`'s search in `n` shards whose parts are
 /// written under `out`, and whether `boundary.parquet` is the assembled table of that search.
-pub fn table_status(out: &Path, spec: &Spec, n: usize) -> Result<(Vec<usize>, bool), SweepError> {
-    let key = Layout::new(spec)?.key();
+pub fn table_status(out: &Path, spec: &Spec, n: usize, version: u32) -> Result<(Vec<usize>, bool), SweepError> {
+    let key = Layout::new(spec)?.key_of(version);
     let done = parts_done(&out.join("boundary"), &key, n)?;
     let table = out.join("boundary.parquet");
     let assembled =

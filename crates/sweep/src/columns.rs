@@ -52,6 +52,9 @@ pub enum Kind {
     I64,
     Bool,
     Str,
+    /// A string from a small fixed set (status, method, …), stored dictionary-encoded: a
+    /// categorical column in pandas and polars.
+    Cat,
 }
 
 /// One cell.
@@ -167,7 +170,7 @@ impl Cell for wiper_core::Profile {
     }
 }
 impl Cell for Status {
-    const KIND: Kind = Kind::Str;
+    const KIND: Kind = Kind::Cat;
     const NULLABLE: bool = false;
     fn to_value(&self) -> Value {
         Value::Str(Some(self.as_str().into()))
@@ -177,7 +180,7 @@ impl Cell for Status {
     }
 }
 impl Cell for wiper_core::MethodName {
-    const KIND: Kind = Kind::Str;
+    const KIND: Kind = Kind::Cat;
     const NULLABLE: bool = false;
     fn to_value(&self) -> Value {
         Value::Str(Some(self.as_str().into()))
@@ -187,7 +190,7 @@ impl Cell for wiper_core::MethodName {
     }
 }
 impl Cell for AfterJump {
-    const KIND: Kind = Kind::Str;
+    const KIND: Kind = Kind::Cat;
     const NULLABLE: bool = false;
     fn to_value(&self) -> Value {
         Value::Str(Some(self.as_str().into()))
@@ -197,7 +200,7 @@ impl Cell for AfterJump {
     }
 }
 impl Cell for Option<ErrorKind> {
-    const KIND: Kind = Kind::Str;
+    const KIND: Kind = Kind::Cat;
     const NULLABLE: bool = true;
     fn to_value(&self) -> Value {
         Value::Str(self.map(|k| k.as_str().to_string()))
@@ -331,7 +334,7 @@ fn null_of(kind: Kind) -> Value {
         Kind::F64 => Value::F64(None),
         Kind::I64 => Value::I64(None),
         Kind::Bool => Value::Bool(None),
-        Kind::Str => Value::Str(None),
+        Kind::Str | Kind::Cat => Value::Str(None),
     }
 }
 
@@ -625,7 +628,7 @@ pub fn from_json(j: &serde_json::Value) -> Result<RunRow, String> {
             (Kind::F64, Json::Null) => Some(Value::F64(None)),
             (Kind::I64, Json::Null) => Some(Value::I64(None)),
             (Kind::Bool, Json::Null) => Some(Value::Bool(None)),
-            (Kind::Str, Json::Null) => Some(Value::Str(None)),
+            (Kind::Str | Kind::Cat, Json::Null) => Some(Value::Str(None)),
             (Kind::F64, Json::String(s)) => match s.as_str() {
                 "NaN" => Some(f64::NAN),
                 "inf" => Some(f64::INFINITY),
@@ -636,7 +639,7 @@ pub fn from_json(j: &serde_json::Value) -> Result<RunRow, String> {
             (Kind::F64, x) => x.as_f64().map(|x| Value::F64(Some(x))),
             (Kind::I64, x) => x.as_i64().map(|x| Value::I64(Some(x))),
             (Kind::Bool, x) => x.as_bool().map(|x| Value::Bool(Some(x))),
-            (Kind::Str, x) => x.as_str().map(|x| Value::Str(Some(x.to_string()))),
+            (Kind::Str | Kind::Cat, x) => x.as_str().map(|x| Value::Str(Some(x.to_string()))),
         };
         // The setters refuse a null where the field has no null.
         if cell.and_then(|cell| c.set(&mut row, &cell)).is_none() {

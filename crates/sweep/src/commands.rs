@@ -89,7 +89,21 @@ pub struct SimulateArgs<'a> {
 
 /// `sweep simulate`: one run; the summary as pretty JSON, and the trace if asked.
 pub fn simulate(a: SimulateArgs<'_>) -> Result<String, SweepError> {
+    Ok(simulate_into(a, false)?.0)
+}
+
+/// A trace in memory: its schema (with the run's summary in the metadata) and record batches.
+pub type TraceTable = (Arc<arrow_schema::Schema>, Vec<arrow_array::RecordBatch>);
+
+/// [`simulate`] with the trace as Arrow record batches in memory (`a.trace` is not used).
+pub fn simulate_traced(a: SimulateArgs<'_>) -> Result<(String, TraceTable), SweepError> {
+    let (json, table) = simulate_into(a, true)?;
+    Ok((json, table.expect("traced in memory")))
+}
+
+fn simulate_into(a: SimulateArgs<'_>, memory: bool) -> Result<(String, Option<TraceTable>), SweepError> {
     let SimulateArgs { sets, profile, t_end, cycles, after_jump, trace, dt, opts } = a;
+    let trace = if memory { None } else { trace };
     let mut p = Params::table1();
     crate::overrides::apply(&mut p, sets)?;
     if let Some(text) = profile {
@@ -110,17 +124,17 @@ pub fn simulate(a: SimulateArgs<'_>) -> Result<String, SweepError> {
         return Err(SweepError::Usage(format!("--dt must be a positive number, got {dt}")));
     }
     let span = wiper_core::Span { t_end, after_jump };
-    // The trace streams to disk as the run makes it (memory stays flat), within a size limit.
-    let mut writer = match trace {
-        Some(path) => {
-            crate::trace::check_size(t_end, dt)?;
-            Some(crate::trace::TraceWriter::create(path)?)
-        }
-        None => None,
-    };
-    let run = match &mut writer {
-        Some(w) => wiper_core::simulate_streamed(&p, &opts, span, dt, &mut |point| w.push(point))?,
-        None => wiper_core::simulate(&p, &opts, span, None)?,
+    // The trace streams to disk as the run makes it (memory stays flat), or into record
+    // batches, within a size limit.
+    if memory || trace.is_some() {
+        crate::trace::check_size(t_end, dt)?;
+    }
+    let mut writer = trace.map(crate::trace::TraceWriter::create).transpose()?;
+    let mut batches = memory.then(crate::trace::TraceBatches::default);
+    let run = match (&mut writer, &mut batches) {
+        (Some(w), _) => wiper_core::simulate_streamed(&p, &opts, span, dt, &mut |point| w.push(point))?,
+        (_, Some(b)) => wiper_core::simulate_streamed(&p, &opts, span, dt, &mut |point| b.push(point))?,
+        _ => wiper_core::simulate(&p, &opts, span, None)?,
     };
     let row = RunRow {
         run_id: crate::id::run_id(&p, &opts, span),
@@ -134,7 +148,8 @@ pub fn simulate(a: SimulateArgs<'_>) -> Result<String, SweepError> {
     if let Some(w) = writer {
         w.finish(json.to_string())?;
     }
-    Ok(serde_json::to_string_pretty(&json).expect("JSON of plain values") + "\n")
+    let table = batches.map(|b| b.finish(json.to_string())).transpose()?;
+    Ok((serde_json::to_string_pretty(&json).expect("JSON of plain values") + "\n", table))
 }
 
 /// `sweep plan`: run count, axes, first runs and a time estimate from a few sample runs.
@@ -286,7 +301,9 @@ pub fn boundary(
 /// The output directory and runs dataset directory named by `p`: either the output directory
 /// (holding `runs/`) or the runs directory itself.
 pub fn dataset_dirs(p: &Path) -> (PathBuf, PathBuf) {
-    if p.join(crate::dataset::names::STUDY).exists() || p.file_name().is_some_and(|n| n == "runs") {
+    use crate::dataset::names;
+    let has_study = names::state_dir(p).join(names::STUDY).exists() || p.join(names::OLD_STUDY).exists();
+    if has_study || p.file_name().is_some_and(|n| n == "runs") {
         let out = p.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
         (out, p.to_path_buf())
     } else {
@@ -317,7 +334,7 @@ fn resolved(p: &Path) -> PathBuf {
 /// `sweep status`.
 pub fn status(p: &Path) -> Result<Status, SweepError> {
     let (out, dir) = dataset_dirs(p);
-    status::status(&dir, &|spec, n| crate::boundary::table_status(&out, spec, n))
+    status::status(&dir, &|spec, n, version| crate::boundary::table_status(&out, spec, n, version))
 }
 
 /// Opens the existing dataset `dir` for a maintenance command, recovering dead writers. Its
@@ -343,8 +360,7 @@ fn open_existing(dir: &Path, command: &str, study: &Study) -> Result<crate::data
 /// `sweep compact`.
 pub fn compact(p: &Path, max_rows: usize, stop: &AtomicBool) -> Result<CompactReport, SweepError> {
     let (_, dir) = dataset_dirs(p);
-    let study = Study::load(&dir)?
-        .ok_or_else(|| SweepError::dataset(&dir, "has no _study.json: not a runs dataset of this wiper-jump"))?;
+    let study = Study::require(&dir)?;
     let opened = open_existing(&dir, "compact", &study)?;
     let _held = opened.ds.lock.exclusive()?;
     let mut r = compact::compact(&dir, &study, &opened.ds.namer, &opened.ds.meta, max_rows, stop)?;
@@ -385,8 +401,7 @@ pub fn merge(
     let mut srcs = Vec::new();
     for s in sources {
         let (src_out, src) = dataset_dirs(s);
-        let st = Study::load(&src)?
-            .ok_or_else(|| SweepError::dataset(&src, "has no _study.json: not a runs dataset of this wiper-jump"))?;
+        let st = Study::require(&src)?;
         let dead = crate::dataset::recover::dead_journals(&src, "")?;
         if !dead.is_empty() {
             return Err(SweepError::dataset(
@@ -439,6 +454,7 @@ pub fn merge(
             // A dataset this merge created and could not complete is removed again.
             if created {
                 let _ = std::fs::remove_dir_all(&dir);
+                let _ = std::fs::remove_dir_all(crate::dataset::names::state_dir(&dir));
             }
             return Err(e);
         }

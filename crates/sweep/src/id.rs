@@ -17,9 +17,14 @@ fn bits(v: f64) -> u64 {
 /// The stable id of a run, as 16 hex digits. `restitution` acts only after a lift-off: in the
 /// paper's mode (`AfterJump::Stop`) it is no input of the run, and the id is the one without it.
 pub fn run_id(p: &Params, o: &SolverOptions, span: Span) -> String {
+    run_id_of(RESULTS_VERSION, p, o, span)
+}
+
+/// The id the run had at results version `version` (to verify the rows of older datasets).
+pub fn run_id_of(version: u32, p: &Params, o: &SolverOptions, span: Span) -> String {
     let continued = span.after_jump == AfterJump::Continue;
     let t_end = span.t_end;
-    let mut s = format!("results={RESULTS_VERSION};");
+    let mut s = format!("results={version};");
     for info in PARAMS.iter().filter(|i| continued || i.name != "restitution") {
         s.push_str(&format!("{}={:016x};", info.name, bits(info.get(p))));
     }

@@ -6,7 +6,10 @@ use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use arrow_array::{Array, ArrayRef, BooleanArray, Float64Array, Int64Array, RecordBatch, StringArray, cast::AsArray};
+use arrow_array::types::Int32Type;
+use arrow_array::{
+    Array, ArrayRef, BooleanArray, DictionaryArray, Float64Array, Int64Array, RecordBatch, StringArray, cast::AsArray,
+};
 use arrow_schema::{DataType, Field, Schema};
 use parquet::arrow::ArrowWriter;
 use parquet::arrow::ProjectionMask;
@@ -25,6 +28,7 @@ pub fn data_type(kind: Kind) -> DataType {
         Kind::I64 => DataType::Int64,
         Kind::Bool => DataType::Boolean,
         Kind::Str => DataType::Utf8,
+        Kind::Cat => DataType::Dictionary(Box::new(DataType::Int32), Box::new(DataType::Utf8)),
     }
 }
 
@@ -65,6 +69,10 @@ pub fn runs_batch(rows: &[RunRow]) -> Result<RecordBatch, arrow_schema::ArrowErr
                 Kind::I64 => Arc::new(vals.map(|v| v.i64()).collect::<Int64Array>()),
                 Kind::Bool => Arc::new(vals.map(|v| v.bool()).collect::<BooleanArray>()),
                 Kind::Str => Arc::new(vals.map(|v| v.str().map(str::to_string)).collect::<StringArray>()),
+                Kind::Cat => {
+                    let vals: Vec<Value> = vals.collect();
+                    Arc::new(vals.iter().map(Value::str).collect::<DictionaryArray<Int32Type>>())
+                }
             };
             a
         })
@@ -93,7 +101,19 @@ pub fn temp_name(name: &str) -> String {
 
 /// Writes `batch` to `dir/name` atomically (see the module docs) and returns its path.
 pub fn write_file(dir: &Path, name: &str, batch: &RecordBatch, meta: Vec<KeyValue>) -> Result<PathBuf, SweepError> {
-    let tmp = dir.join(temp_name(name));
+    write_file_via(dir, dir, name, batch, meta)
+}
+
+/// [`write_file`], written under a temporary name in `tmp_dir` (on the same filesystem), so
+/// that `dir` never holds an unfinished file.
+pub fn write_file_via(
+    tmp_dir: &Path,
+    dir: &Path,
+    name: &str,
+    batch: &RecordBatch,
+    meta: Vec<KeyValue>,
+) -> Result<PathBuf, SweepError> {
+    let tmp = tmp_dir.join(temp_name(name));
     let dst = dir.join(name);
     let result = (|| {
         let file = File::create(&tmp).map_err(SweepError::io(&tmp))?;
@@ -223,6 +243,18 @@ fn read_rows_unguarded(path: &Path, keep: impl Fn(u64) -> bool) -> Result<Vec<Ru
                         let a = a.as_string_opt::<i32>().ok_or_else(bad)?;
                         Value::Str(a.is_valid(i).then(|| a.value(i).to_string()))
                     }
+                    // Dictionary-encoded, or plain in parts of results version 11 and before.
+                    Kind::Cat => match a.as_dictionary_opt::<Int32Type>() {
+                        Some(a) => {
+                            let values = a.values().as_string_opt::<i32>().ok_or_else(bad)?;
+                            let key = a.is_valid(i).then(|| a.keys().value(i) as usize);
+                            Value::Str(key.map(|k| values.value(k).to_string()))
+                        }
+                        None => {
+                            let a = a.as_string_opt::<i32>().ok_or_else(bad)?;
+                            Value::Str(a.is_valid(i).then(|| a.value(i).to_string()))
+                        }
+                    },
                 };
                 c.set(row, &v).ok_or_else(|| corrupt(path, format!("column {} holds {v:?}", c.name)))?;
             }

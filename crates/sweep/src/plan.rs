@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use wiper_core::Params;
 
 use crate::error::SweepError;
-use crate::id::run_id;
+use crate::id::run_id_of;
 use crate::spec::Spec;
 
 /// Largest plan run without `--force`.
@@ -54,6 +54,8 @@ pub struct Plan {
     /// A sampled plan's runs that are no repeat of an earlier run of the plan (discrete choices
     /// can draw a run twice); computed when first asked.
     firsts: std::sync::OnceLock<Vec<bool>>,
+    /// The results version of its run ids: this wiper-jump's, or a stored study's.
+    results_version: u32,
 }
 
 /// The dimensions of the product, in the order of the spec's axes.
@@ -128,7 +130,15 @@ impl Plan {
                 format!("gives {per_point} runs at each of {points} grid points, more than can be counted"),
             )
         })?;
-        Ok(Plan { spec, dims, len, per_point, firsts: Default::default() })
+        let results_version = wiper_core::RESULTS_VERSION;
+        Ok(Plan { spec, dims, len, per_point, firsts: Default::default(), results_version })
+    }
+
+    /// The plan with the run ids it had at results version `version` (a stored study's).
+    pub fn at_version(mut self, version: u32) -> Plan {
+        self.results_version = version;
+        self.firsts = Default::default();
+        self
     }
 
     /// Expands and validates the spec, looking at `stop` as it goes. A run is valid when each
@@ -224,7 +234,7 @@ impl Plan {
     pub fn run(&self, i: usize) -> PlannedRun {
         let p = self.params(i);
         let span = self.spec.span.of(&p);
-        let run_id = run_id(&p, &self.spec.solver, span);
+        let run_id = run_id_of(self.results_version, &p, &self.spec.solver, span);
         PlannedRun { index: i as u64, params: p, span, run_id }
     }
 
@@ -240,7 +250,7 @@ impl Plan {
             (0..self.len)
                 .map(|j| {
                     let p = self.params(j);
-                    seen.insert(run_id(&p, &self.spec.solver, self.spec.span.of(&p)))
+                    seen.insert(run_id_of(self.results_version, &p, &self.spec.solver, self.spec.span.of(&p)))
                 })
                 .collect()
         });

@@ -72,7 +72,7 @@ pub struct PointSummary {
 
 fn numeric(name: &str) -> Result<&'static crate::columns::Column, SweepError> {
     match column(name) {
-        Some(c) if c.kind != Kind::Str => Ok(c),
+        Some(c) if !matches!(c.kind, Kind::Str | Kind::Cat) => Ok(c),
         Some(_) => Err(SweepError::Usage(format!("--output {name}: not a numeric column"))),
         None => Err(SweepError::Usage(format!("--output {name}: no such column (the README lists them)"))),
     }
@@ -130,8 +130,7 @@ fn quantiles(mut x: Vec<f64>) -> Vec<Option<f64>> {
 /// Summarises the sampled plans of the dataset in `runs`; `extra` names further numeric
 /// columns whose Sobol indices to compute (Saltelli designs).
 pub fn summarise(runs: &Path, extra: &[String]) -> Result<Vec<PointSummary>, SweepError> {
-    let study = Study::load(runs)?
-        .ok_or_else(|| SweepError::dataset(runs, "has no _study.json: not a runs dataset of this wiper-jump"))?;
+    let study = Study::require(runs)?;
     let mut names: Vec<&str> = DEFAULT_OUTPUTS.to_vec();
     names.extend(extra.iter().map(String::as_str).filter(|n| !DEFAULT_OUTPUTS.contains(n)));
     let outputs = names.iter().map(|n| numeric(n)).collect::<Result<Vec<_>, _>>()?;
@@ -151,7 +150,7 @@ pub fn summarise(runs: &Path, extra: &[String]) -> Result<Vec<PointSummary>, Swe
     let have = stored(runs, &study, &outputs)?;
     let mut out = Vec::new();
     for (spec_hash, spec) in sampled {
-        let plan = Plan::expand(spec)?;
+        let plan = Plan::expand(spec)?.at_version(study.results_version);
         for g in 0..plan.len / plan.per_point {
             let rows: Vec<Option<&Outcome>> = (0..plan.per_point)
                 .map(|j| {

@@ -1,11 +1,13 @@
 //! The trace of one run (`sweep simulate --trace`) as a Parquet file, streamed: the points go to
-//! disk in row groups as the run makes them, so memory stays flat however long the trace.
+//! disk in row groups as the run makes them, so memory stays flat however long the trace; or
+//! as Arrow record batches in memory ([`TraceBatches`], for Python).
 
 use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use arrow_array::{ArrayRef, BooleanArray, Float64Array, RecordBatch, StringArray};
+use arrow_array::types::Int32Type;
+use arrow_array::{ArrayRef, BooleanArray, DictionaryArray, Float64Array, RecordBatch};
 use arrow_schema::{DataType, Field, Schema};
 use parquet::arrow::ArrowWriter;
 use parquet::basic::Compression;
@@ -53,10 +55,15 @@ pub fn trace_columns() -> Vec<(&'static str, &'static str)> {
     v
 }
 
+/// The schema of a trace: the numeric columns with their units in the field metadata, the
+/// state columns dictionary-encoded (categorical in pandas and polars).
 fn schema() -> Arc<Schema> {
-    let mut fields: Vec<Field> = NUMERIC.iter().map(|(n, _, _)| Field::new(*n, DataType::Float64, false)).collect();
-    fields.push(Field::new("state", DataType::Utf8, false));
-    fields.push(Field::new("contact", DataType::Utf8, false));
+    let unit = |u: &str| std::collections::HashMap::from([("unit".to_string(), u.to_string())]);
+    let mut fields: Vec<Field> =
+        NUMERIC.iter().map(|(n, u, _)| Field::new(*n, DataType::Float64, false).with_metadata(unit(u))).collect();
+    let cat = DataType::Dictionary(Box::new(DataType::Int32), Box::new(DataType::Utf8));
+    fields.push(Field::new("state", cat.clone(), false));
+    fields.push(Field::new("contact", cat, false));
     fields.push(Field::new("event", DataType::Boolean, false));
     Arc::new(Schema::new(fields))
 }
@@ -64,10 +71,53 @@ fn schema() -> Arc<Schema> {
 fn batch(pts: &[TracePoint]) -> Result<RecordBatch, arrow_schema::ArrowError> {
     let mut arrays: Vec<ArrayRef> =
         NUMERIC.iter().map(|(_, _, f)| Arc::new(pts.iter().map(f).collect::<Float64Array>()) as ArrayRef).collect();
-    arrays.push(Arc::new(pts.iter().map(|p| Some(p.mode.tip.as_str())).collect::<StringArray>()));
-    arrays.push(Arc::new(pts.iter().map(|p| Some(p.mode.contact.as_str())).collect::<StringArray>()));
+    arrays.push(Arc::new(pts.iter().map(|p| p.mode.tip.as_str()).collect::<DictionaryArray<Int32Type>>()));
+    arrays.push(Arc::new(pts.iter().map(|p| p.mode.contact.as_str()).collect::<DictionaryArray<Int32Type>>()));
     arrays.push(Arc::new(pts.iter().map(|p| Some(p.event)).collect::<BooleanArray>()));
     RecordBatch::try_new(schema(), arrays)
+}
+
+/// A trace kept in memory as record batches of [`ROWS`] points, built as the run makes them.
+#[derive(Default)]
+pub struct TraceBatches {
+    buf: Vec<TracePoint>,
+    batches: Vec<RecordBatch>,
+    err: Option<arrow_schema::ArrowError>,
+}
+
+impl TraceBatches {
+    /// Takes one point.
+    pub fn push(&mut self, p: &TracePoint) {
+        self.buf.push(*p);
+        if self.buf.len() >= ROWS {
+            self.flush();
+        }
+    }
+
+    fn flush(&mut self) {
+        if self.err.is_none() && !self.buf.is_empty() {
+            match batch(&self.buf) {
+                Ok(b) => self.batches.push(b),
+                Err(e) => self.err = Some(e),
+            }
+        }
+        self.buf.clear();
+    }
+
+    /// The schema (with the tool's metadata and `summary`, JSON, under `wiper_jump.summary`) and
+    /// the batches.
+    pub fn finish(mut self, summary: String) -> Result<(Arc<Schema>, Vec<RecordBatch>), SweepError> {
+        self.flush();
+        let bad = |e: arrow_schema::ArrowError| SweepError::Usage(format!("the trace could not be built: {e}"));
+        if let Some(e) = self.err.take() {
+            return Err(bad(e));
+        }
+        let mut meta = base_metadata();
+        meta.push(KeyValue::new("wiper_jump.summary".to_string(), summary));
+        let schema = crate::parquet_io::with_file_metadata(&schema(), &meta);
+        let batches = self.batches.into_iter().map(|b| b.with_schema(schema.clone())).collect::<Result<_, _>>();
+        Ok((schema, batches.map_err(bad)?))
+    }
 }
 
 /// Refuses a trace of about `t_end / dt` points above [`MAX_POINTS`], naming the estimate.

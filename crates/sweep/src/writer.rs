@@ -17,7 +17,7 @@ use crate::columns::RunRow;
 use crate::dataset::journal::Journal;
 use crate::dataset::{Dataset, names, parts};
 use crate::error::SweepError;
-use crate::parquet_io::{read_ids, runs_batch, write_file};
+use crate::parquet_io::{read_ids, runs_batch, write_file_via};
 
 /// Runs per part file.
 pub const PART_ROWS: usize = 256;
@@ -143,7 +143,8 @@ impl State {
             match rx.recv_timeout(TICK) {
                 Ok(r) => {
                     if self.journal.is_none() {
-                        let path = self.ds.dir.join(names::journal(&self.ds.namer.tag, self.ds.namer.next()));
+                        let path = names::state_dir(&self.ds.dir)
+                            .join(names::journal(&self.ds.namer.tag, self.ds.namer.next()));
                         self.journal = Some(Journal::create(path)?);
                     }
                     self.journal.as_mut().expect("created above").append(&r)?;
@@ -173,16 +174,20 @@ impl State {
         }
     }
 
-    /// A journal that no longer exists means the dataset directory was removed or replaced.
+    /// A journal (or runs directory) that no longer exists means the dataset was removed or
+    /// replaced.
     fn check_journal(&self) -> Result<(), SweepError> {
-        let path: PathBuf = match &self.journal {
+        let journal: PathBuf = match &self.journal {
             Some(j) => j.path.clone(),
-            None => self.ds.dir.clone(),
+            None => names::state_dir(&self.ds.dir),
         };
-        std::fs::metadata(&path).map(|_| ()).map_err(|e| SweepError::Dataset {
-            dir: self.ds.dir.clone(),
-            msg: format!("{} vanished while the sweep was writing ({e}); the sweep stops", path.display()),
-        })
+        for path in [&journal, &self.ds.dir] {
+            std::fs::metadata(path).map_err(|e| SweepError::Dataset {
+                dir: self.ds.dir.clone(),
+                msg: format!("{} vanished while the sweep was writing ({e}); the sweep stops", path.display()),
+            })?;
+        }
+        Ok(())
     }
 
     /// Reads the ids of the parts not read yet; returns which of `buf` they hold.
@@ -234,7 +239,9 @@ impl State {
             let name = names::part(&self.ds.namer.tag, self.ds.namer.next());
             let path = self.ds.dir.join(&name);
             let batch = runs_batch(&rows).map_err(SweepError::file(&path))?;
-            write_file(&self.ds.dir, &name, &batch, crate::dataset::verify::with_digest(&self.ds.meta, &rows))?;
+            let state = names::state_dir(&self.ds.dir);
+            let meta = crate::dataset::verify::with_digest(&self.ds.meta, &rows);
+            write_file_via(&state, &self.ds.dir, &name, &batch, meta)?;
             self.known.insert(name);
             self.stats.parts += 1;
             self.stats.rows += rows.len();

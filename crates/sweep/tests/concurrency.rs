@@ -160,7 +160,7 @@ fn trial(t: &Path, spec: &str, rng: &mut Rng, reference: &[sweep::columns::RunRo
     assert_eq!(st.status.code(), Some(0), "trial {n}: {text}");
     assert!(journals(&dir).is_empty(), "trial {n}: journals left");
     assert!(
-        !sweep::dataset::list(&dir).unwrap().iter().any(|f| sweep::dataset::names::is_temp(f)),
+        !sweep::dataset::state_files(&dir).unwrap().iter().any(|f| sweep::dataset::names::is_temp(f)),
         "trial {n}: temporary files left"
     );
     assert_eq!(boundary_data(&out.join("boundary.parquet")), table, "trial {n}: boundary table differs");

@@ -312,8 +312,10 @@ fn torn_journals_leftovers_and_a_corrupt_part_are_reported_and_handled() {
     // A dead writer's journal: three good lines, one torn inside the UTF-8 of an error message,
     // one torn at the end without a newline; plus a leftover temporary part.
     let dir = out.join("runs");
+    let state = sweep::dataset::names::state_dir(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    std::fs::copy(full.join("runs").join("_study.json"), dir.join("_study.json")).unwrap();
+    std::fs::create_dir_all(&state).unwrap();
+    std::fs::copy(full.join("runs.state/study.json"), state.join("study.json")).unwrap();
     let mut j = Vec::new();
     for r in &want[..3] {
         j.extend(sweep::dataset::journal::line(r).into_bytes());
@@ -325,8 +327,8 @@ fn torn_journals_leftovers_and_a_corrupt_part_are_reported_and_handled() {
     j.extend(&line[..=mu]);
     j.push(b'\n');
     j.extend(&sweep::dataset::journal::line(&want[4]).into_bytes()[..50]);
-    std::fs::write(dir.join(".journal-s001of001-deadbeef0000-00000.jsonl"), &j).unwrap();
-    std::fs::write(dir.join(".part-s001of001-deadbeef0000-00001.parquet.tmp"), b"half a file").unwrap();
+    std::fs::write(state.join("journal-s001of001-deadbeef0000-00000.jsonl"), &j).unwrap();
+    std::fs::write(state.join(".part-s001of001-deadbeef0000-00001.parquet.tmp"), b"half a file").unwrap();
     let (code, text) = status(&out);
     assert_eq!(code, Some(1), "{text}");
     assert!(text.contains("1 journal(s) of interrupted writers hold 3 run(s)"), "{text}");
@@ -342,7 +344,8 @@ fn torn_journals_leftovers_and_a_corrupt_part_are_reported_and_handled() {
     assert!(r.contains("removed 1 temporary file(s)"), "{r}");
     assert_eq!(count_before(&r, " run now"), 3, "{r}");
     assert_same(&want, &rows(&dir), "recovered and completed");
-    assert!(!sweep::dataset::list(&dir).unwrap().iter().any(|n| n.ends_with(".tmp") || n.ends_with(".jsonl")));
+    assert!(!sweep::dataset::state_files(&dir).unwrap().iter().any(|n| n.ends_with(".tmp") || n.ends_with(".jsonl")));
+    assert!(sweep::dataset::list(&dir).unwrap().iter().all(|n| sweep::dataset::names::is_part(n)));
     // A corrupt part is named, and nothing runs.
     let bad = dir.join("part-zzz-00000.parquet");
     std::fs::write(&bad, b"PAR1 garbage").unwrap();
@@ -461,7 +464,13 @@ fn a_writer_keeps_journalling_while_another_process_holds_the_lock() {
     wait_for_journalled(&dir, 400);
     let lines: usize = journals(&dir)
         .iter()
-        .map(|j| std::fs::read(dir.join(j)).unwrap().iter().filter(|b| **b == b'\n').count())
+        .map(|j| {
+            std::fs::read(sweep::dataset::names::state_dir(&dir).join(j))
+                .unwrap()
+                .iter()
+                .filter(|b| **b == b'\n')
+                .count()
+        })
         .sum();
     assert!(lines >= 400, "{lines} runs journalled while the lock was held");
     c.kill().unwrap();
@@ -574,7 +583,7 @@ fn maintenance_commands_refuse_what_they_cannot_do_safely() {
     assert_eq!(snapshot(&b), before_b);
     let c = t.path().join("c");
     ok(&["merge", c.join("runs").to_str().unwrap(), b.to_str().unwrap()]);
-    assert!(c.join("runs").join("_study.json").exists() && !c.join("runs").join("runs").exists());
+    assert!(c.join("runs.state/study.json").exists() && !c.join("runs").join("runs").exists());
     // Too many shards.
     let r = sweep(&["run", s.to_str().unwrap(), "--out", b.to_str().unwrap(), "--shard", "1/4611686018427387904"]);
     assert!(r.status.code() == Some(2) && stderr(&r).contains("at most 1000000"), "{}", stderr(&r));
@@ -612,7 +621,13 @@ fn a_source_with_a_live_writer_is_not_merged() {
 }
 
 /// Copies the files of directory `from` into `to` (flat).
+/// Copies the runs directory `from` (and its state directory) to `to`.
 fn copy_dir(from: &Path, to: &Path) {
+    copy_files(from, to);
+    copy_files(&sweep::dataset::names::state_dir(from), &sweep::dataset::names::state_dir(to));
+}
+
+fn copy_files(from: &Path, to: &Path) {
     std::fs::create_dir_all(to).unwrap();
     for e in std::fs::read_dir(from).unwrap() {
         let e = e.unwrap();
@@ -715,10 +730,20 @@ fn a_foreign_part_is_refused_by_name() {
 
 /// What a reader of `runs/*.parquet` reads: the ids of every part listed, or `None` where a
 /// listed part vanished before it was read (a reader then reads again).
+/// The run ids of every file in `dir`, as a reader of the directory sees them (`None` when a
+/// file vanished between the listing and its read); a file that is not a part of the study
+/// (so would break or mislead a directory reader) panics.
 fn glob_read(dir: &Path) -> Option<Vec<u64>> {
     let (mut ids, study) = (Vec::new(), sweep::dataset::study::Study::load(dir).ok()??.fingerprint());
-    for name in sweep::dataset::parts(dir).ok()? {
-        ids.extend(sweep::parquet_io::read_ids(&dir.join(name), &study).ok()?);
+    for name in sweep::dataset::list(dir).ok()? {
+        assert!(sweep::dataset::names::is_part(&name), "{name} in {}: not a part", dir.display());
+        match sweep::parquet_io::read_ids(&dir.join(&name), &study) {
+            Ok(v) => ids.extend(v),
+            Err(sweep::error::SweepError::Io { source, .. }) if source.kind() == std::io::ErrorKind::NotFound => {
+                return None;
+            }
+            Err(e) => panic!("{e}"),
+        }
     }
     ids.sort_unstable();
     Some(ids)
@@ -880,16 +905,17 @@ fn a_compaction_cut_in_its_swap_is_reported_and_completed_by_status() {
     let old = sweep::dataset::parts(&before).unwrap();
     assert_eq!((old.len(), new.len()), (12, 4));
     let temp = |n: &str| format!(".{n}.tmp");
+    let state = sweep::dataset::names::state_dir(&dir);
     for (i, n) in new.iter().enumerate() {
         if i >= 2 {
-            std::fs::rename(dir.join(n), dir.join(temp(n))).unwrap();
+            std::fs::rename(dir.join(n), state.join(temp(n))).unwrap();
         }
     }
     for n in &old {
         std::fs::copy(before.join(n), dir.join(n)).unwrap();
     }
     let log = serde_json::json!({"new": new.iter().map(|n| [temp(n), n.clone()]).collect::<Vec<_>>(), "old": old});
-    std::fs::write(dir.join(".compact-compact-0123456789ab.json"), log.to_string()).unwrap();
+    std::fs::write(state.join("compact-compact-0123456789ab.json"), log.to_string()).unwrap();
     // Readers now see six runs twice, until the next command.
     let ids = glob_read(&dir).unwrap();
     assert_eq!(ids.len(), 18, "12 runs, 6 of them twice");
@@ -899,7 +925,10 @@ fn a_compaction_cut_in_its_swap_is_reported_and_completed_by_status() {
     assert_eq!(glob_read(&dir).unwrap().len(), 12);
     assert_eq!(sweep::dataset::parts(&dir).unwrap(), new);
     assert_same(&values, &rows(&dir), "after the completed compaction");
-    assert!(sweep::dataset::list(&dir).unwrap().iter().all(|n| !n.ends_with(".tmp") && !n.starts_with(".compact")));
+    assert!(
+        sweep::dataset::state_files(&dir).unwrap().iter().all(|n| !n.ends_with(".tmp") && !n.starts_with("compact"))
+    );
+    assert!(sweep::dataset::list(&dir).unwrap().iter().all(|n| sweep::dataset::names::is_part(n)));
 }
 
 #[test]
@@ -945,7 +974,7 @@ fn a_lock_wait_names_the_holder_when_it_times_out_and_one_sigterm_ends_it() {
     assert!(stderr(&o2).contains("interrupted while waiting for the dataset lock"), "{}", stderr(&o2));
     drop(held);
     // The lock, released, carries no signature; the next command takes it.
-    assert_eq!(std::fs::read_to_string(out.join("runs/.lock")).unwrap(), "");
+    assert_eq!(std::fs::read_to_string(out.join("runs.state/lock")).unwrap(), "");
     ok(&["compact", o]);
 }
 
@@ -990,7 +1019,7 @@ fn a_format_1_study_refuses_computed_axes_and_keeps_its_plans() {
     let ranged = json!({"name": "r", "span": {"seconds": 0.02}, "axes": {"h_d": {"range": {"start": 0.004, "stop": 0.0045, "step": 0.00025}}}});
     let a = t.path().join("a");
     ok(&["run", write_spec(t.path(), "v", &listed).to_str().unwrap(), "--out", a.to_str().unwrap(), "--quiet"]);
-    let study = a.join("runs").join("_study.json");
+    let study = a.join("runs.state/study.json");
     let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&study).unwrap()).unwrap();
     assert_eq!(v["format"], json!(2));
     v["format"] = json!(1);
@@ -1003,4 +1032,37 @@ fn a_format_1_study_refuses_computed_axes_and_keeps_its_plans() {
     assert_eq!(snapshot(&a), before);
     let r = sweep(&["status", a.to_str().unwrap()]);
     assert_eq!(r.status.code(), Some(0), "{}", String::from_utf8_lossy(&r.stdout));
+}
+
+#[test]
+fn the_runs_directory_holds_only_parts_and_a_dataset_of_the_earlier_layout_is_moved() {
+    let t = tempfile::tempdir().unwrap();
+    let s = write_spec(t.path(), "r", &short_spec("r", 4));
+    let out = t.path().join("o");
+    let o = out.to_str().unwrap();
+    ok(&["run", s.to_str().unwrap(), "--out", o, "--quiet"]);
+    let (dir, state) = (out.join("runs"), out.join("runs.state"));
+    assert!(sweep::dataset::list(&dir).unwrap().iter().all(|n| sweep::dataset::names::is_part(n)));
+    assert!(state.join("study.json").exists() && state.join("lock").exists());
+    let want = rows(&dir);
+    // The earlier layout: the study and the lock inside runs/.
+    std::fs::rename(state.join("study.json"), dir.join("_study.json")).unwrap();
+    std::fs::remove_dir_all(&state).unwrap();
+    std::fs::write(dir.join(".lock"), b"").unwrap();
+    let (code, text) = status(&out);
+    assert_eq!(code, Some(0), "{text}");
+    assert!(state.join("study.json").exists() && !dir.join("_study.json").exists() && !dir.join(".lock").exists());
+    assert!(sweep::dataset::list(&dir).unwrap().iter().all(|n| sweep::dataset::names::is_part(n)));
+    let r = ok(&["run", s.to_str().unwrap(), "--out", o, "--resume", "--quiet"]);
+    assert_eq!(count_before(&r, " run now"), 0, "{r}");
+    assert_same(&want, &rows(&dir), "moved");
+    // One with a journal of an unfinished writer of the earlier layout is refused, unchanged.
+    std::fs::rename(state.join("study.json"), dir.join("_study.json")).unwrap();
+    std::fs::remove_dir_all(&state).unwrap();
+    std::fs::write(dir.join(".journal-s001of001-deadbeef0000-00000.jsonl"), b"").unwrap();
+    let before = snapshot(&out);
+    let r = sweep(&["status", o]);
+    assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
+    assert!(stderr(&r).contains("earlier layout") && stderr(&r).contains(".journal-s001of001"), "{}", stderr(&r));
+    assert_eq!(snapshot(&out), before);
 }

@@ -39,6 +39,7 @@ pub use simulate::{Start, simulate, simulate_from, simulate_observed, simulate_s
 pub use summary::{FlightSummary, Status, Summary};
 
 /// The version of the results: bumped whenever a change alters any value a run produces, bit
-/// for bit (`tests/results_version.rs` fails until it is). It is part of every run id, and a
-/// dataset refuses runs of another version.
-pub const RESULTS_VERSION: u32 = 11;
+/// for bit (`tests/results_version.rs` fails until it is), or the types of the stored row (so
+/// that no dataset mixes two schemas). It is part of every run id, and a dataset refuses runs
+/// of another version. 12: the values of 11, with the enum-like columns dictionary-encoded.
+pub const RESULTS_VERSION: u32 = 12;

@@ -10,6 +10,7 @@ use std::time::Duration;
 
 use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::types::PyCapsule;
 use sweep::SweepError;
 use sweep::commands::{self, Request, SimulateArgs};
 use wiper_core::{AfterJump, MethodName, PARAMS, SolverOptions};
@@ -106,17 +107,7 @@ fn simulate_json(
     trace: Option<PathBuf>,
     dt: f64,
 ) -> PyResult<String> {
-    let after_jump = AfterJump::parse(after_jump).ok_or_else(|| {
-        PyValueError::new_err(format!("after_jump must be \"stop\" or \"continue\", got {after_jump:?}"))
-    })?;
-    let mut opts = SolverOptions::default();
-    if let Some(m) = method {
-        let names: Vec<&str> = MethodName::ALL.iter().map(|m| m.as_str()).collect();
-        opts.method = MethodName::parse(&m)
-            .ok_or_else(|| PyValueError::new_err(format!("method must be one of {}, got {m:?}", names.join(", "))))?;
-    }
-    opts.rtol = rtol.unwrap_or(opts.rtol);
-    opts.atol = atol.unwrap_or(opts.atol);
+    let (after_jump, opts) = run_options(after_jump, method, rtol, atol)?;
     interruptible(py, false, move |_| {
         commands::simulate(SimulateArgs {
             sets: &sets,
@@ -129,6 +120,66 @@ fn simulate_json(
             opts,
         })
     })
+}
+
+/// The span's mode and the solver options from Python's arguments.
+fn run_options(
+    after_jump: &str,
+    method: Option<String>,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+) -> PyResult<(AfterJump, SolverOptions)> {
+    let after_jump = AfterJump::parse(after_jump).ok_or_else(|| {
+        PyValueError::new_err(format!("after_jump must be \"stop\" or \"continue\", got {after_jump:?}"))
+    })?;
+    let mut opts = SolverOptions::default();
+    if let Some(m) = method {
+        let names: Vec<&str> = MethodName::ALL.iter().map(|m| m.as_str()).collect();
+        opts.method = MethodName::parse(&m)
+            .ok_or_else(|| PyValueError::new_err(format!("method must be one of {}, got {m:?}", names.join(", "))))?;
+    }
+    opts.rtol = rtol.unwrap_or(opts.rtol);
+    opts.atol = atol.unwrap_or(opts.atol);
+    Ok((after_jump, opts))
+}
+
+/// One run with its trace in memory: the summary as JSON, and the trace as an Arrow C stream
+/// (a PyCapsule named `arrow_array_stream`, the Arrow PyCapsule interface) whose record
+/// batches pyarrow takes over without a copy.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn trace_stream<'py>(
+    py: Python<'py>,
+    sets: Vec<String>,
+    profile: Option<String>,
+    t_end: Option<f64>,
+    cycles: Option<f64>,
+    after_jump: &str,
+    method: Option<String>,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    dt: f64,
+) -> PyResult<(String, Bound<'py, PyCapsule>)> {
+    use arrow_array::ffi_stream::FFI_ArrowArrayStream;
+    let (after_jump, opts) = run_options(after_jump, method, rtol, atol)?;
+    let (json, (schema, batches)) = interruptible(py, false, move |_| {
+        commands::simulate_traced(SimulateArgs {
+            sets: &sets,
+            profile: profile.as_deref(),
+            t_end,
+            cycles,
+            after_jump,
+            trace: None,
+            dt,
+            opts,
+        })
+    })?;
+    let reader = arrow_array::RecordBatchIterator::new(batches.into_iter().map(Ok), schema);
+    let stream = FFI_ArrowArrayStream::new(Box::new(reader));
+    // The capsule points at the stream; pyarrow moves it out (its release then null), and the
+    // capsule releases a stream never taken.
+    let capsule = PyCapsule::new_with_value(py, stream, c"arrow_array_stream")?;
+    Ok((json, capsule))
 }
 
 fn request(out: Option<PathBuf>, jobs: Option<usize>, shard: Option<String>, resume: bool, force: bool) -> Request {
@@ -187,19 +238,18 @@ fn summary_json(py: Python<'_>, dir: PathBuf, outputs: Vec<String>) -> PyResult<
     })
 }
 
-/// The study fingerprint that every part of the runs dataset `dir` carries
-/// (`wiper_jump.study` in its metadata).
+/// The runs dataset named by `out` (the output directory or its `runs/`): its runs directory,
+/// the study fingerprint that every part carries (`wiper_jump.study` in its metadata), and the
+/// study as JSON.
 #[pyfunction]
-fn study_key(dir: PathBuf) -> PyResult<String> {
-    match sweep::dataset::study::Study::load(&dir).map_err(to_py)? {
-        Some(s) => Ok(s.fingerprint()),
-        None => {
-            Err(WiperJumpError::new_err(format!("{}: no _study.json: not a runs dataset of wiper-jump", dir.display())))
-        }
-    }
+fn study(out: PathBuf) -> PyResult<(PathBuf, String, String)> {
+    let (_, dir) = sweep::commands::dataset_dirs(&out);
+    let s = sweep::dataset::study::Study::require(&dir).map_err(to_py)?;
+    let json = serde_json::to_string(&s).map_err(|e| WiperJumpError::new_err(e.to_string()))?;
+    Ok((dir, s.fingerprint(), json))
 }
 
-/// The columns of a runs dataset: (name, kind) with kind one of f64, i64, bool, str.
+/// The columns of a runs dataset: (name, kind) with kind one of f64, i64, bool, str, cat.
 #[pyfunction]
 fn runs_columns() -> Vec<(String, String)> {
     use sweep::columns::Kind;
@@ -211,6 +261,7 @@ fn runs_columns() -> Vec<(String, String)> {
                 Kind::I64 => "i64",
                 Kind::Bool => "bool",
                 Kind::Str => "str",
+                Kind::Cat => "cat",
             };
             (c.name.to_string(), k.to_string())
         })
@@ -228,7 +279,8 @@ fn _wiperjump(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(boundary, m)?)?;
     m.add_function(wrap_pyfunction!(status_json, m)?)?;
     m.add_function(wrap_pyfunction!(summary_json, m)?)?;
-    m.add_function(wrap_pyfunction!(study_key, m)?)?;
+    m.add_function(wrap_pyfunction!(study, m)?)?;
+    m.add_function(wrap_pyfunction!(trace_stream, m)?)?;
     m.add_function(wrap_pyfunction!(runs_columns, m)?)?;
     Ok(())
 }

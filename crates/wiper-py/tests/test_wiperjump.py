@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 import polars as pl
+import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
@@ -19,6 +20,7 @@ import wiperjump as wj
 
 ROOT = Path(__file__).resolve().parents[3]
 SWEEP = os.environ.get("SWEEP", str(ROOT / "target" / "debug" / "sweep"))
+SWEEP = str(Path(SWEEP).resolve()) if os.sep in SWEEP else SWEEP  # tests change directory
 
 
 def cli(*args, check=True):
@@ -54,6 +56,17 @@ def test_trace_is_a_pyarrow_table_of_the_clis_trace(tmp_path):
     assert t.column("n").to_pylist() == want.column("n").to_pylist()
     assert pl.from_arrow(t).height == t.num_rows and len(t.to_pandas()) == t.num_rows
     assert json.loads(t.schema.metadata[b"wiper_jump.summary"])["status"] == "jumped"
+    for c in t.column_names:
+        assert t.column(c).to_pylist() == want.column(c).to_pylist(), c
+    assert t.schema.field("n").metadata[b"unit"] == b"N"
+    assert pa.types.is_dictionary(t.schema.field("state").type)
+
+
+def test_trace_is_handed_over_without_a_copy():
+    before = pa.total_allocated_bytes()
+    t = wj.trace(theta0_deg=10, dt=1e-6)
+    assert t.nbytes > 5_000_000, t.nbytes
+    assert pa.total_allocated_bytes() - before < 100_000, "pyarrow allocated the trace again"
 
 
 def test_run_load_and_status_match_the_cli(tmp_path):
@@ -101,9 +114,9 @@ def test_ctrl_c_stops_a_sweep_that_resume_finishes(tmp_path):
     spec = {"name": "long", "axes": {"theta0_deg": {"linspace": {"start": 0, "stop": 5, "num": 40}}}}
     code = (f"import wiperjump as wj\nwj.run({spec!r}, {str(tmp_path / 'o')!r}, jobs=1)\n")
     p = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.PIPE, text=True)
-    runs = tmp_path / "o" / "runs"
+    state = tmp_path / "o" / "runs.state"
     deadline = time.time() + 60
-    while time.time() < deadline and not any(runs.glob(".journal-*")):
+    while time.time() < deadline and not any(state.glob("journal-*")):
         time.sleep(0.05)
     time.sleep(0.3)
     t0 = time.time()
@@ -148,9 +161,9 @@ def test_load_refuses_foreign_parts_and_types_an_empty_dataset(tmp_path):
     b = {"name": "b", "span": {"seconds": 0.06}, "axes": {"theta0_deg": {"values": [1]}}}
     wj.run(a, tmp_path / "a")
     wj.run(b, tmp_path / "b")
-    empty = tmp_path / "e" / "runs"
+    empty = tmp_path / "e" / "runs.state"
     empty.mkdir(parents=True)
-    (empty / "_study.json").write_text((tmp_path / "a" / "runs" / "_study.json").read_text())
+    (empty / "study.json").write_text((tmp_path / "a" / "runs.state" / "study.json").read_text())
     df, _ = wj.load(tmp_path / "e")
     assert df.height == 0 and "run_id" in df.columns and df.schema["t_jump"] == pl.Float64
     part = next((tmp_path / "b" / "runs").glob("part-*.parquet"))
@@ -169,3 +182,87 @@ def test_ctrl_c_returns_from_a_long_single_run_at_once():
     _, err = p.communicate(timeout=30)
     assert "KeyboardInterrupt" in err, err
     assert time.time() - t0 < 2.0, f"took {time.time() - t0:.1f} s"
+
+
+def test_directory_reads_see_exactly_the_stored_runs(tmp_path):
+    """pandas, polars and DuckDB read runs/ as a directory, also while an interrupted writer's
+    journals and locks wait in runs.state/: they see every stored run once and nothing else."""
+    import duckdb
+    import pandas as pd
+
+    out = tmp_path / "o"
+    small = {"name": "d", "span": {"seconds": 0.05}, "axes": {"theta0_deg": {"values": [1, 2, 3]}}}
+    wj.run(small, out)
+    big = dict(small, axes={"theta0_deg": {"linspace": {"start": 4, "stop": 8, "num": 400}}})
+    spec = tmp_path / "big.json"
+    spec.write_text(json.dumps(big))
+    p = subprocess.Popen([SWEEP, "run", str(spec), "--out", str(out), "--jobs", "1", "--quiet"])
+    state = out / "runs.state"
+    deadline = time.time() + 60
+    while time.time() < deadline and not any(j.stat().st_size > 0 for j in state.glob("journal-*")):
+        time.sleep(0.02)
+    p.kill()
+    p.wait()
+    assert any(state.glob("journal-*")) and any(state.glob("writer-*.lock")), sorted(os.listdir(state))
+    runs = out / "runs"
+    assert all(n.startswith("part-") and n.endswith(".parquet") for n in os.listdir(runs)), os.listdir(runs)
+    stored = sorted(pl.concat([pl.read_parquet(f, columns=["run_id"]) for f in runs.iterdir()])["run_id"].to_list())
+    assert len(stored) >= 3 and len(set(stored)) == len(stored)
+    assert sorted(pl.read_parquet(runs)["run_id"].to_list()) == stored
+    assert sorted(pd.read_parquet(runs)["run_id"].to_list()) == stored
+    got = duckdb.execute(f"select run_id from read_parquet('{runs}/*') order by run_id").fetchall()
+    assert [r[0] for r in got] == stored
+    # --resume recovers the journals; the readers then see every run.
+    cli("run", spec, "--out", out, "--resume", "--quiet")
+    assert pl.read_parquet(runs).height == 403 == len(duckdb.execute(f"select * from read_parquet('{runs}/*')").fetchall())
+
+
+def readme_blocks(lang):
+    text = (ROOT / "README.md").read_text()
+    return [b.split("\n", 1)[1] for b in text.split("```")[1::2] if b.startswith(lang + "\n")]
+
+
+def test_readme_snippets_run_literally(tmp_path, monkeypatch):
+    """The README's Python and SQL blocks, as printed, in a directory holding the main job's
+    dataset layout (the smoke sweep and its boundary under results/default)."""
+    import duckdb
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    (tmp_path / "sweeps").symlink_to(ROOT / "sweeps")
+    cli("run", "sweeps/smoke.json", "--out", "results/default", "--quiet")
+    cli("boundary", "sweeps/smoke.json", "--out", "results/default", "--quiet")
+    python, sql = readme_blocks("python"), readme_blocks("sql")
+    assert len(python) == 2 and len(sql) == 1, (len(python), len(sql))
+    exec(compile(python[0], "README: Loading the results", "exec"), {})
+    assert duckdb.execute(sql[0]).fetchall()
+    scope = {}
+    exec(compile(python[1], "README: From Python", "exec"), scope)
+    assert scope["runs"].height == 3 and scope["study"]["plans"]
+    assert (tmp_path / "results" / "p" / "runs").is_dir() and (tmp_path / "results" / "smoke" / "boundary.parquet").exists()
+    assert (tmp_path / "results" / "n.png").stat().st_size > 10_000
+
+
+def test_parts_are_self_describing_and_enum_columns_categorical(tmp_path):
+    import pandas as pd
+    import pyarrow as pa
+
+    spec = {"name": "s", "span": {"cycles": 1}, "axes": {"theta0_deg": {"values": [2, 12]}}}
+    wj.run(spec, tmp_path / "o")
+    runs = tmp_path / "o" / "runs"
+    t = pq.read_table(runs)
+    for name, unit in (("h_d", b"m"), ("t_jump", b"s"), ("theta0_deg", b"deg")):
+        fm = t.schema.field(name).metadata
+        assert fm[b"unit"] == unit and fm[b"description"], (name, fm)
+    meta = t.schema.metadata
+    assert json.loads(meta[b"wiper_jump.spec"])["name"] == "s" and meta[b"wiper_jump.study"]
+    cats = {c for c, k in wj._core.runs_columns() if k == "cat"}
+    assert cats == {"method", "after_jump", "status", "error_kind"}
+    for c in cats:
+        assert pa.types.is_dictionary(t.schema.field(c).type), (c, t.schema.field(c).type)
+    assert sorted(t.column("status").to_pylist()) == ["jumped", "no_jump"]
+    df = pd.read_parquet(runs)
+    assert isinstance(df["status"].dtype, pd.CategoricalDtype) and set(df["status"]) == {"jumped", "no_jump"}
+    p = pl.read_parquet(runs)
+    assert p.schema["status"] == pl.Categorical and p.filter(pl.col("status") == "jumped").height == 1
+    assert wj.load(tmp_path / "o")[0].schema["status"] == pl.Categorical

@@ -1,13 +1,14 @@
 //! `sweep compact` and `sweep merge`: many small parts into a few, and datasets written in
 //! separate directories into one. Both run under the dataset lock and drop duplicate runs.
 //!
-//! Compaction writes the new parts under temporary names, then commits by renaming a log
-//! (`.compact-{tag}.json`) that lists the new parts and the old ones they replace; only then
+//! Compaction writes the new parts under temporary names in the state directory, then commits
+//! by renaming a log (`compact-{tag}.json`) that lists the new parts and the old ones they replace; only then
 //! are the new parts renamed into place and the old ones removed. Killed before the log, the
 //! temporary files are removed by the next holder of the lock; killed after it, the next holder
 //! completes the log. No row is lost either way.
 //!
-//! The swap (the new parts renamed into place, then the old ones out of sight) is the one moment a reader listing the directory
+//! The swap (the new parts renamed into place, then the old ones out of sight, into the state
+//! directory) is the one moment a reader listing the directory
 //! can see a run twice: no set of files in one directory changes at once. It runs with nothing
 //! else in between, in a [`Critical`] section that no signal cuts (only SIGKILL can), and its
 //! length is measured and reported ([`Report::swap`]).
@@ -61,9 +62,10 @@ struct Log {
     old: Vec<String>,
 }
 
-/// Streams rows into part files of at most `max_rows` rows each.
+/// Streams rows into part files of at most `max_rows` rows each, written in the state directory.
 struct Sink {
     dir: PathBuf,
+    state: PathBuf,
     namer: Namer,
     meta: Vec<KeyValue>,
     max_rows: usize,
@@ -80,6 +82,7 @@ impl Sink {
     fn new(dir: &Path, namer: &Namer, meta: &[KeyValue], max_rows: usize, hidden: bool) -> Sink {
         Sink {
             dir: dir.to_path_buf(),
+            state: names::state_dir(dir),
             namer: namer.clone(),
             meta: meta.to_vec(),
             max_rows,
@@ -105,7 +108,7 @@ impl Sink {
         }
         if self.current.is_none() {
             let name = names::part(&self.namer.tag, self.namer.next());
-            let tmp = self.dir.join(temp_name(&name));
+            let tmp = self.state.join(temp_name(&name));
             let file = File::create(&tmp).map_err(SweepError::io(&tmp))?;
             let props = WriterProperties::builder()
                 .set_compression(Compression::SNAPPY)
@@ -117,7 +120,7 @@ impl Sink {
             self.current = Some((w, name, 0, Digest::default()));
         }
         let (w, name, n, digest) = self.current.as_mut().expect("opened above");
-        let tmp = self.dir.join(temp_name(name));
+        let tmp = self.state.join(temp_name(name));
         let schema = crate::parquet_io::with_file_metadata(&runs_schema(), &self.meta);
         let batch = runs_batch(&self.buf).and_then(|b| b.with_schema(schema)).map_err(SweepError::file(&tmp))?;
         w.write(&batch).map_err(SweepError::file(&tmp))?;
@@ -134,7 +137,7 @@ impl Sink {
         let Some((mut w, name, _, digest)) = self.current.take() else { return Ok(()) };
         w.append_key_value_metadata(super::verify::digest_entry(&digest));
         let tmp_name = temp_name(&name);
-        let tmp = self.dir.join(&tmp_name);
+        let tmp = self.state.join(&tmp_name);
         let file = w.into_inner().map_err(SweepError::file(&tmp))?;
         file.sync_all().map_err(SweepError::io(&tmp))?;
         if !self.hidden {
@@ -153,9 +156,10 @@ impl Sink {
     }
 }
 
-/// Completes the compaction logged at `log` (see the module docs), and returns how long its
-/// swap took. Call it holding the lock.
+/// Completes the compaction of dataset `dir` logged at `log` (see the module docs), and returns
+/// how long its swap took. Call it holding the lock.
 pub fn complete(dir: &Path, log: &Path) -> Result<Duration, SweepError> {
+    let state = names::state_dir(dir);
     let text = std::fs::read_to_string(log).map_err(SweepError::io(log))?;
     let l: Log = serde_json::from_str(&text)
         .map_err(|e| SweepError::dataset(dir, format!("{} is not a compaction log: {e}", log.display())))?;
@@ -164,7 +168,7 @@ pub fn complete(dir: &Path, log: &Path) -> Result<Duration, SweepError> {
         let start = Instant::now();
         for (tmp, name) in &l.new {
             let n = dir.join(name);
-            match std::fs::rename(dir.join(tmp), &n) {
+            match std::fs::rename(state.join(tmp), &n) {
                 Ok(()) => {}
                 Err(e) if e.kind() == std::io::ErrorKind::NotFound => {} // renamed before a kill
                 Err(e) => return Err(SweepError::io(&n)(e)),
@@ -173,7 +177,7 @@ pub fn complete(dir: &Path, log: &Path) -> Result<Duration, SweepError> {
         // Hidden first (a rename is several times faster than a removal of a written file),
         // removed after the swap.
         for old in &l.old {
-            let (p, hidden) = (dir.join(old), dir.join(temp_name(old)));
+            let (p, hidden) = (dir.join(old), state.join(temp_name(old)));
             match std::fs::rename(&p, &hidden) {
                 Ok(()) => {}
                 Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
@@ -183,7 +187,7 @@ pub fn complete(dir: &Path, log: &Path) -> Result<Duration, SweepError> {
         start.elapsed()
     };
     for old in &l.old {
-        let p = dir.join(temp_name(old));
+        let p = state.join(temp_name(old));
         match std::fs::remove_file(&p) {
             Ok(()) => {}
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
@@ -192,6 +196,7 @@ pub fn complete(dir: &Path, log: &Path) -> Result<Duration, SweepError> {
     }
     std::fs::remove_file(log).map_err(SweepError::io(log))?;
     sync_dir(dir)?;
+    sync_dir(&state)?;
     Ok(swap)
 }
 
@@ -210,12 +215,13 @@ pub fn compact(
     r.parts_before = old.len();
     let mut seen = HashSet::new();
     let mut sink = Sink::new(dir, namer, meta, max_rows, true);
+    let state = names::state_dir(dir);
     let abort = |sink: Sink| {
         for (tmp, _) in sink.done {
-            let _ = std::fs::remove_file(dir.join(tmp));
+            let _ = std::fs::remove_file(state.join(tmp));
         }
         if let Some((_, name, _, _)) = sink.current {
-            let _ = std::fs::remove_file(dir.join(temp_name(&name)));
+            let _ = std::fs::remove_file(state.join(temp_name(&name)));
         }
     };
     for p in &old {
@@ -252,8 +258,8 @@ pub fn compact(
     let new = sink.finish()?;
     r.parts_after = new.len();
     let log_name = names::compact_log(&namer.tag);
-    let log = dir.join(&log_name);
-    let tmp = dir.join(temp_name(&log_name));
+    let log = state.join(&log_name);
+    let tmp = state.join(temp_name(&log_name));
     let text = serde_json::to_string(&Log { new, old }).expect("plain values");
     (|| {
         let mut f = File::create(&tmp)?;
@@ -262,7 +268,7 @@ pub fn compact(
         std::fs::rename(&tmp, &log)
     })()
     .map_err(SweepError::io(&log))?;
-    sync_dir(dir)?;
+    sync_dir(&state)?;
     r.swap = Some(complete(dir, &log)?);
     Ok(r)
 }

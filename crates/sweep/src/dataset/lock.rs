@@ -1,9 +1,10 @@
-//! Locks of a dataset directory, with `flock(2)` advisory locks (`std::fs::File::lock`):
+//! Locks of a dataset, with `flock(2)` advisory locks (`std::fs::File::lock`), in its state
+//! directory:
 //!
-//! * `.lock`, the dataset lock: held exclusively while a part is committed, dead writers are
+//! * `lock`, the dataset lock: held exclusively while a part is committed, dead writers are
 //!   recovered, the study is updated or the dataset is compacted; held shared by `sweep status`.
 //!   Each of these holds it briefly; computing runs never does.
-//! * `.writer-{tag}.lock`: each writer holds its own for its whole life. A writer whose lock can
+//! * `writer-{tag}.lock`: each writer holds its own for its whole life. A writer whose lock can
 //!   be taken is dead (killed, crashed, or finished), and only then are its journals recovered.
 //!   The file is locked under a temporary name before it is renamed into place, so that it is
 //!   never seen unlocked while its writer lives.
@@ -12,7 +13,7 @@
 //! NFSv4 and NFSv3 with lockd, GPFS, BeeGFS and Lustre mounted with `-o flock`.
 //!
 //! No wait is endless: a wait for the dataset lock gives up after [`timeout`] (an error that
-//! names the holder: the exclusive holder writes who it is into `.lock` while it holds it), and
+//! names the holder: the exclusive holder writes who it is into `lock` while it holds it), and
 //! at once when the process is interrupted.
 
 use std::fs::{File, OpenOptions, TryLockError};
@@ -36,9 +37,11 @@ fn lock_error(path: &Path, e: std::io::Error) -> SweepError {
     )
 }
 
-/// The dataset lock (`.lock`).
+/// The dataset lock (`lock`).
 #[derive(Debug)]
 pub struct DatasetLock {
+    /// The runs directory it locks.
+    dir: PathBuf,
     path: PathBuf,
     file: File,
 }
@@ -110,11 +113,12 @@ enum Kind {
 }
 
 impl DatasetLock {
-    /// Opens (creating it if needed) the lock file of the dataset directory `dir`.
+    /// Opens (creating it if needed) the lock file of the dataset directory `dir`, whose state
+    /// directory must exist.
     pub fn open(dir: &Path) -> Result<DatasetLock, SweepError> {
-        let path = dir.join(names::LOCK);
+        let path = names::state_dir(dir).join(names::LOCK);
         let file = open_lock_file(&path, true).map_err(SweepError::io(&path))?;
-        Ok(DatasetLock { path, file })
+        Ok(DatasetLock { dir: dir.to_path_buf(), path, file })
     }
     /// Waits for the lock, exclusively (see the module docs: not endlessly).
     pub fn exclusive(&self) -> Result<Held<'_>, SweepError> {
@@ -149,7 +153,7 @@ impl DatasetLock {
                 Err(TryLockError::WouldBlock) => {}
                 Err(TryLockError::Error(e)) => return Err(lock_error(&self.path, e)),
             }
-            let dir = self.path.parent().unwrap_or(&self.path);
+            let dir = &self.dir;
             if crate::signals::interrupted() {
                 return Err(SweepError::LockWaitInterrupted { dir: dir.to_path_buf() });
             }
@@ -186,7 +190,7 @@ impl DatasetLock {
         if !s.trim().is_empty() {
             return s.trim().to_string();
         }
-        let dir = self.path.parent().unwrap_or(&self.path);
+        let dir = &self.dir;
         let live: Vec<String> = writer_tags(dir)
             .unwrap_or_default()
             .iter()
@@ -256,8 +260,9 @@ impl WriterLock {
     /// renames it into place. Call it holding the dataset lock, under which temporary files of
     /// others are removed as leftovers.
     pub fn register(dir: &Path, tag: &str, info: &WriterInfo) -> Result<WriterLock, SweepError> {
-        let path = dir.join(names::writer_lock(tag));
-        let tmp = dir.join(format!("{}.tmp", names::writer_lock(tag)));
+        let state = names::state_dir(dir);
+        let path = state.join(names::writer_lock(tag));
+        let tmp = state.join(crate::parquet_io::temp_name(&names::writer_lock(tag)));
         let text = serde_json::to_string(info).expect("plain values");
         std::fs::write(&tmp, text).map_err(SweepError::io(&tmp))?;
         let file = open_lock_file(&tmp, false).map_err(SweepError::io(&tmp))?;
@@ -285,7 +290,7 @@ pub enum Liveness {
 /// Probes writer `tag` of `dir` (never this process's own tag: with POSIX-emulated locks, as on
 /// NFS, a process can always take its own lock).
 pub fn probe(dir: &Path, tag: &str) -> Result<Liveness, SweepError> {
-    let path = dir.join(names::writer_lock(tag));
+    let path = names::state_dir(dir).join(names::writer_lock(tag));
     let mut file = match open_lock_file(&path, false) {
         Ok(f) => f,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Liveness::Dead(None)),
@@ -302,10 +307,10 @@ pub fn probe(dir: &Path, tag: &str) -> Result<Liveness, SweepError> {
     }
 }
 
-/// The tags of every writer lock file in `dir`.
+/// The tags of every writer lock file of dataset `dir`.
 pub fn writer_tags(dir: &Path) -> Result<Vec<String>, SweepError> {
     let mut v: Vec<String> =
-        super::list(dir)?.iter().filter_map(|n| names::writer_lock_tag(n).map(str::to_string)).collect();
+        super::state_files(dir)?.iter().filter_map(|n| names::writer_lock_tag(n).map(str::to_string)).collect();
     v.sort();
     Ok(v)
 }

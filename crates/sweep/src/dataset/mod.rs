@@ -5,7 +5,8 @@
 //! How: each writer journals its runs ([`journal`]) and commits them as parts under the dataset
 //! lock ([`lock`]), dropping the runs another writer committed first; a writer's journals are
 //! recovered only once its own lock shows it dead ([`recover`]); the study file refuses runs of
-//! another study ([`study`]). [`names`] lists every file.
+//! another study ([`study`]). [`names`] lists every file: the runs directory holds only
+//! finished parts, everything else is in its state directory beside it.
 
 pub mod compact;
 pub mod journal;
@@ -14,6 +15,7 @@ pub mod names;
 pub mod recover;
 pub mod status;
 pub mod study;
+pub mod upgrade;
 pub mod verify;
 
 use std::collections::HashSet;
@@ -50,6 +52,11 @@ pub fn list(dir: &Path) -> Result<Vec<String>, SweepError> {
 /// The part files of a dataset directory, sorted by name.
 pub fn parts(dir: &Path) -> Result<Vec<String>, SweepError> {
     Ok(list(dir)?.into_iter().filter(|n| names::is_part(n)).collect())
+}
+
+/// The files in the state directory of dataset directory `dir`, sorted by name.
+pub fn state_files(dir: &Path) -> Result<Vec<String>, SweepError> {
+    list(&names::state_dir(dir))
 }
 
 /// The ids among `wanted` that the parts of `dir` (other than those `skip` names) hold; each
@@ -133,6 +140,8 @@ impl Dataset {
             ));
         }
         std::fs::create_dir_all(dir).map_err(|e| create_error(dir, e))?;
+        let state = names::state_dir(dir);
+        std::fs::create_dir_all(&state).map_err(|e| create_error(&state, e))?;
         let lock = Arc::new(DatasetLock::open(dir)?);
         let held = lock.exclusive()?;
         // Again under the lock: another writer may have created the study meanwhile.

@@ -1,22 +1,41 @@
-//! The files of a runs dataset directory, and the writer tag each name carries.
+//! The files of a runs dataset, and the writer tag each name carries.
 //!
-//! | name | what |
-//! | --- | --- |
-//! | `part-{tag}-{seq}.parquet` | a part: committed runs |
-//! | `_study.json` | the study: what every run shares, and the plans run into it |
-//! | `.lock` | the dataset lock (commits, recovery, compaction) |
-//! | `.writer-{tag}.lock` | held by a live writer for its lifetime |
-//! | `.journal-{tag}-{seq}.jsonl` | a writer's runs not yet in a part |
-//! | `.{name}.tmp` | a file being written; renamed into place when complete |
-//! | `.compact-{tag}.json` | a committed compaction, completed by the next lock holder if its writer died |
+//! The runs directory (`runs/`) holds finished parts and nothing else, so that every reader of
+//! the directory (pandas, polars, DuckDB `runs/*`) reads exactly the stored runs. Everything
+//! else lives in its state directory beside it ([`state_dir`]: `runs.state/`):
 //!
-//! Readers (pandas, polars, DuckDB) skip names starting with `.` or `_`.
+//! | name | where | what |
+//! | --- | --- | --- |
+//! | `part-{tag}-{seq}.parquet` | `runs/` | a part: committed runs |
+//! | `study.json` | state | the study: what every run shares, and the plans run into it |
+//! | `lock` | state | the dataset lock (commits, recovery, compaction) |
+//! | `writer-{tag}.lock` | state | held by a live writer for its lifetime |
+//! | `journal-{tag}-{seq}.jsonl` | state | a writer's runs not yet in a part |
+//! | `.{name}.tmp` | state | a file being written (renamed into place when complete), or a part compacted away |
+//! | `compact-{tag}.json` | state | a committed compaction, completed by the next lock holder if its writer died |
 
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-pub const STUDY: &str = "_study.json";
-pub const LOCK: &str = ".lock";
+/// The study file, in the state directory.
+pub const STUDY: &str = "study.json";
+/// The dataset lock, in the state directory.
+pub const LOCK: &str = "lock";
+/// The study file of the earlier layout, inside the runs directory ([`super::upgrade`]).
+pub const OLD_STUDY: &str = "_study.json";
+/// The dataset lock of the earlier layout, inside the runs directory.
+pub const OLD_LOCK: &str = ".lock";
+
+/// The state directory of the runs directory `runs`: its sibling `{name}.state`.
+pub fn state_dir(runs: &Path) -> PathBuf {
+    let named = match runs.file_name() {
+        Some(_) => runs.to_path_buf(),
+        None => std::path::absolute(runs).unwrap_or_else(|_| runs.to_path_buf()),
+    };
+    let name = named.file_name().map_or_else(|| "runs".into(), |n| n.to_string_lossy().into_owned());
+    named.with_file_name(format!("{name}.state"))
+}
 
 /// The name of a part file.
 pub fn part(tag: &str, seq: u64) -> String {
@@ -24,15 +43,15 @@ pub fn part(tag: &str, seq: u64) -> String {
 }
 /// The name of a journal.
 pub fn journal(tag: &str, seq: u64) -> String {
-    format!(".journal-{tag}-{seq:05}.jsonl")
+    format!("journal-{tag}-{seq:05}.jsonl")
 }
 /// The name of a writer's lock file.
 pub fn writer_lock(tag: &str) -> String {
-    format!(".writer-{tag}.lock")
+    format!("writer-{tag}.lock")
 }
 /// The name of a compaction log.
 pub fn compact_log(tag: &str) -> String {
-    format!(".compact-{tag}.json")
+    format!("compact-{tag}.json")
 }
 
 /// Whether `name` is a part file.
@@ -42,12 +61,12 @@ pub fn is_part(name: &str) -> bool {
 
 /// The writer tag of a journal name.
 pub fn journal_tag(name: &str) -> Option<&str> {
-    let body = name.strip_prefix(".journal-")?.strip_suffix(".jsonl")?;
+    let body = name.strip_prefix("journal-")?.strip_suffix(".jsonl")?;
     Some(body.rsplit_once('-')?.0)
 }
 /// The writer tag of a writer lock name.
 pub fn writer_lock_tag(name: &str) -> Option<&str> {
-    name.strip_prefix(".writer-")?.strip_suffix(".lock")
+    name.strip_prefix("writer-")?.strip_suffix(".lock")
 }
 /// Whether `name` is a temporary file (a write that did not complete, or is in progress).
 pub fn is_temp(name: &str) -> bool {
@@ -55,7 +74,7 @@ pub fn is_temp(name: &str) -> bool {
 }
 /// The tag of a compaction log name.
 pub fn compact_log_tag(name: &str) -> Option<&str> {
-    name.strip_prefix(".compact-")?.strip_suffix(".json")
+    name.strip_prefix("compact-")?.strip_suffix(".json")
 }
 
 /// A unique tag for one writer process: its role (shard) and an id from host, pid and time.
@@ -98,5 +117,13 @@ mod tests {
         assert_eq!((n.next(), n.clone().next()), (0, 1), "clones share the sequence");
         assert!(is_part(&part(&tag, 1)) && !is_part(STUDY) && is_temp(".part-x-00001.parquet.tmp"));
         assert_ne!(new_tag("a"), new_tag("a"));
+        assert_eq!(state_dir(Path::new("out/runs")), Path::new("out/runs.state"));
+        assert_eq!(state_dir(Path::new("out/runs/")), Path::new("out/runs.state"));
+        assert!(
+            state_dir(Path::new(".")).ends_with(format!(
+                "{}.state",
+                std::env::current_dir().unwrap().file_name().unwrap().to_string_lossy()
+            ))
+        );
     }
 }

@@ -9,10 +9,10 @@ use parquet::file::metadata::KeyValue;
 
 use super::lock::{self, Liveness};
 use super::names::{self, Namer};
-use super::{journal, list, stored_among};
+use super::{journal, state_files, stored_among};
 use crate::columns::RunRow;
 use crate::error::SweepError;
-use crate::parquet_io::{runs_batch, sync_dir, write_file};
+use crate::parquet_io::{runs_batch, sync_dir, write_file_via};
 
 /// What a recovery did.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -49,27 +49,28 @@ impl Recovery {
 /// holds it finds only leftovers.
 pub fn leftovers(dir: &Path) -> Result<Recovery, SweepError> {
     let mut r = Recovery::default();
-    for name in list(dir)? {
+    let state = names::state_dir(dir);
+    for name in state_files(dir)? {
         if names::compact_log_tag(&name).is_some() {
-            super::compact::complete(dir, &dir.join(&name))?;
+            super::compact::complete(dir, &state.join(&name))?;
             r.compactions_completed += 1;
         }
     }
-    for name in list(dir)?.into_iter().filter(|n| names::is_temp(n)) {
-        let p = dir.join(&name);
+    for name in state_files(dir)?.into_iter().filter(|n| names::is_temp(n)) {
+        let p = state.join(&name);
         std::fs::remove_file(&p).map_err(SweepError::io(&p))?;
         r.temps_removed += 1;
     }
     if r.temps_removed + r.compactions_completed > 0 {
-        sync_dir(dir)?;
+        sync_dir(&state)?;
     }
     Ok(r)
 }
 
-/// The journals of `dir` by writer tag (other than `own`).
+/// The journals of dataset `dir` by writer tag (other than `own`).
 fn journals_by_tag(dir: &Path, own: &str) -> Result<BTreeMap<String, Vec<String>>, SweepError> {
     let mut m: BTreeMap<String, Vec<String>> = BTreeMap::new();
-    for name in list(dir)? {
+    for name in state_files(dir)? {
         if let Some(tag) = names::journal_tag(&name)
             && tag != own
         {
@@ -93,6 +94,7 @@ pub fn dead_journals(dir: &Path, own: &str) -> Result<Vec<String>, SweepError> {
 /// Recovers the journals of every dead writer into one part named by `namer`; see the module docs.
 pub fn recover_dead(dir: &Path, namer: &Namer, meta: &[KeyValue]) -> Result<Recovery, SweepError> {
     let mut r = Recovery::default();
+    let state = names::state_dir(dir);
     let mut held = Vec::new();
     let mut done_journals = Vec::new();
     let mut dead_locks = Vec::new();
@@ -111,7 +113,7 @@ pub fn recover_dead(dir: &Path, namer: &Namer, meta: &[KeyValue]) -> Result<Reco
         let Some(js) = by_tag.get(&tag) else { continue };
         r.writers += 1;
         for j in js {
-            let read = journal::read(&dir.join(j))?;
+            let read = journal::read(&state.join(j))?;
             r.skipped.extend(read.skipped);
             for row in read.rows {
                 let Some(id) = row.id() else { continue };
@@ -136,13 +138,13 @@ pub fn recover_dead(dir: &Path, namer: &Namer, meta: &[KeyValue]) -> Result<Reco
             let name = names::part(&namer.tag, namer.next());
             let path = dir.join(&name);
             let batch = runs_batch(&rows).map_err(SweepError::file(&path))?;
-            write_file(dir, &name, &batch, super::verify::with_digest(meta, &rows))?;
+            write_file_via(&state, dir, &name, &batch, super::verify::with_digest(meta, &rows))?;
         }
         r.rows = rows.len();
     }
     // The runs are in a part (or were stored already): the journals, then the locks, go.
     for name in done_journals.iter().chain(&dead_locks) {
-        let p = dir.join(name);
+        let p = state.join(name);
         match std::fs::remove_file(&p) {
             Ok(()) => {}
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
@@ -150,7 +152,7 @@ pub fn recover_dead(dir: &Path, namer: &Namer, meta: &[KeyValue]) -> Result<Reco
         }
     }
     if !done_journals.is_empty() || !dead_locks.is_empty() {
-        sync_dir(dir)?;
+        sync_dir(&state)?;
     }
     drop(held);
     Ok(r)

@@ -11,7 +11,7 @@ use wiper_core::Status as RunStatus;
 
 use super::lock::{self, Liveness, WriterInfo};
 use super::study::Study;
-use super::{journal, list, names, parts};
+use super::{journal, list, names, parts, state_files};
 use crate::columns::parse_id;
 use crate::error::SweepError;
 use crate::plan::Plan;
@@ -111,24 +111,23 @@ impl Status {
 }
 
 /// Looks up the boundary tables of the study (see [`crate::boundary::table_status`]).
-pub type BoundaryProbe<'a> = &'a dyn Fn(&Spec, usize) -> Result<(Vec<usize>, bool), SweepError>;
+pub type BoundaryProbe<'a> = &'a dyn Fn(&Spec, usize, u32) -> Result<(Vec<usize>, bool), SweepError>;
 
 /// The status of the runs dataset `dir` (holding the lock shared, so that no commit or
 /// compaction is seen half-done).
 pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<Status, SweepError> {
-    let study = Study::load(dir)?.ok_or_else(|| {
-        SweepError::dataset(dir, format!("has no {}: not a runs dataset of this wiper-jump", names::STUDY))
-    })?;
+    let study = Study::require(dir)?;
     let lock = super::lock::DatasetLock::open(dir)?;
     // A compaction killed after its commit is completed first (what any writer would do), so
     // that its parts are counted once, neither lost nor twice; where it cannot be (a read-only
     // copy), it is reported, and the runs it shows twice are counted as duplicates.
     let (mut compactions_completed, mut compactions_pending) = (0, Vec::new());
-    let logs: Vec<String> = list(dir)?.into_iter().filter(|n| names::compact_log_tag(n).is_some()).collect();
+    let state = names::state_dir(dir);
+    let logs: Vec<String> = state_files(dir)?.into_iter().filter(|n| names::compact_log_tag(n).is_some()).collect();
     if !logs.is_empty() {
         let _held = lock.exclusive()?;
         for name in logs {
-            let log = dir.join(&name);
+            let log = state.join(&name);
             match super::compact::complete(dir, &log) {
                 Ok(_) => compactions_completed += 1,
                 Err(e) if log.exists() => compactions_pending.push(format!("{}: {e}", log.display())),
@@ -148,9 +147,9 @@ pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<Status, SweepEr
             Err(e) => unverified.push(e.to_string()),
         }
     }
-    for n in list(dir)?.iter().filter(|n| n.ends_with(".parquet") && !names::is_part(n) && !n.starts_with('.')) {
+    for n in list(dir)?.iter().filter(|n| !names::is_part(n)) {
         unverified.push(format!(
-            "{}: not a part file of this dataset (readers of runs/*.parquet would read it): move it out",
+            "{}: not a part file of this dataset (readers of the runs directory would read it): move it out",
             dir.join(n).display()
         ));
     }
@@ -174,11 +173,11 @@ pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<Status, SweepEr
     for rec in &study.plans {
         let spec = study.plan_spec(rec)?;
         if rec.command == "boundary" {
-            let (shards_done, assembled) = boundary(&spec, rec.shards)?;
+            let (shards_done, assembled) = boundary(&spec, rec.shards, study.results_version)?;
             boundaries.push(BoundaryStatus { name: rec.name.clone(), shards: rec.shards, shards_done, assembled });
             continue;
         }
-        let plan = Plan::expand(spec)?;
+        let plan = Plan::expand(spec)?.at_version(study.results_version);
         let n = rec.shards.max(1);
         let mut per_shard = vec![Counts::default(); n];
         let mut t = Counts::default();
@@ -243,11 +242,11 @@ pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<Status, SweepEr
     let other_failed = others.iter().filter(|s| s.1 == RunStatus::Failed).count();
 
     // Writers and journals.
-    let names_now = list(dir)?;
+    let names_now = state_files(dir)?;
     let mut journal_rows: HashMap<String, usize> = HashMap::new();
     for n in &names_now {
         if let Some(tag) = names::journal_tag(n) {
-            let rows = journal::read(&dir.join(n)).map(|r| r.rows.len()).unwrap_or(0);
+            let rows = journal::read(&state.join(n)).map(|r| r.rows.len()).unwrap_or(0);
             *journal_rows.entry(tag.to_string()).or_default() += rows;
         }
     }

@@ -213,9 +213,11 @@ impl Study {
         Spec::from_value_as(plan.spec.clone(), self.format >= 2)
     }
 
-    /// The study of dataset directory `dir`, if it has one.
+    /// The study of dataset directory `dir`, if it has one (a dataset of the earlier layout is
+    /// moved to the present one first: [`super::upgrade`]).
     pub fn load(dir: &Path) -> Result<Option<Study>, SweepError> {
-        let path = dir.join(names::STUDY);
+        super::upgrade::upgrade(dir)?;
+        let path = names::state_dir(dir).join(names::STUDY);
         match std::fs::read_to_string(&path) {
             Ok(s) => serde_json::from_str(&s)
                 .map(Some)
@@ -225,10 +227,24 @@ impl Study {
         }
     }
 
+    /// The study of dataset directory `dir`, which must have one.
+    pub fn require(dir: &Path) -> Result<Study, SweepError> {
+        Study::load(dir)?.ok_or_else(|| {
+            SweepError::dataset(
+                dir,
+                format!(
+                    "has no study ({}): not a runs dataset of this wiper-jump",
+                    names::state_dir(dir).join(names::STUDY).display()
+                ),
+            )
+        })
+    }
+
     /// Writes the study atomically; call it holding the dataset lock.
     pub fn save(&self, dir: &Path) -> Result<(), SweepError> {
-        let path = dir.join(names::STUDY);
-        let tmp = dir.join(crate::parquet_io::temp_name(names::STUDY));
+        let state = names::state_dir(dir);
+        let path = state.join(names::STUDY);
+        let tmp = state.join(crate::parquet_io::temp_name(names::STUDY));
         let text = serde_json::to_string_pretty(self).expect("plain values") + "\n";
         (|| {
             let mut f = std::fs::File::create(&tmp)?;
@@ -237,7 +253,7 @@ impl Study {
             std::fs::rename(&tmp, &path)
         })()
         .map_err(SweepError::io(&path))?;
-        sync_dir(dir)
+        sync_dir(&state)
     }
 }
 

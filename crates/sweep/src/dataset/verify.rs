@@ -65,7 +65,7 @@ pub fn verified_rows(path: &Path, study: &Study) -> Result<Vec<RunRow>, SweepErr
 /// Whether row `r` is what its id says, of the study `study`.
 pub fn check_row(r: &RunRow, study: &Study) -> Result<(), String> {
     let span = wiper_core::Span { t_end: r.summary.t_end, after_jump: r.after_jump };
-    let id = crate::id::run_id(&r.params, &r.options, span);
+    let id = crate::id::run_id_of(study.results_version, &r.params, &r.options, span);
     if id != r.run_id {
         return Err(format!(
             "its id is not the hash of its inputs, {id} (a changed input, or results of another version)"

@@ -6,7 +6,7 @@ use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
 use sweep::columns::RunRow;
-use sweep::dataset::{list, names, parts};
+use sweep::dataset::{names, parts};
 use sweep::parquet_io::read_rows;
 
 pub fn bin() -> Command {
@@ -55,16 +55,17 @@ pub fn rows(dir: &Path) -> Vec<RunRow> {
 
 /// The journals of a dataset directory.
 pub fn journals(dir: &Path) -> Vec<String> {
-    list(dir).unwrap().into_iter().filter(|n| names::journal_tag(n).is_some()).collect()
+    sweep::dataset::state_files(dir).unwrap().into_iter().filter(|n| names::journal_tag(n).is_some()).collect()
 }
 
 /// Waits (at most a minute) until the journals of `dir` hold at least `n` lines.
 pub fn wait_for_journalled(dir: &Path, n: usize) {
     let start = Instant::now();
     while start.elapsed() < Duration::from_secs(60) {
+        let state = sweep::dataset::names::state_dir(dir);
         let lines: usize = journals(dir)
             .iter()
-            .map(|j| std::fs::read(dir.join(j)).map(|s| s.iter().filter(|b| **b == b'\n').count()).unwrap_or(0))
+            .map(|j| std::fs::read(state.join(j)).map(|s| s.iter().filter(|b| **b == b'\n').count()).unwrap_or(0))
             .sum();
         if lines >= n {
             return;

@@ -85,17 +85,25 @@ def trace(*, dt: float = 1e-3, t_end: Optional[float] = None, cycles: Optional[f
           after_jump: str = "stop", method: Optional[str] = None, rtol: Optional[float] = None,
           atol: Optional[float] = None, profile=None, **values: float):
     """One run's trace (a point every `dt` seconds and at every event) as a `pyarrow.Table`,
-    with the run's summary in `table.schema.metadata[b"wiper_jump.summary"]`. The trace is
-    streamed to a temporary Parquet file and read back (not zero-copy); arguments as `simulate`."""
-    import pyarrow.parquet as pq
+    with the run's summary in `table.schema.metadata[b"wiper_jump.summary"]` and each column's
+    unit in its field metadata. The record batches are handed over through the Arrow C stream
+    interface, without a copy; arguments as `simulate`."""
+    import pyarrow as pa
 
     t_end, cycles = _span(t_end, cycles)
-    with tempfile.TemporaryDirectory() as d:
-        path = Path(d) / "trace.parquet"
-        _core.simulate_json(_sets(values), _profile(profile), t_end, cycles, after_jump, method, rtol, atol,
-                            str(path), dt)
-        table = pq.read_table(path)
-        return table.replace_schema_metadata(pq.ParquetFile(path).metadata.metadata)
+    _, capsule = _core.trace_stream(_sets(values), _profile(profile), t_end, cycles, after_jump, method, rtol,
+                                    atol, dt)
+    return pa.RecordBatchReader.from_stream(_ArrowStream(capsule)).read_all()
+
+
+class _ArrowStream:
+    """An Arrow C stream (the Arrow PyCapsule interface), read once."""
+
+    def __init__(self, capsule):
+        self._capsule = capsule
+
+    def __arrow_c_stream__(self, requested_schema=None):
+        return self._capsule
 
 
 def _plain(v, path="spec"):
@@ -156,18 +164,12 @@ def summary(out: Union[str, os.PathLike], outputs: Union[str, tuple[str, ...]] =
 def load(out: Union[str, os.PathLike]):
     """The runs of a dataset (`out` or `out/runs`) as a polars DataFrame, each run once (a
     reader during a compaction's swap may see a part twice), sorted by run_index, and the study
-    (`_study.json`: results version, span, solver, fixed parameters, plans) as a dict."""
+    (`runs.state/study.json`: results version, span, solver, fixed parameters, plans) as a dict."""
     import polars as pl
 
-    runs = Path(out)
-    if not (runs / "_study.json").exists():
-        runs = runs / "runs"
-    study_file = runs / "_study.json"
-    if not study_file.exists():
-        raise WiperJumpError(f"{runs}: no _study.json: not a runs dataset of wiper-jump")
-    study = json.loads(study_file.read_text())
-    key = _core.study_key(str(runs)).encode()
-    kinds = {"f64": pl.Float64, "i64": pl.Int64, "bool": pl.Boolean, "str": pl.Utf8}
+    runs, key, study = _core.study(str(out))
+    runs, key, study = Path(runs), key.encode(), json.loads(study)
+    kinds = {"f64": pl.Float64, "i64": pl.Int64, "bool": pl.Boolean, "str": pl.Utf8, "cat": pl.Categorical}
     schema = {name: kinds[k] for name, k in _core.runs_columns()}
     parts = sorted(runs.glob("part-*.parquet"))
     for p in parts:
