@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # End-to-end check for CI: the smoke sweep and its boundary search through the real binary (the
-# test profile is optimised), the results read by pandas and polars, both plots drawn headless.
+# release build the tests made), the results read by pandas and polars, the plots drawn headless.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=.venv/bin/python
-cargo build -p sweep
-sweep=target/debug/sweep
+cargo build --release -p sweep
+sweep=target/release/sweep
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 "$sweep" params > /dev/null

@@ -187,6 +187,7 @@ fn run_some<I: Iterator<Item = usize>>(
     let planned = wanted.len();
     // Only the indices still to do are kept (8 bytes a run); runs are rebuilt from them.
     let todo: Vec<usize> = select().filter(|&i| !opened.stored.contains(&id(i))).collect();
+    let todo = crate::progress::spread(&todo);
     let still: HashSet<u64> = wanted.difference(&opened.stored).copied().collect();
     drop(wanted);
     let label = if n > 1 { format!("{} shard {}/{}", plan.spec.name, k + 1, n) } else { plan.spec.name.clone() };

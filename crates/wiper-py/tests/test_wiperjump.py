@@ -1,7 +1,7 @@
 """The wiperjump package against the sweep CLI on the same inputs (pytest).
 
 Run: .venv/bin/python -m pytest crates/wiper-py/tests (after `bash scripts/venv.sh`, which builds
-and installs the package); SWEEP names the CLI binary (default target/debug/sweep).
+and installs the package); SWEEP names the CLI binary (default target/release/sweep).
 """
 import json
 import os
@@ -19,7 +19,7 @@ import pytest
 import wiperjump as wj
 
 ROOT = Path(__file__).resolve().parents[3]
-SWEEP = os.environ.get("SWEEP", str(ROOT / "target" / "debug" / "sweep"))
+SWEEP = os.environ.get("SWEEP", str(ROOT / "target" / "release" / "sweep"))
 SWEEP = str(Path(SWEEP).resolve()) if os.sep in SWEEP else SWEEP  # tests change directory
 
 
