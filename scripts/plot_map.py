@@ -27,7 +27,6 @@ import polars as pl  # noqa: E402
 from matplotlib.colors import ListedColormap, LogNorm, Normalize  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
-GRID_INDEX_LIMIT = 1 << 40  # runs at or above this index are bisection runs, not grid points
 SCALE = {"h_d": (1e3, "h_d (mm)"), "theta0_deg": (1.0, "attack angle θ0 (deg)"), "theta_c_deg": (1.0, "θ_c (deg)"),
          "B": (1.0, "B (s/m)"), "theta0_swing_deg": (1.0, "attack-angle swing over the stroke (deg)")}
 UNITS = {"h_d": " mm", "theta0_deg": "°", "theta_c_deg": "°", "B": " s/m", "omega": " rad/s", "amplitude": " m"}
@@ -282,7 +281,9 @@ def main():
         runs = runs.filter(keep)
         if bound is not None and name in bound.columns:
             bound = bound.filter(keep)
-    grid = runs.filter(pl.col("run_index") < GRID_INDEX_LIMIT)
+    # The runs a boundary search added are not grid cells (datasets before results version 12
+    # have no `origin`: all their runs are drawn).
+    grid = runs.filter(pl.col("origin") == "plan") if "origin" in runs.columns else runs
     if grid.is_empty():  # a boundary search without a grid: use all its runs
         grid = runs
     if grid.is_empty():

@@ -14,7 +14,7 @@ pub enum Outcome {
 
 /// Where a bracket stands.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum State {
+pub enum BracketState {
     /// Wider than the tolerance: being bisected.
     Open,
     /// Narrower than the tolerance.
@@ -33,7 +33,7 @@ pub struct Transition {
     pub hi: f64,
     pub lo_outcome: Outcome,
     pub hi_outcome: Outcome,
-    pub state: State,
+    pub state: BracketState,
     /// Bisection runs spent on this bracket.
     pub evals: usize,
 }
@@ -211,7 +211,7 @@ impl Search {
                 .collect(),
             Phase::Ends(_) => vec![self.coarse[0], self.coarse[self.coarse.len() - 1]],
             Phase::Refine => {
-                self.transitions.iter().filter(|t| t.state == State::Open).map(Transition::critical).collect()
+                self.transitions.iter().filter(|t| t.state == BracketState::Open).map(Transition::critical).collect()
             }
         }
     }
@@ -285,13 +285,13 @@ impl Search {
         self.phase = Phase::Refine;
     }
 
-    fn state_of(&self, lo: f64, hi: f64) -> State {
+    fn state_of(&self, lo: f64, hi: f64) -> BracketState {
         if hi - lo <= self.tol {
-            State::Resolved
+            BracketState::Resolved
         } else if !splittable(lo, hi) {
-            State::FloatResolution
+            BracketState::FloatResolution
         } else {
-            State::Open
+            BracketState::Open
         }
     }
 
@@ -299,7 +299,7 @@ impl Search {
     /// and did not pay: see MODEL.md, "The jump margin".)
     fn refine(&mut self, outcomes: &[Outcome]) {
         let tol = self.tol;
-        let open = self.transitions.iter_mut().filter(|t| t.state == State::Open);
+        let open = self.transitions.iter_mut().filter(|t| t.state == BracketState::Open);
         for (t, &o) in open.zip(outcomes) {
             let x = t.critical();
             t.evals += 1;
@@ -308,13 +308,13 @@ impl Search {
             } else if o == t.hi_outcome {
                 t.hi = x;
             } else {
-                t.state = State::Stopped;
+                t.state = BracketState::Stopped;
                 continue;
             }
             if t.hi - t.lo <= tol {
-                t.state = State::Resolved;
+                t.state = BracketState::Resolved;
             } else if !splittable(t.lo, t.hi) {
-                t.state = State::FloatResolution;
+                t.state = BracketState::FloatResolution;
             }
         }
     }
@@ -333,13 +333,13 @@ impl Search {
             }
             if let Some((px, po, failed_between)) = prev.filter(|p| p.1 != o) {
                 let state = if failed_between {
-                    State::Stopped
+                    BracketState::Stopped
                 } else if x - px <= self.tol {
-                    State::Resolved
+                    BracketState::Resolved
                 } else if !splittable(px, x) {
-                    State::FloatResolution
+                    BracketState::FloatResolution
                 } else {
-                    State::Open
+                    BracketState::Open
                 };
                 ts.push(Transition { lo: px, hi: x, lo_outcome: po, hi_outcome: o, state, evals: 0 });
             }
@@ -382,7 +382,10 @@ mod tests {
         let s = drive(linspace(0.0, 20.0, 11), 0.01, |x| if x >= x0 { Outcome::Jump } else { Outcome::NoJump });
         let t = &s.transitions;
         assert_eq!(t.len(), 1);
-        assert!(t[0].state == State::Resolved && t[0].lo < x0 && x0 <= t[0].hi && t[0].hi - t[0].lo <= 0.01, "{t:?}");
+        assert!(
+            t[0].state == BracketState::Resolved && t[0].lo < x0 && x0 <= t[0].hi && t[0].hi - t[0].lo <= 0.01,
+            "{t:?}"
+        );
         assert_eq!(t[0].direction(), "onset");
         // Coarse spacing 2 halved to ≤ 0.01: ceil(log2(200)) = 8 bisections.
         assert_eq!(t[0].evals, 8);
@@ -397,7 +400,7 @@ mod tests {
         assert_eq!(t.len(), 2, "{t:?}");
         assert!(t[0].lo < a && a <= t[0].hi && t[0].direction() == "onset");
         assert!(t[1].lo < b && b <= t[1].hi && t[1].direction() == "offset");
-        assert!(t.iter().all(|t| t.state == State::Resolved && t.evals == 8));
+        assert!(t.iter().all(|t| t.state == BracketState::Resolved && t.evals == 8));
     }
 
     #[test]
@@ -407,7 +410,7 @@ mod tests {
         let x0 = 8.637;
         let s = drive(linspace(0.0, 20.0, 11), 1e-20, |x| if x >= x0 { Outcome::Jump } else { Outcome::NoJump });
         let t = &s.transitions[0];
-        assert_eq!(t.state, State::FloatResolution, "{t:?}");
+        assert_eq!(t.state, BracketState::FloatResolution, "{t:?}");
         assert_eq!(t.hi, t.lo.next_up(), "{t:?}");
         assert!(t.lo < x0 && x0 <= t.hi && t.evals < 80, "{t:?}");
     }
@@ -425,7 +428,7 @@ mod tests {
         });
         let t = &s.transitions;
         assert_eq!(t.len(), 1);
-        assert!(t[0].state == State::Stopped && t[0].lo == 4.0 && t[0].hi == 8.0 && t[0].evals == 0, "{t:?}");
+        assert!(t[0].state == BracketState::Stopped && t[0].lo == 4.0 && t[0].hi == 8.0 && t[0].evals == 0, "{t:?}");
         // A failure met during bisection stops that bracket too.
         let s = drive(linspace(0.0, 10.0, 3), 0.01, |x| {
             if x > 2.0 && x < 3.0 {
@@ -437,7 +440,7 @@ mod tests {
             }
         });
         let t = &s.transitions;
-        assert!(t[0].state == State::Stopped && t[0].evals >= 1, "{t:?}");
+        assert!(t[0].state == BracketState::Stopped && t[0].evals >= 1, "{t:?}");
     }
 
     fn onset_at(x0: f64) -> impl Fn(f64) -> Outcome + Copy {
@@ -461,7 +464,7 @@ mod tests {
     #[test]
     fn a_good_prediction_is_confirmed_in_one_cell_and_bisected_as_the_scan_bisects_it() {
         let (c, s) = both(&[onset(8.63)], onset_at(8.637));
-        assert!(c.continued && c.transitions.len() == 1 && c.transitions[0].state == State::Resolved, "{c:?}");
+        assert!(c.continued && c.transitions.len() == 1 && c.transitions[0].state == BracketState::Resolved, "{c:?}");
         // Bit for bit the scan's bracket: 2 runs (8.5 and 9.0) find the cell, then the same
         // ceil(log2(500)) = 9 bisections.
         assert_eq!(c.transitions, s.transitions);

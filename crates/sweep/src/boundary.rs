@@ -19,24 +19,24 @@ use parquet::file::metadata::KeyValue;
 use rayon::prelude::*;
 use wiper_core::{Params, Status};
 
-use crate::bisect::{Outcome, Search, State, Transition};
+use crate::bisect::{BracketState, Outcome, Search, Transition};
 use crate::columns::{RunRow, parse_id};
 use crate::dataset::lock::{DatasetLock, WriterInfo};
 use crate::dataset::recover::Recovery;
 use crate::dataset::study::{Study, spec_hash};
 use crate::dataset::{Dataset, Open, list, parts};
 use crate::error::SweepError;
+use crate::execute::{RunArgs, metadata, runs_dir};
 use crate::id::{run_id, short_hash};
 use crate::parquet_io::{metadata as file_metadata, metadata_value, read_ids, read_rows, write_file};
 use crate::plan::{Dim, MAX_RUNS, PlannedRun, dims, over_cap, point, product_len};
 use crate::progress::Progress;
 use crate::runner::{Done, Workers, run_many};
 use crate::spec::Spec;
-use crate::sweep::{RunArgs, metadata, runs_dir};
 use crate::writer::{DatasetWriter, Halt, Skip};
 
 /// Index offset of runs that are not grid points of the spec (bisection runs).
-const EXTRA_INDEX: u64 = 1 << 40;
+const EXTRA_INDEX: u64 = crate::columns::SEARCH_INDEX;
 /// Index stride per outer point among the extra runs.
 const EXTRA_STRIDE: u64 = 1 << 20;
 
@@ -67,7 +67,7 @@ pub struct BoundaryReport {
 
 /// What a search needs to know of a run.
 #[derive(Clone, Copy, Debug)]
-struct Seen {
+struct SearchRun {
     outcome: Outcome,
     t_jump: Option<f64>,
     y_jump: Option<f64>,
@@ -75,14 +75,14 @@ struct Seen {
     amplitude: f64,
 }
 
-impl Seen {
-    fn of(r: &RunRow) -> Seen {
+impl SearchRun {
+    fn of(r: &RunRow) -> SearchRun {
         let outcome = match r.summary.status {
             Status::Jumped => Outcome::Jump,
             Status::NoJump => Outcome::NoJump,
             Status::Failed => Outcome::Failed,
         };
-        Seen {
+        SearchRun {
             outcome,
             t_jump: r.summary.t_jump,
             y_jump: r.summary.y_jump,
@@ -215,7 +215,11 @@ impl<'a> Layout<'a> {
 
 /// The runs among `wanted` stored in the parts of `dir`, read holding the dataset lock shared
 /// (so that no compaction replaces the parts meanwhile).
-fn scan(dir: &Path, ds: &crate::dataset::Dataset, wanted: &HashSet<u64>) -> Result<HashMap<u64, Seen>, SweepError> {
+fn scan(
+    dir: &Path,
+    ds: &crate::dataset::Dataset,
+    wanted: &HashSet<u64>,
+) -> Result<HashMap<u64, SearchRun>, SweepError> {
     let mut found = HashMap::new();
     if wanted.is_empty() {
         return Ok(found);
@@ -225,7 +229,7 @@ fn scan(dir: &Path, ds: &crate::dataset::Dataset, wanted: &HashSet<u64>) -> Resu
         let path = dir.join(p);
         if read_ids(&path, &ds.study_key)?.iter().any(|id| wanted.contains(id)) {
             for r in read_rows(&path, |id| wanted.contains(&id))? {
-                found.insert(r.id().expect("read ids parse"), Seen::of(&r));
+                found.insert(r.id().expect("read ids parse"), SearchRun::of(&r));
             }
         }
     }
@@ -288,7 +292,7 @@ pub fn run_boundary(
     let skip = Arc::new(Skip::default());
     let writer = DatasetWriter::start(ds.clone(), opened.parts_seen, skip.clone(), halt.clone());
     let progress = Progress::new(0, &format!("{} boundary", spec.name), true);
-    let mut cache: HashMap<u64, Seen> = HashMap::new();
+    let mut cache: HashMap<u64, SearchRun> = HashMap::new();
     // Distinct runs the searches used, and how many of those this process ran.
     let (mut used, mut ran, mut counted) = (0usize, 0usize, HashSet::new());
     let mut interrupted = false;
@@ -335,7 +339,7 @@ pub fn run_boundary(
             eprintln!("{} boundary: round {round}: {} points ({} new)", spec.name, asks.len(), todo.len());
         }
         // Invalid parameter combinations (e.g. h_d ≥ l0) become failed rows, like any failure.
-        let keep = |r: &RunRow| (r.id().expect("our own ids"), Seen::of(r));
+        let keep = |r: &RunRow| (r.id().expect("our own ids"), SearchRun::of(r));
         let workers = Workers {
             solver: &spec.solver,
             jobs: args.jobs,
@@ -387,12 +391,12 @@ pub fn run_boundary(
     stats?;
 
     // This shard's rows of the boundary table.
-    let lookup = |line: &Line, x: f64| -> Option<Seen> {
+    let lookup = |line: &Line, x: f64| -> Option<SearchRun> {
         let mut p = line.base.clone();
         p.set(b.axis, x).ok()?;
         cache.get(&parse_id(&run_id(&p, &spec.solver, spec.span.of(&p)))?).copied()
     };
-    let mut rows: Vec<(usize, usize, Transition, Option<Seen>)> = Vec::new();
+    let mut rows: Vec<(usize, usize, Transition, Option<SearchRun>)> = Vec::new();
     for (li, line) in lines.iter().enumerate() {
         let Some(search) = &line.search else { continue };
         for (i, t) in search.transitions.iter().enumerate() {
@@ -411,7 +415,7 @@ pub fn run_boundary(
         outer_total: layout.n_outer,
         shard: args.shard,
         transitions: rows.len(),
-        unresolved: rows.iter().filter(|r| r.2.state != State::Resolved).count(),
+        unresolved: rows.iter().filter(|r| r.2.state != BracketState::Resolved).count(),
         blocks: n_blocks,
         runs_used: used,
         runs_reused: used - ran,
@@ -542,7 +546,7 @@ pub fn table_status(out: &Path, spec: &Spec, n: usize, version: u32) -> Result<(
 fn table_batch(
     layout: &Layout<'_>,
     lines: &[Line],
-    rows: &[(usize, usize, Transition, Option<Seen>)],
+    rows: &[(usize, usize, Transition, Option<SearchRun>)],
 ) -> Result<RecordBatch, SweepError> {
     let b = layout.spec.boundary.as_ref().expect("boundary section");
     let mut fields = Vec::new();
@@ -583,10 +587,10 @@ fn table_batch(
         "status",
         rows.iter()
             .map(|r| match r.2.state {
-                State::Resolved => "resolved",
-                State::Stopped => "stopped_by_failed_run",
-                State::FloatResolution => "float_resolution",
-                State::Open => "open",
+                BracketState::Resolved => "resolved",
+                BracketState::Stopped => "stopped_by_failed_run",
+                BracketState::FloatResolution => "float_resolution",
+                BracketState::Open => "open",
             })
             .collect(),
     );

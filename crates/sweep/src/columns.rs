@@ -1,7 +1,7 @@
 //! The result schema, defined once: one row per run with its id, every parameter, the solver
 //! options and every summary metric. Each column reads a field of a typed [`RunRow`] and writes
 //! it back, so the Parquet writer and reader, the journals, the JSON output of `simulate` and the
-//! README's column table all come from [`columns`], and no code indexes a row by position.
+//! column table of docs/output.md all come from [`columns`], and no code indexes a row by position.
 
 use std::sync::OnceLock;
 
@@ -239,6 +239,12 @@ impl Column {
         }
     }
 
+    /// Whether the column is derived from others (`origin`, `stroke_jump`): recomputed from the
+    /// row, and optional in the files of earlier versions.
+    pub fn derived(&self) -> bool {
+        matches!(self.name, "origin" | "stroke_jump")
+    }
+
     /// Writes `v` into `row`; `None` if it does not fit the column. Derived columns
     /// (`stroke_jump`) accept any value of their type and are recomputed from the row.
     pub fn set(&self, row: &mut RunRow, v: &Value) -> Option<()> {
@@ -342,15 +348,31 @@ fn is_null(v: &Value) -> bool {
     matches!(v, Value::F64(None) | Value::I64(None) | Value::Bool(None) | Value::Str(None))
 }
 
+/// The first `run_index` of the runs a boundary search adds beyond its plan (coarse points off
+/// the grid, continuation steps, bisection): their `origin` is `search`.
+pub const SEARCH_INDEX: u64 = 1 << 40;
+
 fn build() -> Vec<Column> {
     let mut c = vec![
         field!("run_id", "", "stable hash of parameters, solver options, span and results version", run_id),
         field!(
             "run_index",
             "",
-            "position of the run in its plan; bisection runs of sweep boundary count from 2^40",
+            "position of the run in its plan; the runs a boundary search adds count from 2^40",
             index
         ),
+        Column {
+            name: "origin",
+            kind: Kind::Cat,
+            unit: "",
+            doc: "where the run comes from: `plan` (a point of the spec's grid or sample) or `search` (a run a boundary search added: coarse points off the grid, continuation steps, bisection)",
+            nullable: false,
+            // Derived from `run_index`.
+            access: Access::Field {
+                get: |r| Value::Str(Some(if r.index >= SEARCH_INDEX { "search" } else { "plan" }.into())),
+                set: |_, v| matches!(v, Value::Str(Some(_))).then_some(()),
+            },
+        },
     ];
     c.extend(PARAMS.iter().map(|p| Column {
         name: p.name,
@@ -669,6 +691,17 @@ mod tests {
         r.summary.max_stick_drift = f64::INFINITY;
         r.summary.rhs_evals = 12345;
         r
+    }
+
+    #[test]
+    fn origin_tells_plan_runs_from_the_runs_a_search_added() {
+        let mut r = sample();
+        let origin = column("origin").unwrap();
+        assert_eq!(origin.value(&r).str(), Some("plan"));
+        r.index = SEARCH_INDEX + 3;
+        assert_eq!(origin.value(&r).str(), Some("search"));
+        assert!(origin.derived() && origin.set(&mut r, &Value::Str(Some("plan".into()))).is_some());
+        assert_eq!(r.index, SEARCH_INDEX + 3, "derived: setting it changes nothing");
     }
 
     #[test]

@@ -9,17 +9,17 @@ use std::time::Instant;
 use wiper_core::{AfterJump, PARAMS, Params, SolverOptions};
 
 use crate::columns::{RunRow, to_json};
-use crate::dataset::compact::{self, Report as CompactReport};
+use crate::dataset::compact::{self, CompactReport};
 use crate::dataset::lock::WriterInfo;
 use crate::dataset::recover::Recovery;
-use crate::dataset::status::{self, Status};
+use crate::dataset::status::{self, DatasetStatus};
 use crate::dataset::study::Study;
 use crate::dataset::{Dataset, Open};
 use crate::error::SweepError;
+use crate::execute::{RunArgs, RunReport, run_sweep};
 use crate::plan::{Plan, describe};
 use crate::runner::execute;
 use crate::spec::Spec;
-use crate::sweep::{Report, RunArgs, run_sweep};
 
 /// `sweep params`: every parameter with unit, default and range, in aligned columns.
 pub fn params() -> String {
@@ -270,7 +270,7 @@ pub struct Request {
 impl Request {
     /// Checks the options and resolves them against the spec.
     pub fn resolve(&self, spec: &Spec) -> Result<RunArgs, SweepError> {
-        let shard = self.shard.as_deref().map(crate::sweep::parse_shard).transpose()?.unwrap_or((0, 1));
+        let shard = self.shard.as_deref().map(crate::execute::parse_shard).transpose()?.unwrap_or((0, 1));
         if let Some(j) = self.jobs.filter(|&j| j == 0 || j > MAX_JOBS) {
             return Err(SweepError::Usage(format!("--jobs must be between 1 and {MAX_JOBS}, got {j}")));
         }
@@ -280,7 +280,7 @@ impl Request {
 }
 
 /// `sweep run`.
-pub fn run(spec_path: &Path, req: &Request, stop: Arc<AtomicBool>) -> Result<Report, SweepError> {
+pub fn run(spec_path: &Path, req: &Request, stop: Arc<AtomicBool>) -> Result<RunReport, SweepError> {
     let spec = Spec::load(spec_path)?;
     let args = req.resolve(&spec)?;
     let plan = Plan::build(spec, req.force, &stop)?;
@@ -332,7 +332,7 @@ fn resolved(p: &Path) -> PathBuf {
 }
 
 /// `sweep status`.
-pub fn status(p: &Path) -> Result<Status, SweepError> {
+pub fn status(p: &Path) -> Result<DatasetStatus, SweepError> {
     let (out, dir) = dataset_dirs(p);
     status::status(&dir, &|spec, n, version| crate::boundary::table_status(&out, spec, n, version))
 }
@@ -531,7 +531,7 @@ pub fn boundary_text(r: &crate::boundary::BoundaryReport) -> String {
 }
 
 /// The one-paragraph report of a sweep.
-pub fn report_text(r: &Report) -> String {
+pub fn report_text(r: &RunReport) -> String {
     let mut s = format!(
         "{}: {} runs in this shard; {} already stored, {} run now ({} jumped, {} failed); {} part file(s) written",
         r.dataset.display(),

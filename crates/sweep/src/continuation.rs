@@ -99,10 +99,17 @@ pub fn predict(ta: &[Transition], ua: f64, tb: &[Transition], ub: f64, u: f64) -
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bisect::{Outcome, State};
+    use crate::bisect::{BracketState, Outcome};
 
     fn onset(lo: f64, hi: f64) -> Transition {
-        Transition { lo, hi, lo_outcome: Outcome::NoJump, hi_outcome: Outcome::Jump, state: State::Resolved, evals: 0 }
+        Transition {
+            lo,
+            hi,
+            lo_outcome: Outcome::NoJump,
+            hi_outcome: Outcome::Jump,
+            state: BracketState::Resolved,
+            evals: 0,
+        }
     }
 
     fn offset(lo: f64, hi: f64) -> Transition {

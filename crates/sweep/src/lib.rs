@@ -11,6 +11,7 @@ pub mod continuation;
 pub mod dataset;
 pub mod design;
 pub mod error;
+pub mod execute;
 pub mod id;
 pub mod json;
 pub mod overrides;
@@ -22,7 +23,6 @@ pub mod signals;
 pub mod spec;
 pub mod stats;
 pub mod summary;
-pub mod sweep;
 pub mod trace;
 pub mod writer;
 

@@ -224,7 +224,11 @@ fn read_rows_unguarded(path: &Path, keep: impl Fn(u64) -> bool) -> Result<Vec<Ru
         let mut rows: Vec<RunRow> = vec![RunRow::blank(); wanted.len()];
         for c in columns() {
             let bad = || corrupt(path, format!("column {} is missing or of the wrong type", c.name));
-            let a = batch.column_by_name(c.name).ok_or_else(bad)?;
+            let a = match batch.column_by_name(c.name) {
+                Some(a) => a,
+                None if c.derived() => continue,
+                None => return Err(bad()),
+            };
             for (row, &i) in rows.iter_mut().zip(&wanted) {
                 let v = match c.kind {
                     Kind::F64 => {

@@ -22,7 +22,7 @@ fn plain_every() -> Duration {
 }
 
 #[derive(Default)]
-struct Counts {
+struct Tally {
     done: AtomicU64,
     jumped: AtomicU64,
     failed: AtomicU64,
@@ -31,7 +31,7 @@ struct Counts {
 /// Shared progress of one sweep.
 pub struct Progress {
     total: u64,
-    counts: Arc<Counts>,
+    counts: Arc<Tally>,
     bar: Option<ProgressBar>,
     stop: Arc<AtomicBool>,
     ticker: Option<std::thread::JoinHandle<()>>,
@@ -42,7 +42,7 @@ pub struct Progress {
 impl Progress {
     /// A progress display for `total` runs.
     pub fn new(total: u64, label: &str, quiet: bool) -> Progress {
-        let counts = Arc::new(Counts::default());
+        let counts = Arc::new(Tally::default());
         let stop = Arc::new(AtomicBool::new(false));
         let mut bar = None;
         let mut ticker = None;
@@ -112,7 +112,7 @@ impl Progress {
     }
 }
 
-fn line(label: &str, total: u64, c: &Counts, start: Instant) -> String {
+fn line(label: &str, total: u64, c: &Tally, start: Instant) -> String {
     let done = c.done.load(Ordering::Relaxed);
     let secs = start.elapsed().as_secs_f64();
     let eta = if done < total { format!(", ETA {}", left(done, total, secs)) } else { String::new() };

@@ -97,7 +97,7 @@ pub enum Length {
 /// `stop`, the paper's mode and the default, or `continue`). Stored in a dataset's study as
 /// `{"cycles": 1}` or `{"seconds": 2.5, "after_jump": "continue"}`.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Span {
+pub struct SpanSpec {
     #[serde(flatten)]
     pub length: Length,
     #[serde(default, skip_serializing_if = "is_stop", with = "after_jump_text")]
@@ -121,7 +121,7 @@ mod after_jump_text {
     }
 }
 
-impl std::fmt::Display for Span {
+impl std::fmt::Display for SpanSpec {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self.length {
             Length::Cycles(c) => write!(f, "{c} round trip{}", if c == 1.0 { "" } else { "s" })?,
@@ -134,9 +134,9 @@ impl std::fmt::Display for Span {
     }
 }
 
-impl Span {
+impl SpanSpec {
     /// One round trip in the paper's mode.
-    pub const DEFAULT: Span = Span { length: Length::Cycles(1.0), after_jump: AfterJump::Stop };
+    pub const DEFAULT: SpanSpec = SpanSpec { length: Length::Cycles(1.0), after_jump: AfterJump::Stop };
 
     pub fn t_end(&self, p: &Params) -> f64 {
         match self.length {
@@ -188,7 +188,7 @@ pub struct Spec {
     pub axes: Vec<Axis>,
     /// Groups of axis names that vary together (equal lengths).
     pub zip: Vec<Vec<&'static str>>,
-    pub span: Span,
+    pub span: SpanSpec,
     pub solver: SolverOptions,
     pub boundary: Option<BoundarySpec>,
     /// A sampled design at every grid point (`sample`), if any.
@@ -403,7 +403,7 @@ fn parse_solver(v: &Value, path: &str) -> R<SolverOptions> {
     Ok(o)
 }
 
-fn parse_span(v: &Value, path: &str) -> R<Span> {
+fn parse_span(v: &Value, path: &str) -> R<SpanSpec> {
     let m = object(v, path)?;
     check_keys(m, path, &["cycles", "seconds", "after_jump"])?;
     let length = match (m.get("cycles"), m.get("seconds")) {
@@ -429,12 +429,12 @@ fn parse_span(v: &Value, path: &str) -> R<Span> {
             SweepError::spec(format!("{path}.after_jump"), format!("must be \"stop\" or \"continue\", got {a}"))
         })?,
     };
-    Ok(Span { length, after_jump })
+    Ok(SpanSpec { length, after_jump })
 }
 
 /// `restitution` acts only after a lift-off, so a spec that sets or sweeps it must continue
 /// after the jump (in the paper's mode it would only split identical runs).
-fn check_restitution(base: &Params, axes: &[Axis], sample: Option<&crate::design::Design>, span: &Span) -> R<()> {
+fn check_restitution(base: &Params, axes: &[Axis], sample: Option<&crate::design::Design>, span: &SpanSpec) -> R<()> {
     if span.after_jump == AfterJump::Continue {
         return Ok(());
     }
@@ -660,7 +660,7 @@ impl Spec {
             }
         }
         let span = match m.get("span") {
-            None => Span::DEFAULT,
+            None => SpanSpec::DEFAULT,
             Some(s) => parse_span(s, "span")?,
         };
         let swept: Vec<&str> = axes.iter().map(|a| a.name).collect();

@@ -29,7 +29,7 @@ pub const DEFAULT_OUTPUTS: [&str; 2] = ["jumped", "jump_margin"];
 
 /// What one stored run contributes.
 #[derive(Clone, Debug)]
-struct Outcome {
+struct RunOutcome {
     failed: bool,
     jumped: bool,
     t_jump: Option<f64>,
@@ -74,17 +74,17 @@ fn numeric(name: &str) -> Result<&'static crate::columns::Column, SweepError> {
     match column(name) {
         Some(c) if !matches!(c.kind, Kind::Str | Kind::Cat) => Ok(c),
         Some(_) => Err(SweepError::Usage(format!("--output {name}: not a numeric column"))),
-        None => Err(SweepError::Usage(format!("--output {name}: no such column (the README lists them)"))),
+        None => Err(SweepError::Usage(format!("--output {name}: no such column (docs/output.md lists them)"))),
     }
 }
 
-fn outcome(r: &RunRow, outputs: &[&'static crate::columns::Column]) -> Outcome {
+fn outcome(r: &RunRow, outputs: &[&'static crate::columns::Column]) -> RunOutcome {
     let s = &r.summary;
     let num = |c: &crate::columns::Column| {
         let v = c.value(r);
         v.f64().or(v.i64().map(|i| i as f64)).or(v.bool().map(|b| f64::from(u8::from(b)))).unwrap_or(f64::NAN)
     };
-    Outcome {
+    RunOutcome {
         failed: s.status == wiper_core::Status::Failed,
         jumped: s.jumped(),
         t_jump: s.t_jump,
@@ -99,7 +99,7 @@ fn stored(
     runs: &Path,
     study: &Study,
     outputs: &[&'static crate::columns::Column],
-) -> Result<HashMap<u64, Outcome>, SweepError> {
+) -> Result<HashMap<u64, RunOutcome>, SweepError> {
     let lock = crate::dataset::lock::DatasetLock::open(runs)?;
     let _held = lock.shared()?;
     let mut m = HashMap::new();
@@ -114,10 +114,10 @@ fn stored(
 }
 
 /// What the stored runs of the dataset in `runs` tell sampling in rounds, by id.
-pub fn seen(runs: &Path, study: &Study) -> Result<HashMap<u64, crate::design::rounds::Seen>, SweepError> {
+pub fn seen(runs: &Path, study: &Study) -> Result<HashMap<u64, crate::design::rounds::SampleResult>, SweepError> {
     Ok(stored(runs, study, &[])?
         .into_iter()
-        .map(|(id, o)| (id, crate::design::rounds::Seen { failed: o.failed, jumped: o.jumped }))
+        .map(|(id, o)| (id, crate::design::rounds::SampleResult { failed: o.failed, jumped: o.jumped }))
         .collect())
 }
 
@@ -152,7 +152,7 @@ pub fn summarise(runs: &Path, extra: &[String]) -> Result<Vec<PointSummary>, Swe
     for (spec_hash, spec) in sampled {
         let plan = Plan::expand(spec)?.at_version(study.results_version);
         for g in 0..plan.len / plan.per_point {
-            let rows: Vec<Option<&Outcome>> = (0..plan.per_point)
+            let rows: Vec<Option<&RunOutcome>> = (0..plan.per_point)
                 .map(|j| {
                     have.get(&crate::columns::parse_id(&plan.run(g * plan.per_point + j).run_id).expect("our ids"))
                 })
@@ -169,7 +169,7 @@ fn point_summary(
     plan: &Plan,
     spec_hash: &str,
     g: usize,
-    mut rows: Vec<Option<&Outcome>>,
+    mut rows: Vec<Option<&RunOutcome>>,
     names: &[&str],
 ) -> PointSummary {
     let design = plan.spec.sample.as_ref().expect("a sampled plan");
@@ -177,19 +177,20 @@ fn point_summary(
     // In rounds, the samples are those of the rounds reached (the last perhaps not finished:
     // its runs not stored yet count as missing).
     let stopped = design.target_ci.map(|_| {
-        let seen = |j: usize| rows[j].map(|o| crate::design::rounds::Seen { failed: o.failed, jumped: o.jumped });
+        let seen =
+            |j: usize| rows[j].map(|o| crate::design::rounds::SampleResult { failed: o.failed, jumped: o.jumped });
         let p = crate::design::rounds::progress(design, seen);
         rows.truncate(p.next.unwrap_or(p.complete));
         p.next.is_none()
     });
     // A Saltelli design's AB rows share coordinates with A and B: only those count.
-    let counted: Vec<Option<&Outcome>> = if design.method == Method::Saltelli {
+    let counted: Vec<Option<&RunOutcome>> = if design.method == Method::Saltelli {
         rows.iter().enumerate().filter(|(j, _)| j % (d + 2) == 0 || j % (d + 2) == d + 1).map(|(_, r)| *r).collect()
     } else {
         rows.clone()
     };
-    let done: Vec<&Outcome> = counted.iter().flatten().copied().collect();
-    let fine: Vec<&Outcome> = done.iter().copied().filter(|o| !o.failed).collect();
+    let done: Vec<&RunOutcome> = counted.iter().flatten().copied().collect();
+    let fine: Vec<&RunOutcome> = done.iter().copied().filter(|o| !o.failed).collect();
     let jumps = fine.iter().filter(|o| o.jumped).count();
     let (ci_low, ci_high) = wilson(jumps, fine.len(), Z95);
     let p = crate::plan::point(&plan.spec.base, &plan.dims, g);
@@ -222,7 +223,7 @@ fn point_summary(
 #[allow(clippy::type_complexity)]
 fn saltelli_indices(
     design: &crate::design::Design,
-    rows: &[Option<&Outcome>],
+    rows: &[Option<&RunOutcome>],
     names: &[&str],
     g: usize,
 ) -> (usize, Vec<(String, Vec<(&'static str, Indices)>)>) {

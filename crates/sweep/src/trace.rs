@@ -44,7 +44,7 @@ pub const MAX_POINTS: f64 = 5e7;
 /// Bytes a trace point takes on disk, as measured (for the estimate of a refusal).
 const POINT_BYTES: f64 = 117.0;
 
-/// Column names and units of the trace, for the README.
+/// Column names and units of the trace, for docs/cli.md.
 pub fn trace_columns() -> Vec<(&'static str, &'static str)> {
     let mut v: Vec<_> = NUMERIC.iter().map(|(n, u, _)| (*n, *u)).collect();
     v.extend([

@@ -98,7 +98,7 @@ pub struct DatasetWriter {
     handle: JoinHandle<Result<WriterStats, SweepError>>,
 }
 
-struct State {
+struct Writing {
     ds: Arc<Dataset>,
     skip: Arc<Skip>,
     halt: Arc<Halt>,
@@ -115,7 +115,8 @@ impl DatasetWriter {
         let (tx, rx) = channel::<RunRow>();
         let handle = std::thread::spawn(move || {
             let halt2 = halt.clone();
-            let mut st = State { ds, skip, halt, known, buf: Vec::new(), journal: None, stats: WriterStats::default() };
+            let mut st =
+                Writing { ds, skip, halt, known, buf: Vec::new(), journal: None, stats: WriterStats::default() };
             let r = st.run(rx);
             if r.is_err() {
                 halt2.writer_failed.store(true, Ordering::SeqCst);
@@ -136,7 +137,7 @@ impl DatasetWriter {
     }
 }
 
-impl State {
+impl Writing {
     fn run(&mut self, rx: Receiver<RunRow>) -> Result<WriterStats, SweepError> {
         let (mut last_part, mut last_look, mut last_check) = (Instant::now(), Instant::now(), Instant::now());
         loop {

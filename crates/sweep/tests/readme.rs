@@ -1,12 +1,17 @@
-//! README.md stays true: every result column, trace column and subcommand is documented.
+//! The user's manual stays true: every result column (with its type and unit), trace column,
+//! status, error kind and subcommand is documented, in README.md or the docs/ page it points to.
+
+fn doc(path: &str) -> String {
+    std::fs::read_to_string(format!("{}/../../{path}", env!("CARGO_MANIFEST_DIR"))).unwrap()
+}
 
 fn readme() -> String {
-    std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md")).unwrap()
+    doc("README.md")
 }
 
 #[test]
-fn every_result_and_trace_column_is_in_the_readme() {
-    let r = readme();
+fn every_result_and_trace_column_is_in_the_manual() {
+    let r = doc("docs/output.md");
     // The runs table: every column in schema order, with its type, nullability and unit.
     let start = r.find("| column | type | unit | meaning |").expect("the column table");
     let rows: Vec<Vec<&str>> = r[start..]
@@ -16,7 +21,7 @@ fn every_result_and_trace_column_is_in_the_readme() {
         .map(|l| l.split(" | ").map(|c| c.trim_matches(|x| x == '|' || x == ' ')).collect())
         .collect();
     let cols = sweep::columns::columns();
-    assert_eq!(rows.len(), cols.len(), "README.md's column table has {} rows", rows.len());
+    assert_eq!(rows.len(), cols.len(), "docs/output.md's column table has {} rows", rows.len());
     for (row, c) in rows.iter().zip(cols) {
         let kind = match c.kind {
             sweep::columns::Kind::F64 => "float64",
@@ -26,33 +31,59 @@ fn every_result_and_trace_column_is_in_the_readme() {
             sweep::columns::Kind::Cat => "categorical",
         };
         let kind = if c.nullable { format!("{kind}, nullable") } else { kind.to_string() };
-        assert_eq!((row[0], row[1], row[2]), (format!("`{}`", c.name).as_str(), kind.as_str(), c.unit), "README.md");
+        assert_eq!(
+            (row[0], row[1], row[2]),
+            (format!("`{}`", c.name).as_str(), kind.as_str(), c.unit),
+            "docs/output.md"
+        );
     }
+    let cli = doc("docs/cli.md");
     for (name, _) in sweep::trace::trace_columns() {
-        assert!(r.contains(&format!("`{name}`")), "README.md lacks the trace column `{name}`");
+        assert!(cli.contains(&format!("`{name}`")), "docs/cli.md lacks the trace column `{name}`");
     }
 }
 
 #[test]
-fn every_status_and_error_kind_is_in_the_readme() {
-    let r = readme();
+fn every_status_and_error_kind_is_in_the_manual() {
+    let r = doc("docs/output.md");
     let row = |name: &str| r.lines().find(|l| l.starts_with(&format!("| `{name}` |"))).unwrap().to_string();
     for s in [wiper_core::Status::NoJump, wiper_core::Status::Jumped, wiper_core::Status::Failed] {
-        assert!(row("status").contains(&format!("`{}`", s.as_str())), "README.md's status row lacks {}", s.as_str());
+        assert!(
+            row("status").contains(&format!("`{}`", s.as_str())),
+            "docs/output.md's status row lacks {}",
+            s.as_str()
+        );
     }
     for k in wiper_core::ErrorKind::ALL {
         assert!(
             row("error_kind").contains(&format!("`{}`", k.as_str())),
-            "README.md's error_kind lacks {}",
+            "docs/output.md's error_kind lacks {}",
             k.as_str()
         );
     }
 }
 
 #[test]
-fn every_subcommand_is_in_the_readme() {
-    let r = readme();
-    for cmd in ["simulate", "params", "plan", "run", "boundary", "status", "compact", "merge"] {
-        assert!(r.contains(&format!("### `sweep {cmd}")), "README.md lacks a section for `sweep {cmd}`");
+fn every_subcommand_is_in_the_manual() {
+    let (r, cli) = (readme(), doc("docs/cli.md"));
+    // The subcommands as the binary lists them.
+    let help = std::process::Command::new(env!("CARGO_BIN_EXE_sweep")).arg("--help").output().unwrap();
+    let help = String::from_utf8(help.stdout).unwrap();
+    let cmds: Vec<&str> = help
+        .split("Commands:")
+        .nth(1)
+        .unwrap()
+        .split("Options:")
+        .next()
+        .unwrap()
+        .lines()
+        .filter(|l| l.starts_with("  ") && !l.starts_with("   "))
+        .filter_map(|l| l.split_whitespace().next())
+        .filter(|c| *c != "help")
+        .collect();
+    assert_eq!(cmds.len(), 9, "{help}");
+    for cmd in cmds {
+        assert!(cli.contains(&format!("## `sweep {cmd}")), "docs/cli.md lacks a section for `sweep {cmd}`");
+        assert!(r.contains(&format!("| `sweep {cmd}")), "README.md's tour lacks `sweep {cmd}`");
     }
 }

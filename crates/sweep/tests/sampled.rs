@@ -5,7 +5,7 @@ mod common;
 
 use common::{ok, stderr, sweep, write_spec};
 use serde_json::{Value, json};
-use wiper_core::{Params, SolverOptions, simulate::simulate};
+use wiper_core::{Params, SolverOptions, simulate};
 
 fn summary(dir: &std::path::Path) -> Vec<Value> {
     let o = sweep(&["summary", dir.to_str().unwrap(), "--json"]);

@@ -103,7 +103,7 @@ fn after_jump_is_part_of_the_span_and_of_the_run_ids() {
     // The study stores the span with its after_jump, and an old study's span (without) reads as stop.
     let text = serde_json::to_string(&go_on.spec.span).unwrap();
     assert_eq!(text, r#"{"cycles":1.0,"after_jump":"continue"}"#);
-    let old: sweep::spec::Span = serde_json::from_str(r#"{"cycles":1.0}"#).unwrap();
+    let old: sweep::spec::SpanSpec = serde_json::from_str(r#"{"cycles":1.0}"#).unwrap();
     assert_eq!(old, stop.spec.span);
     assert_eq!(serde_json::to_string(&old).unwrap(), r#"{"cycles":1.0}"#);
 }

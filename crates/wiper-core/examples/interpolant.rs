@@ -2,9 +2,9 @@
 //! oscillator y' = λ y (λ = ω(−ζ ± i√(1 − ζ²)), the lip and neck modes of the blade have
 //! ζ ≈ 0.1-0.2), against h|λ|: the largest error over the step relative to |y0|, and the error of
 //! the step's end. Run: `cargo run --release -p wiper-core --example interpolant`.
-use wiper_core::integrate::{dop853::DOP853, dopri5::DP5, rk::Method, tsit5::TSIT5, vern6::VERN6};
+use wiper_core::integrate::{dop853::DOP853, dp5::DP5, rk::Tableau, tsit5::TSIT5, vern6::VERN6};
 
-fn errors<const S: usize>(m: &'static Method<S>, z: f64, zeta: f64) -> (f64, f64) {
+fn errors<const S: usize>(m: &'static Tableau<S>, z: f64, zeta: f64) -> (f64, f64) {
     let (re, im) = (-zeta * z, z * (1.0 - zeta * zeta).sqrt());
     let f = |_: f64, y: &[f64; 2]| -> Result<[f64; 2], ()> { Ok([re * y[0] - im * y[1], im * y[0] + re * y[1]]) };
     let y0 = [1.0, 0.0];

@@ -160,10 +160,6 @@ fn clearly_below(g0: f64, d0: f64, g1: f64, d1: f64, threshold: f64, mut interio
 
 /// The first `(s_lo, g_lo, s_hi, g_hi)` with g_lo < 0 ≤ g_hi among samples in time order;
 /// an error on a NaN sample.
-pub fn first_crossing(pts: &[(f64, f64)], t: f64, mode: Mode) -> Result<Option<(f64, f64, f64, f64)>, SolveError> {
-    first_of(pts.iter().copied(), t, mode)
-}
-
 fn first_crossing_of(pts: &[(f64, f64, bool)], t: f64, mode: Mode) -> Result<Option<(f64, f64, f64, f64)>, SolveError> {
     first_of(pts.iter().map(|p| (p.0, p.1)), t, mode)
 }
@@ -451,6 +447,6 @@ mod tests {
         let (a, b, c, d) = ([-1.0], [0.0], [f64::NAN], [0.0]);
         let ends = Ends { t0: 0.0, h: 1.0, g0: &a, d0: &b, g1: &c, d1: &d, interior: &[], armed: None };
         assert!(crossings(&[Guard::SlipToStick], &ends, MODE, |_| 1.0, |_, _| Ok(0.0)).is_err());
-        assert!(first_crossing(&[(0.0, -1.0), (0.5, f64::NAN), (1.0, 1.0)], 0.0, MODE).is_err());
+        assert!(first_crossing_of(&[(0.0, -1.0, true), (0.5, f64::NAN, true), (1.0, 1.0, true)], 0.0, MODE).is_err());
     }
 }

@@ -85,14 +85,6 @@ impl<'a> Flow<'a> {
         self.observe_with(mode, t, x, &ev.xdot)
     }
 
-    /// The values of every guard at one point (one solve).
-    pub fn guards(&self, mode: Mode, t: f64, x: &State) -> Result<[f64; GUARDS], SolveError> {
-        let e = self.eval(mode, t, x)?;
-        let inputs =
-            Inputs { theta: x[0], theta0: self.model.attack_angle(t), v3d: e.v3d, forces: Some((e.n, e.f)), gap: 0.0 };
-        Ok(Guard::ALL.map(|g| g.value(self.model, mode, &inputs)))
-    }
-
     /// The value of one guard; the kinematic guards (contact, tip velocity) skip the solve.
     pub fn guard(&self, guard: Guard, mode: Mode, t: f64, x: &State) -> Result<f64, SolveError> {
         let forces = if guard.needs_forces() {

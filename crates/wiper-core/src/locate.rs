@@ -9,7 +9,7 @@
 
 use crate::detect::Crossing;
 use crate::error::SolveError;
-use crate::integrate::rk::{Method, Step};
+use crate::integrate::rk::{Step, Tableau};
 use crate::integrate::slack;
 use crate::mode::Mode;
 use crate::regime::Regime;
@@ -103,7 +103,7 @@ pub fn first_root<const N: usize, const S: usize>(
 /// is `t_dense`; see the module docs.
 pub fn locate<const N: usize, const M: usize, const S: usize>(
     flow: &impl Regime<N>,
-    method: &'static Method<S>,
+    method: &'static Tableau<S>,
     mode: Mode,
     step: &Step<N, S>,
     k1: &[f64; N],

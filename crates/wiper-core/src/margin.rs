@@ -5,7 +5,7 @@ use crate::detect;
 use crate::events::Guard;
 use crate::flow::{Flow, Obs};
 use crate::integrate::State;
-use crate::integrate::rk::Method;
+use crate::integrate::rk::Tableau;
 use crate::integrate::stepper::{Limits, Stages, Stepper};
 use crate::mode::{Contact, Mode, Tip};
 use crate::model::Model;
@@ -41,7 +41,7 @@ impl Stages<4> for Held<'_> {
 pub fn held_min<const S: usize>(
     p: &Params,
     contact: Contact,
-    method: &'static Method<S>,
+    method: &'static Tableau<S>,
     limits: Limits<4>,
     (t, x, h): (f64, State, f64),
     t_end: f64,

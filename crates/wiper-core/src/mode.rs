@@ -7,10 +7,16 @@ use std::fmt;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Tip {
     /// Slip with sign(v̇3) = `dir` (±1), dynamic friction Eq. 8-11.
-    Slip { dir: i8 },
+    Slip {
+        /// +1 or −1.
+        dir: i8,
+    },
     /// Stick, the tip held at v3 = `alpha` (m) by the Baumgarte-stabilised constraint
     /// (Eqs. 46-51): α is where the tip came to rest.
-    Stick { alpha: f64 },
+    Stick {
+        /// Where the tip is held (m).
+        alpha: f64,
+    },
     /// Off the glass after a lift-off (N = 0), until it lands (beyond the paper: MODEL.md,
     /// "After the lift-off").
     Flight,
@@ -38,6 +44,7 @@ impl Contact {
             Contact::Free
         }
     }
+    /// Its name in specs, files and messages.
     pub fn as_str(self) -> &'static str {
         match self {
             Contact::Minus => "contact-",
@@ -48,6 +55,7 @@ impl Contact {
 }
 
 impl Tip {
+    /// Its name in specs, files and messages.
     pub fn as_str(self) -> &'static str {
         match self {
             Tip::Slip { dir } if dir > 0 => "slip+",
@@ -77,7 +85,9 @@ impl Tip {
 /// The full discrete state.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Mode {
+    /// The tip: stick, slip or flight.
     pub tip: Tip,
+    /// The shoulder: free, or touching the head on one side.
     pub contact: Contact,
 }
 

@@ -18,8 +18,10 @@ pub enum MethodName {
 }
 
 impl MethodName {
+    /// Every method, in the order `--help` lists them.
     pub const ALL: [MethodName; 4] = [MethodName::Dp5, MethodName::Tsit5, MethodName::Vern6, MethodName::Dop853];
 
+    /// Its name in specs, files and messages.
     pub fn as_str(self) -> &'static str {
         match self {
             MethodName::Dp5 => "dp5",
@@ -46,8 +48,10 @@ pub enum AfterJump {
 }
 
 impl AfterJump {
+    /// Both modes.
     pub const ALL: [AfterJump; 2] = [AfterJump::Stop, AfterJump::Continue];
 
+    /// Its name in specs, files and messages.
     pub fn as_str(self) -> &'static str {
         match self {
             AfterJump::Stop => "stop",
@@ -67,6 +71,7 @@ impl AfterJump {
 pub struct Span {
     /// End of the run (s).
     pub t_end: f64,
+    /// What the run does after the first lift-off.
     pub after_jump: AfterJump,
 }
 

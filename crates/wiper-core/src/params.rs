@@ -6,9 +6,13 @@ use crate::error::ParamError;
 /// An interval of allowed values: `(min, max)` with inclusive or exclusive ends.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Range {
+    /// Lower end.
     pub min: f64,
+    /// Upper end.
     pub max: f64,
+    /// Whether `min` itself is allowed.
     pub min_inclusive: bool,
+    /// Whether `max` itself is allowed.
     pub max_inclusive: bool,
 }
 
@@ -54,16 +58,22 @@ impl std::fmt::Display for Range {
 /// One parameter as the user sees it: name, unit, default, allowed range, meaning.
 #[derive(Clone, Copy, Debug)]
 pub struct ParamInfo {
+    /// Its name, as in specs, `--set` and the result columns.
     pub name: &'static str,
+    /// Its unit (`1` for dimensionless).
     pub unit: &'static str,
+    /// Its value in Table 1 (or the default where the paper gives none).
     pub default: f64,
+    /// The values it may take.
     pub range: Range,
+    /// What it is, with the equation of the paper that uses it.
     pub doc: &'static str,
     get: fn(&Params) -> f64,
     set: fn(&mut Params, f64),
 }
 
 impl ParamInfo {
+    /// Its value in `p`.
     pub fn get(&self, p: &Params) -> f64 {
         (self.get)(p)
     }

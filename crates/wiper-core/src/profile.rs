@@ -58,10 +58,12 @@ impl Profile {
         Ok(Profile { points: points.to_vec(), m: natural_second_derivatives(points) })
     }
 
+    /// Whether there is no table (a constant attack angle).
     pub fn is_none(&self) -> bool {
         self.points.is_empty()
     }
 
+    /// The table, `(s = y/(2a), Δθ0 in degrees)`.
     pub fn points(&self) -> &[(f64, f64)] {
         &self.points
     }

@@ -20,6 +20,7 @@ impl Status {
         [Status::NoJump, Status::Jumped, Status::Failed].into_iter().find(|k| k.as_str() == s)
     }
 
+    /// Its name in specs, files and messages.
     pub fn as_str(self) -> &'static str {
         match self {
             Status::NoJump => "no_jump",
@@ -32,6 +33,7 @@ impl Status {
 /// The summary of one run. Angles in degrees, forces in N, times in s, lengths in m.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Summary {
+    /// Whether the blade jumped, did not, or the run failed.
     pub status: Status,
     /// End of the requested span (s).
     pub t_end: f64,
@@ -45,6 +47,7 @@ pub struct Summary {
     pub dir_jump: Option<i8>,
     /// θ and φ at the jump (deg).
     pub theta_jump_deg: Option<f64>,
+    /// φ at the jump (deg).
     pub phi_jump_deg: Option<f64>,
     /// The attack angle θ0 at the jump (degrees): θ0 itself unless it varies along the stroke.
     pub theta0_jump_deg: Option<f64>,
@@ -52,19 +55,26 @@ pub struct Summary {
     pub n_initial: f64,
     /// Extremes of N over step ends and event points (N).
     pub n_min: f64,
+    /// Largest N (N).
     pub n_max: f64,
     /// The jump margin (N): without a jump, the smallest N over the run (minima inside steps
     /// included); with one, the smallest N were the blade held on the glass, without friction,
     /// from the jump to N's first minimum (negative). Continuous through an onset; None if the
     /// run failed. MODEL.md, "The jump margin".
     pub jump_margin: Option<f64>,
+    /// Largest |θ| (deg).
     pub max_abs_theta_deg: f64,
+    /// Largest |φ| (deg).
     pub max_abs_phi_deg: f64,
+    /// slip → stick transitions.
     pub slip_to_stick: u64,
+    /// stick → slip transitions.
     pub stick_to_slip: u64,
     /// Slip that reverses direction at v̇3 = 0 because stick cannot hold.
     pub slip_reversals: u64,
+    /// Shoulder-contact onsets.
     pub contact_on: u64,
+    /// Shoulder-contact releases.
     pub contact_off: u64,
     /// Fraction of t_reached spent in stick.
     pub stick_fraction: f64,
@@ -72,13 +82,17 @@ pub struct Summary {
     pub max_stick_drift: f64,
     /// Largest |R|/scale over all located events (dimensionless).
     pub max_event_residual: f64,
+    /// Accepted integrator steps.
     pub steps_accepted: u64,
+    /// Rejected integrator steps.
     pub steps_rejected: u64,
     /// Right-hand-side evaluations, real and dual (each dual one carries a derivative).
     pub rhs_evals: u64,
+    /// Of which dual (with a time derivative).
     pub dual_evals: u64,
     /// Reason of failure, and its kind.
     pub error: Option<String>,
+    /// The kind of the failure.
     pub error_kind: Option<ErrorKind>,
     /// After the lift-off (`after_jump: continue` only; None with `stop`): what the flights did.
     pub flight: Option<FlightSummary>,
@@ -154,6 +168,7 @@ impl Summary {
         Summary { status: Status::Failed, error: Some(error), error_kind: Some(kind), ..Summary::new(t_end) }
     }
 
+    /// Whether N reached 0 within the span.
     pub fn jumped(&self) -> bool {
         self.status == Status::Jumped
     }

@@ -257,7 +257,7 @@ def test_parts_are_self_describing_and_enum_columns_categorical(tmp_path):
     meta = t.schema.metadata
     assert json.loads(meta[b"wiper_jump.spec"])["name"] == "s" and meta[b"wiper_jump.study"]
     cats = {c for c, k in wj._core.runs_columns() if k == "cat"}
-    assert cats == {"method", "after_jump", "status", "error_kind"}
+    assert cats == {"origin", "method", "after_jump", "status", "error_kind"}
     for c in cats:
         assert pa.types.is_dictionary(t.schema.field(c).type), (c, t.schema.field(c).type)
     assert sorted(t.column("status").to_pylist()) == ["jumped", "no_jump"]

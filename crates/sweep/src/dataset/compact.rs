@@ -11,7 +11,7 @@
 //! directory) is the one moment a reader listing the directory
 //! can see a run twice: no set of files in one directory changes at once. It runs with nothing
 //! else in between, in a [`Critical`] section that no signal cuts (only SIGKILL can), and its
-//! length is measured and reported ([`Report::swap`]).
+//! length is measured and reported ([`CompactReport::swap`]).
 
 use std::collections::HashSet;
 use std::fs::File;
@@ -39,7 +39,7 @@ const BATCH_ROWS: usize = 8192;
 
 /// What a compaction or merge did.
 #[derive(Clone, Debug, Default)]
-pub struct Report {
+pub struct CompactReport {
     pub parts_before: usize,
     pub parts_after: usize,
     pub rows_before: usize,
@@ -209,8 +209,8 @@ pub fn compact(
     meta: &[KeyValue],
     max_rows: usize,
     stop: &AtomicBool,
-) -> Result<Report, SweepError> {
-    let mut r = Report::default();
+) -> Result<CompactReport, SweepError> {
+    let mut r = CompactReport::default();
     let old = parts(dir)?;
     r.parts_before = old.len();
     let mut seen = HashSet::new();
@@ -283,8 +283,8 @@ pub fn merge(
     meta: &[KeyValue],
     max_rows: usize,
     stop: &AtomicBool,
-) -> Result<Report, SweepError> {
-    let mut r = Report::default();
+) -> Result<CompactReport, SweepError> {
+    let mut r = CompactReport::default();
     let mut seen = HashSet::new();
     let key = crate::parquet_io::metadata_value(meta, crate::parquet_io::STUDY_KEY).unwrap_or_default();
     for p in parts(dir)? {

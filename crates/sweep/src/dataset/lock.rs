@@ -31,7 +31,7 @@ fn lock_error(path: &Path, e: std::io::Error) -> SweepError {
     SweepError::dataset(
         path.parent().unwrap_or(path),
         format!(
-            "cannot lock {}: {e}. This filesystem does not give file locks (flock); write each shard into its own directory and combine them with `sweep merge` (README: sharding)",
+            "cannot lock {}: {e}. This filesystem does not give file locks (flock); write each shard into its own directory and combine them with `sweep merge` (docs/sharding.md)",
             path.display()
         ),
     )
@@ -107,7 +107,7 @@ fn who() -> &'static str {
 
 /// How to wait.
 #[derive(Clone, Copy, PartialEq)]
-enum Kind {
+enum WaitFor {
     Exclusive,
     Shared,
 }
@@ -122,7 +122,7 @@ impl DatasetLock {
     }
     /// Waits for the lock, exclusively (see the module docs: not endlessly).
     pub fn exclusive(&self) -> Result<Held<'_>, SweepError> {
-        self.wait(Kind::Exclusive)
+        self.wait(WaitFor::Exclusive)
     }
     /// Takes the lock exclusively if no one holds it.
     pub fn try_exclusive(&self) -> Result<Option<Held<'_>>, SweepError> {
@@ -134,21 +134,21 @@ impl DatasetLock {
     }
     /// Waits for the lock, shared with other readers (not endlessly).
     pub fn shared(&self) -> Result<Held<'_>, SweepError> {
-        self.wait(Kind::Shared)
+        self.wait(WaitFor::Shared)
     }
 
     /// Tries the lock until it is free (polling, from 1 ms to 100 ms apart), the timeout passes,
     /// or the process is interrupted.
-    fn wait(&self, kind: Kind) -> Result<Held<'_>, SweepError> {
+    fn wait(&self, kind: WaitFor) -> Result<Held<'_>, SweepError> {
         let (limit, start) = (timeout()?, Instant::now());
         let mut pause = Duration::from_millis(1);
         loop {
             let r = match kind {
-                Kind::Exclusive => self.file.try_lock(),
-                Kind::Shared => self.file.try_lock_shared(),
+                WaitFor::Exclusive => self.file.try_lock(),
+                WaitFor::Shared => self.file.try_lock_shared(),
             };
             match r {
-                Ok(()) if kind == Kind::Exclusive => return Ok(self.sign()),
+                Ok(()) if kind == WaitFor::Exclusive => return Ok(self.sign()),
                 Ok(()) => return Ok(Held { file: &self.file, signed: false }),
                 Err(TryLockError::WouldBlock) => {}
                 Err(TryLockError::Error(e)) => return Err(lock_error(&self.path, e)),

@@ -56,7 +56,7 @@ pub struct LiveWriter {
 
 /// The status of a dataset.
 #[derive(Clone, Debug, Serialize)]
-pub struct Status {
+pub struct DatasetStatus {
     pub dir: PathBuf,
     pub plans: Vec<PlanStatus>,
     /// Over all grid plans (a run in two plans counts once).
@@ -84,7 +84,7 @@ pub struct Status {
     pub compactions_pending: Vec<String>,
 }
 
-impl Status {
+impl DatasetStatus {
     /// Every expected run stored, once; no writer left; every boundary table assembled.
     pub fn complete(&self) -> bool {
         self.total.missing == 0
@@ -115,7 +115,7 @@ pub type BoundaryProbe<'a> = &'a dyn Fn(&Spec, usize, u32) -> Result<(Vec<usize>
 
 /// The status of the runs dataset `dir` (holding the lock shared, so that no commit or
 /// compaction is seen half-done).
-pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<Status, SweepError> {
+pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<DatasetStatus, SweepError> {
     let study = Study::require(dir)?;
     let lock = super::lock::DatasetLock::open(dir)?;
     // A compaction killed after its commit is completed first (what any writer would do), so
@@ -192,7 +192,7 @@ pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<Status, SweepEr
                 let mut v = Vec::new();
                 for g in 0..plan.len / pp {
                     let seen = |j: usize| {
-                        lookup(id_of(g * pp + j)).map(|st| crate::design::rounds::Seen {
+                        lookup(id_of(g * pp + j)).map(|st| crate::design::rounds::SampleResult {
                             failed: st == RunStatus::Failed,
                             jumped: st == RunStatus::Jumped,
                         })
@@ -265,7 +265,7 @@ pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<Status, SweepEr
             }
         }
     }
-    Ok(Status {
+    Ok(DatasetStatus {
         dir: dir.to_path_buf(),
         plans,
         total,
@@ -287,7 +287,7 @@ pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<Status, SweepEr
 }
 
 /// The report of `sweep status`.
-pub fn text(s: &Status) -> String {
+pub fn text(s: &DatasetStatus) -> String {
     let mut o = String::new();
     let _ = writeln!(o, "{}: {} part file(s), {} rows", s.dir.display(), s.parts, s.rows);
     for u in &s.unverified {

@@ -15,7 +15,7 @@ use wiper_core::{PARAMS, SolverOptions};
 use super::names;
 use crate::error::SweepError;
 use crate::parquet_io::sync_dir;
-use crate::spec::{Span, Spec};
+use crate::spec::{SpanSpec, Spec};
 
 /// The solver options as stored.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -64,7 +64,7 @@ pub struct PlanRecord {
 pub struct Study {
     pub format: u32,
     pub results_version: u32,
-    pub span: Span,
+    pub span: SpanSpec,
     pub solver: SolverRecord,
     /// Parameters held at one value by every plan, with that value.
     pub fixed: BTreeMap<String, f64>,

@@ -3,7 +3,7 @@
 //! wide. Round sizes are prefixes of the one sequence (sample j does not depend on n), so a
 //! round adds runs and never changes one; whether a point needs another round depends only on
 //! its own stored runs, so the rounds give the same runs whatever the sharding, order or resume.
-//! The runner ([`crate::sweep`]), `sweep status` and `sweep summary` all read a point's progress
+//! The runner ([`crate::execute`]), `sweep status` and `sweep summary` all read a point's progress
 //! from the same [`progress`].
 
 use super::Design;
@@ -11,14 +11,14 @@ use crate::stats::{Z95, wilson};
 
 /// What a finished run tells the rounds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Seen {
+pub struct SampleResult {
     pub failed: bool,
     pub jumped: bool,
 }
 
 /// Where one grid point stands.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Progress {
+pub struct PointRounds {
     /// The samples of its largest complete round (0 before the first).
     pub complete: usize,
     /// The size of the round still to run, if any (None: the point has stopped).
@@ -26,24 +26,24 @@ pub struct Progress {
 }
 
 /// The half-width of the Wilson interval of the samples `0..len` (failed runs left out).
-pub fn half_width(len: usize, seen: &impl Fn(usize) -> Option<Seen>) -> f64 {
-    let done: Vec<Seen> = (0..len).filter_map(seen).filter(|s| !s.failed).collect();
+pub fn half_width(len: usize, seen: &impl Fn(usize) -> Option<SampleResult>) -> f64 {
+    let done: Vec<SampleResult> = (0..len).filter_map(seen).filter(|s| !s.failed).collect();
     let jumps = done.iter().filter(|s| s.jumped).count();
     let (lo, hi) = wilson(jumps, done.len(), Z95);
     (hi - lo) / 2.0
 }
 
 /// The progress of a grid point whose sample j has finished as `seen(j)` (None: not stored).
-pub fn progress(d: &Design, seen: impl Fn(usize) -> Option<Seen>) -> Progress {
+pub fn progress(d: &Design, seen: impl Fn(usize) -> Option<SampleResult>) -> PointRounds {
     let (target, mut size) = (d.target_ci.expect("a design in rounds"), d.n0);
     let mut complete = 0;
     loop {
         if (complete..size).any(|j| seen(j).is_none()) {
-            return Progress { complete, next: Some(size) };
+            return PointRounds { complete, next: Some(size) };
         }
         complete = size;
         if size == d.n || half_width(size, &seen) <= target {
-            return Progress { complete, next: None };
+            return PointRounds { complete, next: None };
         }
         size = (2 * size).min(d.n);
     }
@@ -78,8 +78,8 @@ mod tests {
     fn a_point_that_never_jumps_stops_after_its_first_round() {
         assert_eq!(default_n0(0.02), 128);
         let d = design(4096, default_n0(0.02), 0.02);
-        let never = |_| Some(Seen { failed: false, jumped: false });
-        assert_eq!(progress(&d, never), Progress { complete: 128, next: None });
+        let never = |_| Some(SampleResult { failed: false, jumped: false });
+        assert_eq!(progress(&d, never), PointRounds { complete: 128, next: None });
         assert!(half_width(128, &never) <= 0.02 && half_width(64, &never) > 0.02);
     }
 
@@ -87,13 +87,13 @@ mod tests {
     fn an_even_point_doubles_until_its_interval_is_narrow() {
         // p = 1/2: the half-width is about z/(2√n) ≤ 0.02 from n ≈ 2401, the round of 4096.
         let d = design(8192, 128, 0.02);
-        let half = |j: usize| Some(Seen { failed: false, jumped: j.is_multiple_of(2) });
-        assert_eq!(progress(&d, half), Progress { complete: 4096, next: None });
+        let half = |j: usize| Some(SampleResult { failed: false, jumped: j.is_multiple_of(2) });
+        assert_eq!(progress(&d, half), PointRounds { complete: 4096, next: None });
         // Runs stored only up to 1000: the round of 1024 is still to finish.
-        let partial = |j: usize| (j < 1000).then_some(Seen { failed: false, jumped: j.is_multiple_of(2) });
-        assert_eq!(progress(&d, partial), Progress { complete: 512, next: Some(1024) });
+        let partial = |j: usize| (j < 1000).then_some(SampleResult { failed: false, jumped: j.is_multiple_of(2) });
+        assert_eq!(progress(&d, partial), PointRounds { complete: 512, next: Some(1024) });
         // Never beyond n.
         let d = design(1024, 128, 0.001);
-        assert_eq!(progress(&d, half), Progress { complete: 1024, next: None });
+        assert_eq!(progress(&d, half), PointRounds { complete: 1024, next: None });
     }
 }

@@ -39,7 +39,7 @@
 
 #![allow(clippy::excessive_precision)] // the source's 30 digits, deliberately beyond f64
 
-use super::rk::Method;
+use super::rk::Tableau;
 
 // Nodes c_i of stages 2..16 (dop853.f's c2..c16; c_12 = c_13 = 1).
 const C2: f64 = 0.526001519587677318785587544488e-01;
@@ -260,7 +260,7 @@ fn dense(theta: f64) -> [f64; 16] {
 }
 
 /// DOP853: order 8, error estimators of orders 5 and 3, dense output of order 7.
-pub static DOP853: Method<16> = Method {
+pub static DOP853: Tableau<16> = Tableau {
     name: "dop853",
     order: 8,
     error_order: 7,

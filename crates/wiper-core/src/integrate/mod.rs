@@ -4,7 +4,7 @@
 
 pub mod controller;
 pub mod dop853;
-pub mod dopri5;
+pub mod dp5;
 pub mod lazy;
 pub mod rk;
 pub mod slack;

@@ -1,5 +1,5 @@
 //! One explicit embedded Runge-Kutta method with dense output, generic over its tableau
-//! ([`Method`]): the step, its local error estimate, and the interpolant over the step.
+//! ([`Tableau`]): the step, its local error estimate, and the interpolant over the step.
 //!
 //! A step from (t, y) of size h computes the stages k_i = f(t + c_i h, y + h Σ_j a_ij k_j)
 //! (i < `stages`), the solution y1 = y + h Σ b_i k_i, f1 = f(t + h, y1) (the last stage of a
@@ -18,7 +18,7 @@ pub const MAX_STAGES: usize = 16;
 /// The tableau of an explicit embedded pair with its dense output: `S` entries in the stage
 /// array (main stages, then f1, then extra stages).
 #[derive(Clone, Copy, Debug)]
-pub struct Method<const S: usize> {
+pub struct Tableau<const S: usize> {
     pub name: &'static str,
     /// Order of the solution and of the embedded error estimate.
     pub order: u32,
@@ -41,7 +41,7 @@ pub struct Method<const S: usize> {
     pub dense_order: u32,
 }
 
-impl<const S: usize> Method<S> {
+impl<const S: usize> Tableau<S> {
     /// The index of f1 in the stage array.
     pub fn f1_index(&self) -> usize {
         if self.fsal { self.stages - 1 } else { self.stages }
@@ -65,7 +65,7 @@ pub struct Step<const N: usize, const S: usize> {
     /// The second error estimate, where the method has one.
     pub err3: Option<[f64; N]>,
     k: [[f64; N]; S],
-    method: &'static Method<S>,
+    method: &'static Tableau<S>,
     /// Whether the extra stages of the interpolant are computed.
     extra_done: bool,
 }
@@ -138,7 +138,7 @@ impl<const N: usize, const S: usize> Step<N, S> {
     }
 }
 
-impl<const S: usize> Method<S> {
+impl<const S: usize> Tableau<S> {
     /// Takes one step of size `h` from `(t, y)` with `k1 = f(t, y)`. `f` may fail (a singular
     /// system); the error is passed on.
     pub fn step<const N: usize, E>(
@@ -154,7 +154,7 @@ impl<const S: usize> Method<S> {
         Ok(st)
     }
 
-    /// [`Method::step`] into `out` (no copy of the stages; on an error `out` holds a partial
+    /// [`Tableau::step`] into `out` (no copy of the stages; on an error `out` holds a partial
     /// step). The extra stages of the interpolant are left to [`Step::prepare_dense`].
     pub fn step_into<const N: usize, E>(
         &'static self,
@@ -187,7 +187,7 @@ impl<const S: usize> Method<S> {
 
 impl<const N: usize, const S: usize> Step<N, S> {
     /// A step of `method` with nothing computed yet.
-    pub fn empty(method: &'static Method<S>) -> Self {
+    pub fn empty(method: &'static Tableau<S>) -> Self {
         Step {
             t0: 0.0,
             h: 0.0,
@@ -209,7 +209,7 @@ pub(crate) mod tests {
 
     /// Σ_j a_ij = c_i, Σ b = 1, Σ e = 0, the interpolant's ends, and the order conditions of
     /// the bushy trees up to `order` (Σ b c^(q−1) = 1/q).
-    pub fn check_tableau<const S: usize>(m: &Method<S>) {
+    pub fn check_tableau<const S: usize>(m: &Tableau<S>) {
         for i in 0..S {
             if i == m.f1_index() && !m.fsal {
                 continue;
@@ -234,7 +234,7 @@ pub(crate) mod tests {
         Ok([y[1], -y[0], y[3], -y[2]])
     }
 
-    fn integrate_fixed<const S: usize>(m: &'static Method<S>, n: usize) -> (f64, f64) {
+    fn integrate_fixed<const S: usize>(m: &'static Tableau<S>, n: usize) -> (f64, f64) {
         let (mut t, mut y) = (0.0, [1.0, 0.0, 0.0, 1.0]);
         let h = 2.0 / n as f64;
         let mut mid_err: f64 = 0.0;
@@ -251,7 +251,7 @@ pub(crate) mod tests {
     }
 
     /// The measured global orders of the step and of the interpolant, from `n` and 2n steps.
-    pub fn measured_orders<const S: usize>(m: &'static Method<S>, n: usize) -> (f64, f64) {
+    pub fn measured_orders<const S: usize>(m: &'static Tableau<S>, n: usize) -> (f64, f64) {
         let (e1, d1) = integrate_fixed(m, n);
         let (e2, d2) = integrate_fixed(m, 2 * n);
         ((e1 / e2).log2(), (d1 / d2).log2())

@@ -2,7 +2,7 @@
 //! independent variable, dt/ds = 1/Ṙ and dx/ds = ẋ/Ṙ, so one Runge-Kutta step of size Δs = −R
 //! lands on the event surface R = 0. Repeating it from the landed point drives R to round-off.
 
-use super::dopri5::DP5;
+use super::dp5::DP5;
 
 /// Result of landing on a surface.
 #[derive(Clone, Copy, Debug)]

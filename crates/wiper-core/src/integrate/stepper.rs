@@ -5,7 +5,7 @@
 //! needs a shorter step ([`Stepper::retry_shorter`]).
 
 use super::controller::{Controller, step_error_norm};
-use super::rk::{Method, Step};
+use super::rk::{Step, Tableau};
 use crate::error::SolveError;
 use crate::mode::Mode;
 
@@ -39,7 +39,7 @@ pub struct Limits<const N: usize> {
 
 /// The integrator's point, step size and controller.
 pub struct Stepper<const N: usize, const S: usize> {
-    pub method: &'static Method<S>,
+    pub method: &'static Tableau<S>,
     ctrl: Controller,
     pub limits: Limits<N>,
     pub t: f64,
@@ -58,7 +58,7 @@ pub struct Stepper<const N: usize, const S: usize> {
 
 impl<const N: usize, const S: usize> Stepper<N, S> {
     /// A stepper at (t, x) with first trial step `h` (k1 is set by the caller before stepping).
-    pub fn new(method: &'static Method<S>, limits: Limits<N>, t: f64, x: [f64; N], h: f64) -> Self {
+    pub fn new(method: &'static Tableau<S>, limits: Limits<N>, t: f64, x: [f64; N], h: f64) -> Self {
         Stepper {
             method,
             ctrl: Controller::new(method.error_order),

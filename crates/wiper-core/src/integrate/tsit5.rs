@@ -22,7 +22,7 @@
 
 #![allow(clippy::excessive_precision)] // the source's digits, deliberately beyond f64
 
-use super::rk::Method;
+use super::rk::Tableau;
 
 // Nodes c_i of stages 2..5 (OrdinaryDiffEq's c1..c4; c_6 = c_7 = 1).
 const C2: f64 = 161.0 / 1000.0;
@@ -104,7 +104,7 @@ fn dense(theta: f64) -> [f64; 7] {
 }
 
 /// Tsit5(4).
-pub static TSIT5: Method<7> = Method {
+pub static TSIT5: Tableau<7> = Tableau {
     name: "tsit5",
     order: 5,
     error_order: 4,

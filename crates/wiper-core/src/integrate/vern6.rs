@@ -41,7 +41,7 @@
 
 #![allow(clippy::excessive_precision)] // the correctly rounded values, printed with all their digits
 
-use super::rk::Method;
+use super::rk::Tableau;
 
 // Nodes c_i of stages 2..7 (the source's c1..c6; c_8 = c_9 = 1).
 const C2: f64 = 3.0 / 50.0;
@@ -230,7 +230,7 @@ fn dense(theta: f64) -> [f64; 12] {
 }
 
 /// Vern6(5).
-pub static VERN6: Method<12> = Method {
+pub static VERN6: Tableau<12> = Tableau {
     name: "vern6",
     order: 6,
     error_order: 5,

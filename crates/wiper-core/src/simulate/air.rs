@@ -9,8 +9,8 @@ use crate::flight::{self, FlightState};
 use crate::flow::FlightObs;
 use crate::integrate::lazy::LazyStep;
 use crate::integrate::stepper::Stepper;
+use crate::observer::{self, Observer, StepView};
 use crate::record::{Event, EventKind};
-use crate::recorder::{self, Observer, StepView};
 use crate::regime::Regime;
 use crate::switching::{self};
 
@@ -47,7 +47,7 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
         let (t0, t1) = (st.t0, st.t1());
         let point_at = |dense: &dyn Fn(f64) -> FlightState, t: f64| {
             let z = dense(t);
-            Ok(recorder::flight_point(t, &z, mode, &ff.eval(mode, t, &z)?, false))
+            Ok(observer::flight_point(t, &z, mode, &ff.eval(mode, t, &z)?, false))
         };
         let gap = |o: &FlightObs| (o.ev.gap, o.ev.gap_dot);
         let true_gap = |t: f64, z: &FlightState| Ok(model.flight_rows(mode.contact, model.holder(t), z).gap);

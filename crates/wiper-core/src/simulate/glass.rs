@@ -12,9 +12,9 @@ use crate::integrate::lazy::LazyStep;
 use crate::integrate::stepper::Stepper;
 use crate::margin::{self, normal};
 use crate::mode::{Mode, Tip};
+use crate::observer::{self, Observer, StepView};
 use crate::options::AfterJump;
 use crate::record::{Event, EventKind};
-use crate::recorder::{self, Observer, StepView};
 use crate::summary::Status;
 use crate::switching::{self, Fired};
 
@@ -71,7 +71,7 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
         let (t0, t1) = (st.t0, st.t1());
         let point_at = |dense: &dyn Fn(f64) -> State, t: f64| {
             let x = dense(t);
-            Ok(recorder::glass_point(model, t, &x, mode, &flow.eval(mode, t, &x)?, false))
+            Ok(observer::glass_point(model, t, &x, mode, &flow.eval(mode, t, &x)?, false))
         };
         match found {
             Found::TooLong => {

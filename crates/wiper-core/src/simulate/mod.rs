@@ -4,7 +4,7 @@
 //! head's axial position and rate (`FlightFlow`), until a landing hands it back. Each part
 //! lives in its own module: the adaptive step (`integrate::stepper`), crossing detection
 //! (`detect`), location (`locate`), the switching rules of Section 4.2 and of the landing
-//! (`switching`, `flight::impact`), the recorder (`recorder`) and the jump margin's held flow
+//! (`switching`, `flight::impact`), the recorder (`observer`) and the jump margin's held flow
 //! (`margin`). What the loop guarantees is stated in MODEL.md ("Guarantees of the event
 //! machinery"); every loop below has a named bound. The loop itself is in three parts: a step
 //! on the glass with its switching and the lift-off (`glass`), a step in the air with the
@@ -23,17 +23,17 @@ use crate::flight::FlightState;
 use crate::flow::{FlightFlow, FlightObs, Flow, Obs};
 use crate::integrate::State;
 use crate::integrate::dop853::DOP853;
-use crate::integrate::dopri5::DP5;
-use crate::integrate::rk::Method;
+use crate::integrate::dp5::DP5;
+use crate::integrate::rk::Tableau;
 use crate::integrate::stepper::{Limits, Stepper};
 use crate::integrate::tsit5::TSIT5;
 use crate::integrate::vern6::VERN6;
 use crate::mode::{Contact, Mode, Tip};
 use crate::model::Model;
+use crate::observer::{self, Observer, Recorder, StepView, TraceSink};
 use crate::options::{AfterJump, MethodName, SolverOptions, Span};
 use crate::params::Params;
 use crate::record::{Event, EventKind, Run};
-use crate::recorder::{self, Observer, Recorder, StepView, TraceSink};
 use crate::summary::Status;
 
 /// Most switches allowed at one instant before the run is declared chattering.
@@ -61,10 +61,18 @@ pub enum Start {
     #[default]
     Equilibrium,
     /// In stick at these angles (rad), at rest, with the tip held where it is.
-    Stuck { theta: f64, phi: f64 },
+    Stuck {
+        /// θ (rad).
+        theta: f64,
+        /// φ (rad).
+        phi: f64,
+    },
     /// In flight, at rest, the links along the head's axis (θ = φ = −θ0) and the tip `gap` (m)
     /// above the glass: the blade dropped onto it (a test of landings and bounces).
-    Dropped { gap: f64 },
+    Dropped {
+        /// The height of the tip above the glass (m).
+        gap: f64,
+    },
 }
 
 /// Runs one simulation over the span (an end time, in the paper's mode, or a [`Span`]) from
@@ -148,7 +156,7 @@ fn run(
     #[allow(clippy::too_many_arguments)]
     fn with<const S: usize>(
         flow: &Flow<'_>,
-        method: &'static Method<S>,
+        method: &'static Tableau<S>,
         opts: &SolverOptions,
         span: Span,
         trace_dt: Option<f64>,
@@ -210,7 +218,7 @@ struct Sim<'a, 's, const S: usize> {
 impl<'a, 's, const S: usize> Sim<'a, 's, S> {
     fn new(
         flow: &'a Flow<'a>,
-        method: &'static Method<S>,
+        method: &'static Tableau<S>,
         opts: &'a SolverOptions,
         span: Span,
         (trace_dt, sink): (Option<f64>, Option<TraceSink<'s>>),
@@ -292,7 +300,7 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
             self.rec.summary.n_initial = 0.0;
             self.settle_in_flight(0)?;
             let ev = self.flight.eval(self.mode, 0.0, &z)?;
-            self.rec.start_trace(recorder::flight_point(0.0, &z, self.mode, &ev, false));
+            self.rec.start_trace(observer::flight_point(0.0, &z, self.mode, &ev, false));
             return Ok(());
         }
         let (theta, phi, contact) = match start {
@@ -315,7 +323,7 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
             return Err(SolveError::InitialState { reason: "the blade lifts off at t = 0".into() });
         }
         // The first trace point is the state after any switch at t = 0.
-        self.rec.start_trace(recorder::glass_point(model, 0.0, &self.glass.x, self.mode, &self.obs.ev, false));
+        self.rec.start_trace(observer::glass_point(model, 0.0, &self.glass.x, self.mode, &self.obs.ev, false));
         Ok(())
     }
 

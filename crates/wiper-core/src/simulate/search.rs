@@ -5,7 +5,7 @@ use crate::detect::{self, Crossing, Ends};
 use crate::error::SolveError;
 use crate::events::{GUARDS, Guard};
 use crate::integrate::lazy::LazyStep;
-use crate::integrate::rk::{MAX_STAGES, Method, Step};
+use crate::integrate::rk::{MAX_STAGES, Step, Tableau};
 use crate::integrate::stepper::Stages;
 use crate::locate::{self, Located};
 use crate::mode::Mode;
@@ -86,7 +86,7 @@ pub(super) struct EndObs<'a> {
 pub(super) fn find<R, F, const N: usize, const M: usize, const S: usize>(
     regime: &R,
     mode: Mode,
-    method: &'static Method<S>,
+    method: &'static Tableau<S>,
     k1: &[f64; N],
     lazy: &LazyStep<'_, '_, N, S, F>,
     interior: &[(f64, [f64; GUARDS])],

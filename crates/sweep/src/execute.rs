@@ -35,7 +35,7 @@ pub struct RunArgs {
 
 /// What a sweep did.
 #[derive(Clone, Debug, Default)]
-pub struct Report {
+pub struct RunReport {
     pub dataset: PathBuf,
     /// Runs of this shard in the plan.
     pub planned: usize,
@@ -93,7 +93,7 @@ pub fn metadata(spec: &Spec, command: &str, shard: (usize, usize)) -> Vec<KeyVal
 }
 
 /// Runs shard `args.shard` of `plan` into `args.out/runs/`.
-pub fn run_sweep(plan: &Plan, args: &RunArgs, signal: Arc<AtomicBool>) -> Result<Report, SweepError> {
+pub fn run_sweep(plan: &Plan, args: &RunArgs, signal: Arc<AtomicBool>) -> Result<RunReport, SweepError> {
     if plan.spec.sample.as_ref().is_some_and(|d| d.target_ci.is_some()) {
         return run_rounds(plan, args, signal);
     }
@@ -104,16 +104,16 @@ pub fn run_sweep(plan: &Plan, args: &RunArgs, signal: Arc<AtomicBool>) -> Result
 /// A sampled plan in rounds ([`crate::design::rounds`]): shard k of n takes the grid points
 /// g ≡ k (mod n), and runs, round after round, the samples that the stored runs say each
 /// still needs, until none does. Resuming reads the same decisions from the same runs.
-fn run_rounds(plan: &Plan, args: &RunArgs, signal: Arc<AtomicBool>) -> Result<Report, SweepError> {
-    use crate::design::rounds::{Seen, progress};
+fn run_rounds(plan: &Plan, args: &RunArgs, signal: Arc<AtomicBool>) -> Result<RunReport, SweepError> {
+    use crate::design::rounds::{SampleResult, progress};
     let design = plan.spec.sample.as_ref().expect("a sampled plan");
     let dir = runs_dir(&args.out);
     let (k, n) = args.shard;
     let pp = plan.per_point;
     let id = |i: usize| parse_id(&plan.run(i).run_id).expect("our own ids");
-    let mut total = Report { dataset: dir.clone(), ..Report::default() };
+    let mut total = RunReport { dataset: dir.clone(), ..RunReport::default() };
     for round in 0.. {
-        let seen: std::collections::HashMap<u64, Seen> = match Study::load(&dir)? {
+        let seen: std::collections::HashMap<u64, SampleResult> = match Study::load(&dir)? {
             Some(study) => crate::summary::seen(&dir, &study)?,
             None => Default::default(),
         };
@@ -137,9 +137,9 @@ fn run_rounds(plan: &Plan, args: &RunArgs, signal: Arc<AtomicBool>) -> Result<Re
     Ok(total)
 }
 
-impl Report {
+impl RunReport {
     /// Adds what a further round of the same shard did.
-    fn absorb(&mut self, r: Report, first: bool) {
+    fn absorb(&mut self, r: RunReport, first: bool) {
         if first {
             self.recovery = r.recovery;
         }
@@ -162,7 +162,7 @@ fn run_some<I: Iterator<Item = usize>>(
     args: &RunArgs,
     signal: Arc<AtomicBool>,
     select: impl Fn() -> I,
-) -> Result<Report, SweepError> {
+) -> Result<RunReport, SweepError> {
     let dir = runs_dir(&args.out);
     let (k, n) = args.shard;
     let id = |i: usize| parse_id(&plan.run(i).run_id).expect("our own ids");
@@ -215,7 +215,7 @@ fn run_some<I: Iterator<Item = usize>>(
     let (done, stats) = (done?, stats?);
     let ran: Vec<(bool, bool)> =
         done.iter().filter_map(|d| if let Done::Ran(x) = d { Some(*x) } else { None }).collect();
-    Ok(Report {
+    Ok(RunReport {
         dataset: dir,
         planned,
         already_done: opened.stored.len(),

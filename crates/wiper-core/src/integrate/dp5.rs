@@ -1,7 +1,7 @@
 //! Dormand-Prince 5(4) (Dormand & Prince 1980; Hairer, Nørsett & Wanner, *Solving ODEs I*, II.5),
 //! the method of MATLAB's ODE45 used by the paper, with Hairer's 4th-order dense output (`dopri5.f`).
 
-use super::rk::Method;
+use super::rk::Tableau;
 
 /// 5th-order weights b_i (equal to the last row of A: first same as last).
 const B: [f64; 7] = [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0, 0.0];
@@ -33,7 +33,7 @@ fn dense(theta: f64) -> [f64; 7] {
 }
 
 /// DP5(4).
-pub static DP5: Method<7> = Method {
+pub static DP5: Tableau<7> = Tableau {
     name: "dp5",
     order: 5,
     error_order: 4,

@@ -15,9 +15,11 @@ pub const CHATTER_WINDOW: f64 = 0.05;
 
 /// What an observer sees of each accepted step (or of the part of it before an event).
 pub struct StepView<'a> {
+    /// Start of the step (s).
     pub t0: f64,
     /// The end of the segment: the step's end, or the located event inside it.
     pub t1: f64,
+    /// The state the step was taken in.
     pub mode: Mode,
     /// The angles and their rates along the step (the integrator's dense output).
     pub dense: &'a dyn Fn(f64) -> State,
@@ -26,6 +28,7 @@ pub struct StepView<'a> {
     /// The event that ends the segment, if any, and its root on the dense output: the event
     /// itself is landed on the trajectory re-integrated from the step's start (`locate`).
     pub event: Option<Guard>,
+    /// Where dense output of the step is asked for, if anywhere (s).
     pub t_dense: Option<f64>,
     /// The guard armed from rest during the step, with its band (absolute), if any.
     pub armed: Option<(Guard, f64)>,
