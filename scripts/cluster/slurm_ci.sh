@@ -4,13 +4,13 @@
 # array and a boundary search as a 4-task array. One task of each is SIGKILLed mid-way (as soon as
 # its journal holds a run), both arrays are re-submitted, and then `sweep status` must report the
 # dataset complete, and its runs and boundary table must equal those of one unsharded process.
-# Usage: bash scripts/cluster/slurm_ci.sh [SWEEP_BINARY]   (default target/debug/sweep)
+# Usage: bash scripts/cluster/slurm_ci.sh [SWEEP_BINARY]   (default target/release/sweep)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 root=$PWD
-export SWEEP=${1:-$root/target/debug/sweep}
+export SWEEP=${1:-$root/target/release/sweep}
 PY=$root/.venv/bin/python
-[[ -x $SWEEP ]] || { echo "slurm_ci: no sweep binary at $SWEEP (cargo build -p sweep)" >&2; exit 1; }
+[[ -x $SWEEP ]] || { echo "slurm_ci: no sweep binary at $SWEEP (cargo build --release -p sweep)" >&2; exit 1; }
 tmp=$(mktemp -d)
 cluster=$tmp/slurm
 t0=$SECONDS

@@ -10,7 +10,7 @@ use wiper_core::{AfterJump, PARAMS, Params, SolverOptions};
 
 use crate::columns::{RunRow, to_json};
 use crate::dataset::compact::{self, CompactReport};
-use crate::dataset::lock::WriterInfo;
+use crate::dataset::lock::{WriterCommand, WriterInfo};
 use crate::dataset::recover::Recovery;
 use crate::dataset::status::{self, DatasetStatus};
 use crate::dataset::study::Study;
@@ -19,6 +19,7 @@ use crate::error::SweepError;
 use crate::execute::{RunArgs, RunReport, run_sweep};
 use crate::plan::{Plan, describe};
 use crate::runner::execute;
+use crate::shard::Shard;
 use crate::spec::Spec;
 
 /// `sweep params`: every parameter with unit, default and range, in aligned columns.
@@ -270,7 +271,7 @@ pub struct Request {
 impl Request {
     /// Checks the options and resolves them against the spec.
     pub fn resolve(&self, spec: &Spec) -> Result<RunArgs, SweepError> {
-        let shard = self.shard.as_deref().map(crate::execute::parse_shard).transpose()?.unwrap_or((0, 1));
+        let shard = self.shard.as_deref().map(Shard::parse).transpose()?.unwrap_or(Shard::ALL);
         if let Some(j) = self.jobs.filter(|&j| j == 0 || j > MAX_JOBS) {
             return Err(SweepError::Usage(format!("--jobs must be between 1 and {MAX_JOBS}, got {j}")));
         }
@@ -339,7 +340,7 @@ pub fn status(p: &Path) -> Result<DatasetStatus, SweepError> {
 
 /// Opens the existing dataset `dir` for a maintenance command, recovering dead writers. Its
 /// parts carry the study's specs (one, or a list), solver options and the command.
-fn open_existing(dir: &Path, command: &str, study: &Study) -> Result<crate::dataset::Opened, SweepError> {
+fn open_existing(dir: &Path, command: WriterCommand, study: &Study) -> Result<crate::dataset::Opened, SweepError> {
     use parquet::file::metadata::KeyValue;
     let mut meta = crate::parquet_io::base_metadata();
     let specs: Vec<&serde_json::Value> = study.plans.iter().map(|p| &p.spec).collect();
@@ -353,7 +354,13 @@ fn open_existing(dir: &Path, command: &str, study: &Study) -> Result<crate::data
     meta.push(KeyValue::new("wiper_jump.shard".to_string(), "all".to_string()));
     Dataset::open(
         dir,
-        Open { study, info: WriterInfo::new(command, "", "", (0, 1)), resume: true, meta, wanted: &Default::default() },
+        Open {
+            study,
+            info: WriterInfo::new(command, "", "", Shard::ALL),
+            resume: true,
+            meta,
+            wanted: &Default::default(),
+        },
     )
 }
 
@@ -361,7 +368,7 @@ fn open_existing(dir: &Path, command: &str, study: &Study) -> Result<crate::data
 pub fn compact(p: &Path, max_rows: usize, stop: &AtomicBool) -> Result<CompactReport, SweepError> {
     let (_, dir) = dataset_dirs(p);
     let study = Study::require(&dir)?;
-    let opened = open_existing(&dir, "compact", &study)?;
+    let opened = open_existing(&dir, WriterCommand::Compact, &study)?;
     let _held = opened.ds.lock.exclusive()?;
     let mut r = compact::compact(&dir, &study, &opened.ds.namer, &opened.ds.meta, max_rows, stop)?;
     r.recovery = opened.recovery;
@@ -439,7 +446,7 @@ pub fn merge(
     let study = study.ok_or_else(|| SweepError::Usage("sweep merge needs at least one source".into()))?;
     let created = !dir.exists();
     let merged = (|| {
-        let opened = open_existing(&dir, "merge", &study)?;
+        let opened = open_existing(&dir, WriterCommand::Merge, &study)?;
         let _held = opened.ds.lock.exclusive()?;
         let src_dirs: Vec<(PathBuf, Study)> = srcs.iter().map(|s| (s.1.clone(), s.2.clone())).collect();
         let r = compact::merge(&dir, &src_dirs, &opened.ds.namer, &opened.ds.meta, max_rows, stop)?;
@@ -474,7 +481,7 @@ pub fn merge(
             }
         }
     }
-    for plan in study.plans.iter().filter(|p| p.command == "boundary") {
+    for plan in study.plans.iter().filter(|p| p.command == WriterCommand::Boundary) {
         let spec = Spec::from_value(plan.spec.clone())?;
         crate::boundary::assemble_for(&out, &spec, plan.shards)?;
     }
@@ -483,17 +490,13 @@ pub fn merge(
 
 /// The report of a boundary search.
 pub fn boundary_text(r: &crate::boundary::BoundaryReport) -> String {
-    let shard = if r.shard.1 > 1 && r.outer_points == 0 {
+    let shard = if r.shard.is_split() && r.outer_points == 0 {
         format!(
-            " (shard {}/{}: none of the {} outer points; the search has {} block(s) of lines for {} shards: lower boundary.scan_every to share it among more)",
-            r.shard.0 + 1,
-            r.shard.1,
-            r.outer_total,
-            r.blocks,
-            r.shard.1
+            " (shard {}: none of the {} outer points; the search has {} block(s) of lines for {} shards: lower boundary.scan_every to share it among more)",
+            r.shard, r.outer_total, r.blocks, r.shard.count
         )
-    } else if r.shard.1 > 1 {
-        format!(" (shard {}/{}: {} of {} outer points)", r.shard.0 + 1, r.shard.1, r.outer_points, r.outer_total)
+    } else if r.shard.is_split() {
+        format!(" (shard {}: {} of {} outer points)", r.shard, r.outer_points, r.outer_total)
     } else {
         String::new()
     };
@@ -516,7 +519,8 @@ pub fn boundary_text(r: &crate::boundary::BoundaryReport) -> String {
         } else {
             // At most ten named: with thousands of shards the list would be the whole output.
             const NAMED: usize = 10;
-            let mut w: Vec<String> = r.waiting_for.iter().take(NAMED).map(|k| format!("{k}/{}", r.shard.1)).collect();
+            let mut w: Vec<String> =
+                r.waiting_for.iter().take(NAMED).map(|k| format!("{k}/{}", r.shard.count)).collect();
             if r.waiting_for.len() > NAMED {
                 w.push(format!("and {} more", r.waiting_for.len() - NAMED));
             }

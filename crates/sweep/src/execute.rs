@@ -9,7 +9,7 @@ use parquet::file::metadata::KeyValue;
 use rayon::prelude::*;
 
 use crate::columns::parse_id;
-use crate::dataset::lock::WriterInfo;
+use crate::dataset::lock::{WriterCommand, WriterInfo};
 use crate::dataset::recover::Recovery;
 use crate::dataset::study::{Study, spec_hash};
 use crate::dataset::{Dataset, Open};
@@ -18,6 +18,7 @@ use crate::parquet_io::base_metadata;
 use crate::plan::Plan;
 use crate::progress::Progress;
 use crate::runner::{Done, Workers, run_many};
+use crate::shard::Shard;
 use crate::spec::Spec;
 use crate::writer::{DatasetWriter, Halt, Skip};
 
@@ -29,7 +30,7 @@ pub struct RunArgs {
     pub jobs: Option<usize>,
     pub resume: bool,
     /// Shard (k, n), 0-based k.
-    pub shard: (usize, usize),
+    pub shard: Shard,
     pub quiet: bool,
 }
 
@@ -56,30 +57,13 @@ pub struct RunReport {
     pub rounds: usize,
 }
 
-/// The most shards a plan may be split into.
-pub const MAX_SHARDS: usize = 1_000_000;
-
-/// Parses `K/N` (1-based K) into a 0-based shard.
-pub fn parse_shard(s: &str) -> Result<(usize, usize), SweepError> {
-    let bad = || SweepError::Usage(format!("--shard expects K/N with 1 ≤ K ≤ N (e.g. 2/8), got `{s}`"));
-    let (k, n) = s.split_once('/').ok_or_else(bad)?;
-    let (k, n): (usize, usize) = (k.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
-    if n == 0 || k == 0 || k > n {
-        return Err(bad());
-    }
-    if n > MAX_SHARDS {
-        return Err(SweepError::Usage(format!("--shard: N must be at most {MAX_SHARDS}, got {n}")));
-    }
-    Ok((k - 1, n))
-}
-
 /// The directory of the runs dataset for output directory `out`.
 pub fn runs_dir(out: &Path) -> PathBuf {
     out.join("runs")
 }
 
 /// Metadata for the part files of a spec: the spec itself, solver options, command, shard, tool.
-pub fn metadata(spec: &Spec, command: &str, shard: (usize, usize)) -> Vec<KeyValue> {
+pub fn metadata(spec: &Spec, command: WriterCommand, shard: Shard) -> Vec<KeyValue> {
     let o = &spec.solver;
     let mut m = base_metadata();
     m.push(KeyValue::new("wiper_jump.spec".to_string(), spec.source.to_string()));
@@ -88,7 +72,7 @@ pub fn metadata(spec: &Spec, command: &str, shard: (usize, usize)) -> Vec<KeyVal
         serde_json::to_string(&crate::dataset::study::SolverRecord::from(o)).expect("plain values"),
     ));
     m.push(KeyValue::new("wiper_jump.command".to_string(), command.to_string()));
-    m.push(KeyValue::new("wiper_jump.shard".to_string(), format!("{}/{}", shard.0 + 1, shard.1)));
+    m.push(KeyValue::new("wiper_jump.shard".to_string(), shard.to_string()));
     m
 }
 
@@ -97,7 +81,7 @@ pub fn run_sweep(plan: &Plan, args: &RunArgs, signal: Arc<AtomicBool>) -> Result
     if plan.spec.sample.as_ref().is_some_and(|d| d.target_ci.is_some()) {
         return run_rounds(plan, args, signal);
     }
-    let (k, n) = args.shard;
+    let Shard { index: k, count: n } = args.shard;
     run_some(plan, args, signal, || plan.shard(k, n))
 }
 
@@ -108,7 +92,7 @@ fn run_rounds(plan: &Plan, args: &RunArgs, signal: Arc<AtomicBool>) -> Result<Ru
     use crate::design::rounds::{SampleResult, progress};
     let design = plan.spec.sample.as_ref().expect("a sampled plan");
     let dir = runs_dir(&args.out);
-    let (k, n) = args.shard;
+    let Shard { index: k, count: n } = args.shard;
     let pp = plan.per_point;
     let id = |i: usize| parse_id(&plan.run(i).run_id).expect("our own ids");
     let mut total = RunReport { dataset: dir.clone(), ..RunReport::default() };
@@ -164,7 +148,7 @@ fn run_some<I: Iterator<Item = usize>>(
     select: impl Fn() -> I,
 ) -> Result<RunReport, SweepError> {
     let dir = runs_dir(&args.out);
-    let (k, n) = args.shard;
+    let Shard { index: k, count: n } = args.shard;
     let id = |i: usize| parse_id(&plan.run(i).run_id).expect("our own ids");
     let mut wanted: HashSet<u64> = HashSet::new();
     for (j, i) in select().enumerate() {
@@ -173,14 +157,14 @@ fn run_some<I: Iterator<Item = usize>>(
         }
         wanted.insert(id(i));
     }
-    let study = Study::of(&plan.spec, "run", n, None);
+    let study = Study::of(&plan.spec, WriterCommand::Run, n, None);
     let opened = Dataset::open(
         &dir,
         Open {
             study: &study,
-            info: WriterInfo::new("run", &plan.spec.name, &spec_hash(&plan.spec), args.shard),
+            info: WriterInfo::new(WriterCommand::Run, &plan.spec.name, &spec_hash(&plan.spec), args.shard),
             resume: args.resume,
-            meta: metadata(&plan.spec, "run", args.shard),
+            meta: metadata(&plan.spec, WriterCommand::Run, args.shard),
             wanted: &wanted,
         },
     )?;

@@ -19,6 +19,7 @@ pub mod parquet_io;
 pub mod plan;
 pub mod progress;
 pub mod runner;
+pub mod shard;
 pub mod signals;
 pub mod spec;
 pub mod stats;

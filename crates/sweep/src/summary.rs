@@ -14,6 +14,7 @@ use std::path::Path;
 use serde_json::{Value as Json, json};
 
 use crate::columns::{Kind, RunRow, column};
+use crate::dataset::lock::WriterCommand;
 use crate::dataset::study::Study;
 use crate::design::Method;
 use crate::error::SweepError;
@@ -135,7 +136,7 @@ pub fn summarise(runs: &Path, extra: &[String]) -> Result<Vec<PointSummary>, Swe
     names.extend(extra.iter().map(String::as_str).filter(|n| !DEFAULT_OUTPUTS.contains(n)));
     let outputs = names.iter().map(|n| numeric(n)).collect::<Result<Vec<_>, _>>()?;
     let mut sampled: Vec<(String, Spec)> = Vec::new();
-    for p in study.plans.iter().filter(|p| p.command == "run") {
+    for p in study.plans.iter().filter(|p| p.command == WriterCommand::Run) {
         let spec = study.plan_spec(p)?;
         if spec.sample.is_some() {
             sampled.push((p.spec_hash.clone(), spec));

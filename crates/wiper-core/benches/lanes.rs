@@ -147,7 +147,8 @@ fn lanes_x4_unified(b: divan::Bencher) {
     let pick = |s: X4, l: X4| X4(std::array::from_fn(|k| if in_stick[k] { s.0[k] } else { l.0[k] }));
     b.bench(|| {
         let (x, t) = (divan::black_box(x), divan::black_box(t));
-        let (rw, [b41, b42], [v3, v3d, rest]) = m.rows(Contact::Free, t, &x);
+        let wiper_core::model::Terms { rows: rw, b4: [b41, b42], tip } = m.rows(Contact::Free, t, &x);
+        let (v3, v3d, rest) = (tip.v3, tip.v3d, tip.v3dd_rest);
         // Slip: unknowns θ̈, φ̈, N with f = −μ_d N.
         let mu = mu_dynamic(&m.p, 1, v3d);
         // Stick: θ̈ = cst + lin φ̈ from the constraint row; unknowns φ̈, N, f.

@@ -11,7 +11,8 @@ fn main() {
     p.h_d = a[1];
     let (t, x) = (a[2], [a[3], a[4], a[5], a[6]]);
     let m = Model::new(&p);
-    let (rw, [b41, b42], [_, _, rest]) = m.rows(Contact::Free, t, &x);
+    let wiper_core::model::Terms { rows: rw, b4: [b41, b42], tip } = m.rows(Contact::Free, t, &x);
+    let rest = tip.v3dd_rest;
     let at = |f: f64| {
         let aa: [[f64; 3]; 3] = std::array::from_fn(|i| [rw.a[i][0], rw.a[i][1], -rw.n[i]]);
         let r: [f64; 3] = std::array::from_fn(|i| rw.r[i] + rw.q[i] * f);

@@ -35,7 +35,8 @@ fn residual<T: Real>(m: &Model, z: &[T; 4], alpha: f64, slide: Option<f64>) -> [
     let [th, ph, n, f] = *z;
     let contact = Contact::of(th.re() + m.p.theta0(), m.theta_c);
     let zero = T::c(0.0);
-    let (rw, _, [v3, _, _]) = m.rows_with_holder(contact, [zero; 3], &[th, zero, ph, zero]);
+    let crate::model::Terms { rows: rw, tip, .. } = m.rows_with_holder(contact, [zero; 3], &[th, zero, ph, zero]);
+    let v3 = tip.v3;
     let fs = m.p.k0 * m.p.l0;
     let ms = fs * m.p.l1;
     let last = match slide {
@@ -123,6 +124,5 @@ pub fn press(p: &Params) -> Result<Equilibrium, SolveError> {
 }
 
 fn residual_v3(m: &Model, z: &[f64; 4]) -> f64 {
-    let (_, _, [v3, _, _]) = m.rows_with_holder(Contact::Free, [0.0, 0.0, 0.0], &[z[0], 0.0, z[1], 0.0]);
-    v3
+    m.rows_with_holder(Contact::Free, [0.0, 0.0, 0.0], &[z[0], 0.0, z[1], 0.0]).tip.v3
 }

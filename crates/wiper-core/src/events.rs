@@ -80,6 +80,21 @@ impl Guard {
         Guard::Landing,
     ];
 
+    /// The guard's name, as its variant is spelled (in error messages).
+    pub fn name(self) -> &'static str {
+        match self {
+            Guard::SlipToStick => "SlipToStick",
+            Guard::StickToSlipNeg => "StickToSlipNeg",
+            Guard::StickToSlipPos => "StickToSlipPos",
+            Guard::ContactOnPlus => "ContactOnPlus",
+            Guard::ContactOnMinus => "ContactOnMinus",
+            Guard::ContactOffPlus => "ContactOffPlus",
+            Guard::ContactOffMinus => "ContactOffMinus",
+            Guard::Jump => "Jump",
+            Guard::Landing => "Landing",
+        }
+    }
+
     /// The guard's index in [`Guard::ALL`].
     pub fn index(self) -> usize {
         self as usize
@@ -146,6 +161,18 @@ impl Guard {
             Guard::StickToSlipNeg | Guard::StickToSlipPos | Guard::Jump => p.k0 * p.h_d,
             Guard::Landing => p.l2,
             _ => 1.0,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_guard_is_named_as_its_variant_is_spelled() {
+        for g in Guard::ALL {
+            assert_eq!(g.name(), format!("{g:?}"));
         }
     }
 }

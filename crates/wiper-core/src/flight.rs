@@ -325,7 +325,7 @@ mod tests {
                 let x = state(&mut seed);
                 let t = 0.013 * k as f64;
                 let contact = Contact::of(x[0] + m.attack_angle(t), m.theta_c);
-                let (_, _, [v3, v3d, _]) = m.rows(contact, t, &x);
+                let crate::model::TipKinematics { v3, v3d, .. } = m.rows(contact, t, &x).tip;
                 let tip = if k % 2 == 0 { Tip::Slip { dir: 1 } } else { Tip::Stick { alpha: v3 + 1e-6 } };
                 let mode = Mode { tip, contact };
                 let Ok(e) = m.eval(mode, t, &x) else { continue };

@@ -50,6 +50,28 @@ pub struct Rows<T> {
     pub q: [T; 3],
 }
 
+/// The model's terms at one state: the rows of Eqs. 2-4 and the tip kinematics of Eqs. 6, 7.
+#[derive(Clone, Copy, Debug)]
+pub struct Terms<T> {
+    /// The coefficients of Eqs. 2-4.
+    pub rows: Rows<T>,
+    /// v̈3 = b4[0] θ̈ + b4[1] φ̈ + `tip.v3dd_rest` (Eq. 57).
+    pub b4: [T; 2],
+    /// The tip along the glass.
+    pub tip: TipKinematics<T>,
+}
+
+/// The tip's position along the glass and its rates, where they do not need the accelerations.
+#[derive(Clone, Copy, Debug)]
+pub struct TipKinematics<T> {
+    /// Position v3 (m, Eq. 6).
+    pub v3: T,
+    /// Velocity v̇3 (m/s, Eq. 7).
+    pub v3d: T,
+    /// The part of v̈3 without θ̈ and φ̈ (m/s²).
+    pub v3dd_rest: T,
+}
+
 /// Everything the solver needs at one state: derivative, forces and tip kinematics.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Eval<T> {
@@ -137,7 +159,7 @@ impl Model {
 
     /// The coefficients of Eqs. 2, 3 (corrected) and 4, and the tip kinematics Eqs. 6, 7.
     #[inline(always)]
-    pub fn rows<T: Real>(&self, contact: Contact, t: T, x: &[T; 4]) -> (Rows<T>, [T; 2], [T; 3]) {
+    pub fn rows<T: Real>(&self, contact: Contact, t: T, x: &[T; 4]) -> Terms<T> {
         self.rows_with_holder(contact, self.holder(t), x)
     }
 
@@ -145,7 +167,7 @@ impl Model {
     /// Always inlined, so that its rows stay in registers: the 5° round trip takes 39.3 ms
     /// against 41.3 ms with a call that returns them through memory (side by side).
     #[inline(always)]
-    pub fn rows_with_holder<T: Real>(&self, contact: Contact, holder: [T; 3], x: &[T; 4]) -> (Rows<T>, [T; 2], [T; 3]) {
+    pub fn rows_with_holder<T: Real>(&self, contact: Contact, holder: [T; 3], x: &[T; 4]) -> Terms<T> {
         let p = &self.p;
         let k = T::c;
         let [th, thd, ph, phd] = *x;
@@ -241,13 +263,13 @@ impl Model {
         };
         // v̈3 = b41 θ̈ + b42 φ̈ + v3dd_rest (Eq. 57).
         let v3dd_rest = ydd - (thd2 * k(l1) * s_t + phd2 * k(l2) * s_p) * inv_c0;
-        (rows, [b41, b42], [v3, v3d, v3dd_rest])
+        Terms { rows, b4: [b41, b42], tip: TipKinematics { v3, v3d, v3dd_rest } }
     }
 
     /// Tip velocity v̇3 of Eq. 7 alone (no solve).
     pub fn tip_velocity<T: Real>(&self, t: T, x: &[T; 4]) -> T {
         if self.moving {
-            return self.rows(Contact::Free, t, x).2[1];
+            return self.rows(Contact::Free, t, x).tip.v3d;
         }
         let (st, ct) = x[0].sin_cos();
         let (sp, cp) = x[2].sin_cos();
@@ -263,7 +285,8 @@ impl Model {
     /// Returns (a, k, N0, n_f); `None` if the system is singular. k and n_f decide which slip
     /// directions are consistent (see `switching` and MODEL.md, Painlevé).
     pub fn friction_response(&self, contact: Contact, t: f64, x: &[f64; 4]) -> Option<(f64, f64, f64, f64)> {
-        let (rw, [b41, b42], [_, _, rest]) = self.rows(contact, t, x);
+        let Terms { rows: rw, b4: [b41, b42], tip } = self.rows(contact, t, x);
+        let rest = tip.v3dd_rest;
         let a: [[f64; 3]; 3] = std::array::from_fn(|i| [rw.a[i][0], rw.a[i][1], -rw.n[i]]);
         let at = |f: f64| {
             let r: [f64; 3] = std::array::from_fn(|i| rw.r[i] + rw.q[i] * f);
@@ -277,7 +300,8 @@ impl Model {
     /// with the stuck tip position α of Eq. 46 that the state carries).
     #[inline(always)]
     pub fn eval<T: Real>(&self, mode: Mode, t: T, x: &[T; 4]) -> Result<Eval<T>, SolveError> {
-        let (rw, [b41, b42], [v3, v3d, v3dd_rest]) = self.rows(mode.contact, t, x);
+        let Terms { rows: rw, b4: [b41, b42], tip: TipKinematics { v3, v3d, v3dd_rest } } =
+            self.rows(mode.contact, t, x);
         let singular = |what| SolveError::Singular { t: t.re(), mode, what };
         let (thdd, phdd, n, f) = match mode.tip {
             Tip::Slip { dir } => {

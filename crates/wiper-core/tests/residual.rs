@@ -157,7 +157,7 @@ fn balance(swing: f64) {
         let m = Model::new(&p);
         let rel = x[0] + m.attack_angle(t);
         let contact = Contact::of(rel, p.theta_c());
-        let v3d = m.rows(contact, t, &x).2[1];
+        let v3d = m.rows(contact, t, &x).tip.v3d;
         let alpha = rng.range(-1e-3, 1e-3);
         let tip = match count % 2 {
             0 => Tip::Slip { dir: if v3d > 0.0 { 1 } else { -1 } },
@@ -179,12 +179,12 @@ fn slip_state_is_regular_where_the_printed_elimination_divides_by_zero() {
     // Find φ with G2 = 0 for the μ_d at this state by fixed-point iteration on tan φ = μ_d.
     let mut ph: f64 = 0.3;
     for _ in 0..200 {
-        let v3d = m.rows(Contact::Free, 0.7, &[0.1, thd, ph, phd]).2[1];
+        let v3d = m.rows(Contact::Free, 0.7, &[0.1, thd, ph, phd]).tip.v3d;
         let mu = p.mu_a * (-p.mu_b * v3d.abs()).exp() + p.mu_e;
         ph = (mu * v3d.signum()).atan();
     }
     let x = [0.1, thd, ph, phd];
-    let v3d = m.rows(Contact::Free, 0.7, &x).2[1];
+    let v3d = m.rows(Contact::Free, 0.7, &x).tip.v3d;
     let mu = v3d.signum() * (p.mu_a * (-p.mu_b * v3d.abs()).exp() + p.mu_e);
     assert!((ph.sin() - mu * ph.cos()).abs() < 1e-12, "G2 is not zero here");
     let mode = Mode { tip: Tip::Slip { dir: v3d.signum() as i8 }, contact: Contact::Free };

@@ -70,7 +70,7 @@ fn events_are_located_to_round_off_and_agree_with_dense_root() {
         }
         // Slip→stick events: v̇3 = 0 recomputed from Eq. 7.
         for e in r.events.iter().filter(|e| e.kind == EventKind::SlipToStick) {
-            let v3d = m.rows(e.before.contact, e.t, &e.x).2[1];
+            let v3d = m.rows(e.before.contact, e.t, &e.x).tip.v3d;
             assert!(v3d.abs() < 1e-14 * m.p.amplitude * m.p.omega, "v̇3 = {v3d:e} at t = {}", e.t);
         }
         assert!(r.summary.max_event_residual < 1e-12);

@@ -7,32 +7,27 @@
 //! temporary files are removed by the next holder of the lock; killed after it, the next holder
 //! completes the log. No row is lost either way.
 //!
-//! The swap (the new parts renamed into place, then the old ones out of sight, into the state
-//! directory) is the one moment a reader listing the directory
-//! can see a run twice: no set of files in one directory changes at once. It runs with nothing
-//! else in between, in a [`Critical`] section that no signal cuts (only SIGKILL can), and its
-//! length is measured and reported ([`CompactReport::swap`]).
+//! The swap itself is in [`super::swap`].
 
 use std::collections::HashSet;
 use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use parquet::arrow::ArrowWriter;
 use parquet::basic::Compression;
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
-use serde::{Deserialize, Serialize};
 
 use super::names::{self, Namer};
 use super::parts;
 use super::recover::Recovery;
 use super::study::Study;
+use super::swap::{Log, complete};
 use crate::columns::{Digest, RunRow};
 use crate::error::SweepError;
 use crate::parquet_io::{read_ids, runs_batch, runs_schema, sync_dir, temp_name};
-use crate::signals::Critical;
 
 /// Rows per record batch (and row group) while streaming.
 const BATCH_ROWS: usize = 8192;
@@ -51,15 +46,6 @@ pub struct CompactReport {
     /// How long the swap of a compaction's parts took: the time in which a reader listing the
     /// directory could see runs twice (see the module docs).
     pub swap: Option<Duration>,
-}
-
-/// A log of a committed compaction.
-#[derive(Debug, Serialize, Deserialize)]
-struct Log {
-    /// (temporary name, final name) of each new part.
-    new: Vec<(String, String)>,
-    /// The parts the new ones replace.
-    old: Vec<String>,
 }
 
 /// Streams rows into part files of at most `max_rows` rows each, written in the state directory.
@@ -154,50 +140,6 @@ impl Sink {
         self.close()?;
         Ok(self.done)
     }
-}
-
-/// Completes the compaction of dataset `dir` logged at `log` (see the module docs), and returns
-/// how long its swap took. Call it holding the lock.
-pub fn complete(dir: &Path, log: &Path) -> Result<Duration, SweepError> {
-    let state = names::state_dir(dir);
-    let text = std::fs::read_to_string(log).map_err(SweepError::io(log))?;
-    let l: Log = serde_json::from_str(&text)
-        .map_err(|e| SweepError::dataset(dir, format!("{} is not a compaction log: {e}", log.display())))?;
-    let swap = {
-        let _uncut = Critical::enter();
-        let start = Instant::now();
-        for (tmp, name) in &l.new {
-            let n = dir.join(name);
-            match std::fs::rename(state.join(tmp), &n) {
-                Ok(()) => {}
-                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {} // renamed before a kill
-                Err(e) => return Err(SweepError::io(&n)(e)),
-            }
-        }
-        // Hidden first (a rename is several times faster than a removal of a written file),
-        // removed after the swap.
-        for old in &l.old {
-            let (p, hidden) = (dir.join(old), state.join(temp_name(old)));
-            match std::fs::rename(&p, &hidden) {
-                Ok(()) => {}
-                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-                Err(e) => return Err(SweepError::io(&p)(e)),
-            }
-        }
-        start.elapsed()
-    };
-    for old in &l.old {
-        let p = state.join(temp_name(old));
-        match std::fs::remove_file(&p) {
-            Ok(()) => {}
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-            Err(e) => return Err(SweepError::io(&p)(e)),
-        }
-    }
-    std::fs::remove_file(log).map_err(SweepError::io(log))?;
-    sync_dir(dir)?;
-    sync_dir(&state)?;
-    Ok(swap)
 }
 
 /// Compacts dataset `dir` (held under its lock by the caller's [`super::Dataset`]) into parts of

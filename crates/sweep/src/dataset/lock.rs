@@ -26,6 +26,7 @@ use serde::{Deserialize, Serialize};
 
 use super::names;
 use crate::error::SweepError;
+use crate::shard::Shard;
 
 fn lock_error(path: &Path, e: std::io::Error) -> SweepError {
     SweepError::dataset(
@@ -211,13 +212,46 @@ fn unix_now() -> u64 {
     std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0)
 }
 
+/// The command a writer runs: as the study's plans and the writers' lock files spell it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum WriterCommand {
+    /// `sweep run`: a plan's runs (expected).
+    #[default]
+    Run,
+    /// `sweep boundary`: a search's runs (found as it goes).
+    Boundary,
+    /// `sweep compact`.
+    Compact,
+    /// `sweep merge`.
+    Merge,
+}
+
+impl WriterCommand {
+    /// The subcommand's name.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            WriterCommand::Run => "run",
+            WriterCommand::Boundary => "boundary",
+            WriterCommand::Compact => "compact",
+            WriterCommand::Merge => "merge",
+        }
+    }
+}
+
+impl std::fmt::Display for WriterCommand {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
 /// What a writer says about itself in its lock file (for `sweep status` and for refusals).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct WriterInfo {
     pub pid: u32,
     pub host: String,
-    /// `run`, `boundary`, `compact` or `merge`.
-    pub command: String,
+    /// What it runs.
+    pub command: WriterCommand,
     /// The spec's name and the hash of its text.
     pub spec: String,
     pub spec_hash: String,
@@ -228,22 +262,20 @@ pub struct WriterInfo {
 }
 
 impl WriterInfo {
-    pub fn new(command: &str, spec: &str, spec_hash: &str, shard: (usize, usize)) -> WriterInfo {
+    pub fn new(command: WriterCommand, spec: &str, spec_hash: &str, shard: Shard) -> WriterInfo {
         WriterInfo {
             pid: std::process::id(),
             host: std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap_or_default().trim().to_string(),
-            command: command.into(),
+            command,
             spec: spec.into(),
             spec_hash: spec_hash.into(),
-            shard: format!("{}/{}", shard.0 + 1, shard.1),
+            shard: shard.to_string(),
             started: unix_now(),
         }
     }
-    /// The shard as 0-based (k, n).
-    pub fn shard(&self) -> Option<(usize, usize)> {
-        let (k, n) = self.shard.split_once('/')?;
-        let (k, n): (usize, usize) = (k.parse().ok()?, n.parse().ok()?);
-        (k >= 1 && k <= n).then_some((k - 1, n))
+    /// The writer's shard.
+    pub fn shard(&self) -> Option<Shard> {
+        Shard::parse(&self.shard).ok()
     }
 }
 

@@ -15,6 +15,7 @@ pub mod names;
 pub mod recover;
 pub mod status;
 pub mod study;
+pub mod swap;
 pub mod upgrade;
 pub mod verify;
 
@@ -26,7 +27,7 @@ use parquet::file::metadata::KeyValue;
 
 use crate::error::SweepError;
 use crate::parquet_io::{STUDY_KEY, read_ids};
-use lock::{DatasetLock, Liveness, WriterInfo, WriterLock};
+use lock::{DatasetLock, Liveness, WriterCommand, WriterInfo, WriterLock};
 use names::Namer;
 use recover::Recovery;
 use study::{Study, refusal};
@@ -189,22 +190,12 @@ impl Dataset {
 /// The role part of a writer's tag: `s002of008` for a shard, or the command.
 fn role(info: &WriterInfo) -> String {
     match info.shard() {
-        Some((k, n)) if info.command == "run" || info.command == "boundary" => {
-            let c = if info.command == "run" { 's' } else { 'b' };
-            format!("{c}{:03}of{:03}", k + 1, n)
+        Some(s) if matches!(info.command, WriterCommand::Run | WriterCommand::Boundary) => {
+            let c = if info.command == WriterCommand::Run { 's' } else { 'b' };
+            format!("{c}{:03}of{:03}", s.index + 1, s.count)
         }
-        _ => info.command.clone(),
+        _ => info.command.to_string(),
     }
-}
-
-/// Whether shards k1 of n1 and k2 of n2 (every n-th run from the k-th) share a run.
-pub fn shards_overlap((k1, n1): (usize, usize), (k2, n2): (usize, usize)) -> bool {
-    let g = gcd(n1, n2);
-    k1 % g == k2 % g
-}
-
-fn gcd(a: usize, b: usize) -> usize {
-    if b == 0 { a } else { gcd(b, a % b) }
 }
 
 fn refuse_without_resume(dir: &Path, own: &str, me: &WriterInfo) -> Result<(), SweepError> {
@@ -226,7 +217,7 @@ fn refuse_without_resume(dir: &Path, own: &str, me: &WriterInfo) -> Result<(), S
             && w.command == me.command
             && w.spec_hash == me.spec_hash
             && let (Some(a), Some(b)) = (w.shard(), me.shard())
-            && shards_overlap(a, b)
+            && a.overlaps(b)
         {
             return Err(SweepError::dataset(
                 dir,
@@ -255,23 +246,5 @@ fn create_error(dir: &Path, e: std::io::Error) -> SweepError {
             ),
         ),
         None => SweepError::io(dir)(e),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn shard_overlap_is_exact() {
-        for (a, b) in [((0, 1), (3, 4)), ((1, 4), (1, 2)), ((0, 2), (2, 4)), ((1, 3), (1, 3))] {
-            assert!(shards_overlap(a, b), "{a:?} {b:?}");
-            let n = 24;
-            assert!((0..n).any(|i| i % a.1 == a.0 && i % b.1 == b.0));
-        }
-        for (a, b) in [((0, 2), (1, 2)), ((0, 4), (1, 2)), ((2, 4), (1, 2))] {
-            assert!(!shards_overlap(a, b), "{a:?} {b:?}");
-            assert!(!(0..24).any(|i| i % a.1 == a.0 && i % b.1 == b.0));
-        }
     }
 }

@@ -52,7 +52,7 @@ pub fn leftovers(dir: &Path) -> Result<Recovery, SweepError> {
     let state = names::state_dir(dir);
     for name in state_files(dir)? {
         if names::compact_log_tag(&name).is_some() {
-            super::compact::complete(dir, &state.join(&name))?;
+            super::swap::complete(dir, &state.join(&name))?;
             r.compactions_completed += 1;
         }
     }

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 use wiper_core::Status as RunStatus;
 
-use super::lock::{self, Liveness, WriterInfo};
+use super::lock::{self, Liveness, WriterCommand, WriterInfo};
 use super::study::Study;
 use super::{journal, list, names, parts, state_files};
 use crate::columns::parse_id;
@@ -128,7 +128,7 @@ pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<DatasetStatus, 
         let _held = lock.exclusive()?;
         for name in logs {
             let log = state.join(&name);
-            match super::compact::complete(dir, &log) {
+            match super::swap::complete(dir, &log) {
                 Ok(_) => compactions_completed += 1,
                 Err(e) if log.exists() => compactions_pending.push(format!("{}: {e}", log.display())),
                 Err(e) => return Err(e),
@@ -172,7 +172,7 @@ pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<DatasetStatus, 
     let mut boundaries = Vec::new();
     for rec in &study.plans {
         let spec = study.plan_spec(rec)?;
-        if rec.command == "boundary" {
+        if rec.command == WriterCommand::Boundary {
             let (shards_done, assembled) = boundary(&spec, rec.shards, study.results_version)?;
             boundaries.push(BoundaryStatus { name: rec.name.clone(), shards: rec.shards, shards_done, assembled });
             continue;

@@ -12,6 +12,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 use wiper_core::{PARAMS, SolverOptions};
 
+use super::lock::WriterCommand;
 use super::names;
 use crate::error::SweepError;
 use crate::parquet_io::sync_dir;
@@ -50,7 +51,7 @@ impl From<&SolverOptions> for SolverRecord {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PlanRecord {
     /// `run` (a grid: its runs are expected) or `boundary` (a search: its runs are found as it goes).
-    pub command: String,
+    pub command: WriterCommand,
     pub name: String,
     pub spec_hash: String,
     /// The shard count it was last run with (1: unsharded).
@@ -100,7 +101,7 @@ impl Study {
 
     /// The study of running `spec` with `command` in `shards` shards; `searched` is the
     /// parameter a boundary search varies besides the spec's axes.
-    pub fn of(spec: &Spec, command: &str, shards: usize, searched: Option<&str>) -> Study {
+    pub fn of(spec: &Spec, command: WriterCommand, shards: usize, searched: Option<&str>) -> Study {
         let sampled = |n: &str| spec.sample.as_ref().is_some_and(|d| d.params.iter().any(|(p, _)| *p == n));
         let swept = |n: &str| spec.axes.iter().any(|a| a.name == n) || searched == Some(n) || sampled(n);
         let fixed = PARAMS.iter().filter(|p| !swept(p.name)).map(|p| (p.name.to_string(), p.get(&spec.base))).collect();
@@ -112,7 +113,7 @@ impl Study {
             fixed,
             profile: spec.base.profile.points().to_vec(),
             plans: vec![PlanRecord {
-                command: command.into(),
+                command,
                 name: spec.name.clone(),
                 spec_hash: spec_hash(spec),
                 shards,
@@ -198,8 +199,8 @@ impl Study {
     pub fn extend(&mut self, new: &Study) {
         self.fixed.retain(|k, v| new.fixed.get(k).is_some_and(|x| x.to_bits() == v.to_bits()));
         for p in &new.plans {
-            if p.command == "boundary" {
-                self.plans.retain(|q| q.command != "boundary" || q.spec_hash == p.spec_hash);
+            if p.command == WriterCommand::Boundary {
+                self.plans.retain(|q| q.command != WriterCommand::Boundary || q.spec_hash == p.spec_hash);
             }
             match self.plans.iter_mut().find(|q| q.command == p.command && q.spec_hash == p.spec_hash) {
                 Some(q) => q.shards = p.shards,

@@ -313,7 +313,7 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
         };
         let x = [theta, 0.0, phi, 0.0];
         self.glass.x = x;
-        let alpha = model.rows(contact, 0.0, &x).2[0];
+        let alpha = model.rows(contact, 0.0, &x).tip.v3;
         self.mode = Mode { tip: Tip::Stick { alpha }, contact };
         self.rec.summary.n_initial = self.flow.eval(self.mode, 0.0, &x)?.n;
         if let Stepped::Jumped = self.settle(0, false)? {
