@@ -61,8 +61,8 @@ pub enum SolveError {
     #[error("no static equilibrium of the stuck blade at t = 0: {reason}")]
     InitialState { reason: String },
     /// An event the slack-variable method could not locate to 1e-9 of its scale.
-    #[error("the event {guard} at t = {t} s could not be located: |R|/scale = {residual:e} after the landing")]
-    EventNotLocated { t: f64, guard: &'static str, residual: f64 },
+    #[error("the event {guard:?} at t = {t} s could not be located: |R|/scale = {residual:e} after the landing")]
+    EventNotLocated { t: f64, guard: crate::guard::Guard, residual: f64 },
     /// Events accumulate in time.
     #[error("{count} events within {span:e} s before t = {t} s (Zeno: events accumulate; last state {mode})")]
     Zeno { t: f64, count: usize, span: f64, mode: Mode },

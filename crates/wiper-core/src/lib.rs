@@ -11,6 +11,7 @@ mod detect;
 mod error;
 mod flight;
 mod flow;
+mod guard;
 mod locate;
 mod margin;
 mod mode;

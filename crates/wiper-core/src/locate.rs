@@ -148,7 +148,7 @@ pub fn locate<const N: usize, const M: usize, const S: usize>(
     }
     let r = flow.guard(c.guard, mode, t, &x)?.abs() / scale;
     if r.is_nan() || r > LOCATED {
-        return Err(SolveError::EventNotLocated { t, guard: c.guard.name(), residual: r });
+        return Err(SolveError::EventNotLocated { t, guard: c.guard, residual: r });
     }
     Ok(Located { t, x, t_dense, iterations })
 }
