@@ -55,7 +55,7 @@ pub struct Rows<T> {
 pub struct Terms<T> {
     /// The coefficients of Eqs. 2-4.
     pub rows: Rows<T>,
-    /// v̈3 = b4[0] θ̈ + b4[1] φ̈ + `tip.v3dd_rest` (Eq. 57).
+    /// v̈3 = `b4[0]` θ̈ + `b4[1]` φ̈ + `tip.v3dd_rest` (Eq. 57).
     pub b4: [T; 2],
     /// The tip along the glass.
     pub tip: TipKinematics<T>,

@@ -7,7 +7,7 @@
 //!
 //! Each shard writes its rows of the boundary table as `OUT/boundary/part-bKKKofNNN.parquet`;
 //! whichever shard finishes last assembles them into `OUT/boundary.parquet`.
-//! Modules: [`layout`] (the outer points of a search and how they map to runs) and [`table`]
+//! Modules: `layout` (the outer points of a search and how they map to runs) and `table`
 //! (the boundary table: its parts, their assembly, its schema).
 
 mod layout;
@@ -169,23 +169,12 @@ fn scan(
     Ok(found)
 }
 
-/// Runs the boundary search of `spec` (shard `args.shard` of its outer points) into `args.out`.
-pub fn run_boundary(
-    spec: &Spec,
-    args: &RunArgs,
-    force: bool,
-    signal: Arc<AtomicBool>,
-) -> Result<BoundaryReport, SweepError> {
-    let layout = Layout::new(spec)?;
+/// The lines (outer points) of shard `shard`: strands along the last outer axis with more than
+/// one value, cut into blocks; each shard searches every n-th block. Returns them and the
+/// number of blocks of the whole search.
+fn shard_lines(layout: &Layout<'_>, spec: &Spec, shard: Shard) -> (Vec<Line>, usize) {
     let b = spec.boundary.as_ref().expect("checked by Layout");
-    let Shard { index: k, count: n } = args.shard;
-    // The coarse scan alone: the least a search can cost.
-    let least = layout.n_outer.saturating_mul(b.coarse.len());
-    if least > MAX_RUNS && !force {
-        return Err(over_cap("boundary search (coarse scan alone)", least));
-    }
-    // Strands along the last outer axis with more than one value, cut into blocks; each shard
-    // searches every n-th block.
+    let Shard { index: k, count: n } = shard;
     let sd = layout.outer.iter().rposition(|d| d.len() > 1);
     let strand_len = sd.map_or(1, |k| layout.outer[k].len());
     let stride: usize = sd.map_or(1, |k| layout.outer[k + 1..].iter().map(Dim::len).product());
@@ -205,6 +194,95 @@ pub fn run_boundary(
             lines.push(Line { o, outer_idx, base: point(&spec.base, &layout.outer, o), search, parents, u, extra: 0 });
         }
     }
+    (lines, n_blocks)
+}
+
+/// The runs every started search asks for this round, each with the line that asks: a grid
+/// point keeps its plan index, any other point gets the next extra index of its line.
+fn asks(lines: &mut [Line], layout: &Layout<'_>, spec: &Spec) -> Vec<(usize, PlannedRun)> {
+    let b = spec.boundary.as_ref().expect("checked by Layout");
+    let mut asks = Vec::new();
+    for (li, line) in lines.iter_mut().enumerate() {
+        let Some(search) = &line.search else { continue };
+        for x in search.pending() {
+            let mut p = line.base.clone();
+            p.set(b.axis, x).expect("checked axis");
+            let span = spec.span.of(&p);
+            let id = run_id(&p, &spec.solver, span);
+            let index = match layout.grid_index(line, x) {
+                Some(i) => i,
+                None => {
+                    line.extra += 1;
+                    EXTRA_INDEX + line.o as u64 * EXTRA_STRIDE + line.extra - 1
+                }
+            };
+            asks.push((li, PlannedRun { index, params: p, span, run_id: id }));
+        }
+    }
+    asks
+}
+
+/// Feeds each search the outcomes of the runs it asked for (in the order it asked).
+fn feed(lines: &mut [Line], asks: &[(usize, PlannedRun)], cache: &HashMap<u64, SearchRun>) {
+    let id = |r: &PlannedRun| parse_id(&r.run_id).expect("our own ids");
+    let mut i = 0;
+    while i < asks.len() {
+        let li = asks[i].0;
+        let m = asks[i..].iter().take_while(|a| a.0 == li).count();
+        let outs: Vec<Outcome> = asks[i..i + m].iter().map(|a| cache[&id(&a.1)].outcome).collect();
+        lines[li].search.as_mut().expect("asked").feed(&outs);
+        i += m;
+    }
+}
+
+/// One row of the boundary table: a transition of a line's search, and the run at the
+/// bracket's jumping end.
+pub(super) struct TableRow {
+    /// The line (index into this shard's lines).
+    line: usize,
+    /// The transition's place among the line's.
+    index: usize,
+    transition: Transition,
+    jump: Option<SearchRun>,
+}
+
+/// This shard's rows of the boundary table, in the order of the outer points (lines are in
+/// the order of their strands' blocks).
+fn table_rows(lines: &[Line], cache: &HashMap<u64, SearchRun>, spec: &Spec) -> Vec<TableRow> {
+    let b = spec.boundary.as_ref().expect("checked by Layout");
+    let lookup = |line: &Line, x: f64| -> Option<SearchRun> {
+        let mut p = line.base.clone();
+        p.set(b.axis, x).ok()?;
+        cache.get(&parse_id(&run_id(&p, &spec.solver, spec.span.of(&p)))?).copied()
+    };
+    let mut rows = Vec::new();
+    for (li, line) in lines.iter().enumerate() {
+        let Some(search) = &line.search else { continue };
+        for (i, t) in search.transitions.iter().enumerate() {
+            let jumped_end = if t.hi_outcome == Outcome::Jump { t.hi } else { t.lo };
+            rows.push(TableRow { line: li, index: i, transition: t.clone(), jump: lookup(line, jumped_end) });
+        }
+    }
+    rows.sort_by_key(|r| (lines[r.line].o, r.index));
+    rows
+}
+
+/// Runs the boundary search of `spec` (shard `args.shard` of its outer points) into `args.out`.
+pub fn run_boundary(
+    spec: &Spec,
+    args: &RunArgs,
+    force: bool,
+    signal: Arc<AtomicBool>,
+) -> Result<BoundaryReport, SweepError> {
+    let layout = Layout::new(spec)?;
+    let b = spec.boundary.as_ref().expect("checked by Layout");
+    let n = args.shard.count;
+    // The coarse scan alone: the least a search can cost.
+    let least = layout.n_outer.saturating_mul(b.coarse.len());
+    if least > MAX_RUNS && !force {
+        return Err(over_cap("boundary search (coarse scan alone)", least));
+    }
+    let (mut lines, n_blocks) = shard_lines(&layout, spec, args.shard);
 
     let dir = runs_dir(&args.out);
     let study = Study::of(spec, WriterCommand::Boundary, n, Some(b.axis));
@@ -233,24 +311,7 @@ pub fn run_boundary(
     let outcome = loop {
         // The points every search asks for this round.
         start_ready(&mut lines, b);
-        let mut asks: Vec<(usize, PlannedRun)> = Vec::new();
-        for (li, line) in lines.iter_mut().enumerate() {
-            let Some(search) = &line.search else { continue };
-            for x in search.pending() {
-                let mut p = line.base.clone();
-                p.set(b.axis, x).expect("checked axis");
-                let span = spec.span.of(&p);
-                let id = run_id(&p, &spec.solver, span);
-                let index = match layout.grid_index(line, x) {
-                    Some(i) => i,
-                    None => {
-                        line.extra += 1;
-                        EXTRA_INDEX + line.o as u64 * EXTRA_STRIDE + line.extra - 1
-                    }
-                };
-                asks.push((li, PlannedRun { index, params: p, span, run_id: id }));
-            }
-        }
+        let asks = asks(&mut lines, &layout, spec);
         if asks.is_empty() {
             break Ok(());
         }
@@ -308,14 +369,7 @@ pub fn run_boundary(
             Ok(_) => break Err(SweepError::dataset(&dir, "a run stored by another writer vanished from the dataset")),
             Err(e) => break Err(e),
         }
-        let mut i = 0;
-        while i < asks.len() {
-            let li = asks[i].0;
-            let m = asks[i..].iter().take_while(|a| a.0 == li).count();
-            let outs: Vec<Outcome> = asks[i..i + m].iter().map(|a| cache[&id(&a.1)].outcome).collect();
-            lines[li].search.as_mut().expect("asked").feed(&outs);
-            i += m;
-        }
+        feed(&mut lines, &asks, &cache);
         round += 1;
     };
     let stats = writer.finish();
@@ -323,22 +377,7 @@ pub fn run_boundary(
     outcome?;
     stats?;
 
-    // This shard's rows of the boundary table.
-    let lookup = |line: &Line, x: f64| -> Option<SearchRun> {
-        let mut p = line.base.clone();
-        p.set(b.axis, x).ok()?;
-        cache.get(&parse_id(&run_id(&p, &spec.solver, spec.span.of(&p)))?).copied()
-    };
-    let mut rows: Vec<(usize, usize, Transition, Option<SearchRun>)> = Vec::new();
-    for (li, line) in lines.iter().enumerate() {
-        let Some(search) = &line.search else { continue };
-        for (i, t) in search.transitions.iter().enumerate() {
-            let jumped_end = if t.hi_outcome == Outcome::Jump { t.hi } else { t.lo };
-            rows.push((li, i, t.clone(), lookup(line, jumped_end)));
-        }
-    }
-    // In the order of the outer points (lines are in the order of their strands' blocks).
-    rows.sort_by_key(|r| (lines[r.0].o, r.1));
+    let rows = table_rows(&lines, &cache, spec);
     let span = b.coarse.iter().copied().fold(f64::NEG_INFINITY, f64::max)
         - b.coarse.iter().copied().fold(f64::INFINITY, f64::min);
     let mut report = BoundaryReport {
@@ -348,7 +387,7 @@ pub fn run_boundary(
         outer_total: layout.n_outer,
         shard: args.shard,
         transitions: rows.len(),
-        unresolved: rows.iter().filter(|r| r.2.state != BracketState::Resolved).count(),
+        unresolved: rows.iter().filter(|r| r.transition.state != BracketState::Resolved).count(),
         blocks: n_blocks,
         runs_used: used,
         runs_reused: used - ran,

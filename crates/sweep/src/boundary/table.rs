@@ -8,8 +8,8 @@ use arrow_array::{ArrayRef, Float64Array, Int64Array, RecordBatch, StringArray, 
 use arrow_schema::{DataType, Field, Schema};
 use parquet::file::metadata::KeyValue;
 
-use super::{Layout, Line, SearchRun};
-use crate::bisect::{BracketState, Transition};
+use super::{Layout, Line, TableRow};
+use crate::bisect::BracketState;
 use crate::dataset::list;
 use crate::dataset::lock::DatasetLock;
 use crate::error::SweepError;
@@ -122,33 +122,29 @@ pub fn table_status(out: &Path, spec: &Spec, n: usize, version: u32) -> Result<(
 }
 
 /// One row per transition of this shard's searches.
-pub(super) fn table_batch(
-    layout: &Layout<'_>,
-    lines: &[Line],
-    rows: &[(usize, usize, Transition, Option<SearchRun>)],
-) -> Result<RecordBatch, SweepError> {
+pub(super) fn table_batch(layout: &Layout<'_>, lines: &[Line], rows: &[TableRow]) -> Result<RecordBatch, SweepError> {
     let b = layout.spec.boundary.as_ref().expect("boundary section");
     let mut fields = Vec::new();
     let mut arrays: Vec<ArrayRef> = Vec::new();
     let f64col = |v: Vec<Option<f64>>| Arc::new(Float64Array::from(v)) as ArrayRef;
     for name in layout.outer.iter().flat_map(|d| d.names.iter()) {
         fields.push(Field::new(*name, DataType::Float64, false));
-        arrays.push(f64col(rows.iter().map(|r| lines[r.0].base.get(name)).collect()));
+        arrays.push(f64col(rows.iter().map(|r| lines[r.line].base.get(name)).collect()));
     }
     let mut push_f = |name: &str, nullable: bool, v: Vec<Option<f64>>| {
         fields.push(Field::new(name, DataType::Float64, nullable));
         arrays.push(f64col(v));
     };
-    push_f("critical", false, rows.iter().map(|r| Some(r.2.critical())).collect());
-    push_f("lo", false, rows.iter().map(|r| Some(r.2.lo)).collect());
-    push_f("hi", false, rows.iter().map(|r| Some(r.2.hi)).collect());
-    push_f("width", false, rows.iter().map(|r| Some(r.2.hi - r.2.lo)).collect());
-    push_f("t_jump", true, rows.iter().map(|r| r.3.and_then(|x| x.t_jump)).collect());
-    push_f("y_jump", true, rows.iter().map(|r| r.3.and_then(|x| x.y_jump)).collect());
+    push_f("critical", false, rows.iter().map(|r| Some(r.transition.critical())).collect());
+    push_f("lo", false, rows.iter().map(|r| Some(r.transition.lo)).collect());
+    push_f("hi", false, rows.iter().map(|r| Some(r.transition.hi)).collect());
+    push_f("width", false, rows.iter().map(|r| Some(r.transition.hi - r.transition.lo)).collect());
+    push_f("t_jump", true, rows.iter().map(|r| r.jump.and_then(|x| x.t_jump)).collect());
+    push_f("y_jump", true, rows.iter().map(|r| r.jump.and_then(|x| x.y_jump)).collect());
     push_f(
         "stroke_jump",
         true,
-        rows.iter().map(|r| r.3.and_then(|x| x.y_jump.map(|y| y / (2.0 * x.amplitude)))).collect(),
+        rows.iter().map(|r| r.jump.and_then(|x| x.y_jump.map(|y| y / (2.0 * x.amplitude)))).collect(),
     );
     let mut strs = |name: &str, v: Vec<&str>| {
         fields.push(Field::new(name, DataType::Utf8, false));
@@ -158,14 +154,14 @@ pub(super) fn table_batch(
     strs(
         "search",
         rows.iter()
-            .map(|r| if lines[r.0].search.as_ref().is_some_and(|s| s.continued) { "continuation" } else { "scan" })
+            .map(|r| if lines[r.line].search.as_ref().is_some_and(|s| s.continued) { "continuation" } else { "scan" })
             .collect(),
     );
-    strs("direction", rows.iter().map(|r| r.2.direction()).collect());
+    strs("direction", rows.iter().map(|r| r.transition.direction()).collect());
     strs(
         "status",
         rows.iter()
-            .map(|r| match r.2.state {
+            .map(|r| match r.transition.state {
                 BracketState::Resolved => "resolved",
                 BracketState::Stopped => "stopped_by_failed_run",
                 BracketState::FloatResolution => "float_resolution",
@@ -177,10 +173,10 @@ pub(super) fn table_batch(
         fields.push(Field::new(name, DataType::Int64, nullable));
         arrays.push(Arc::new(Int64Array::from(v)) as ArrayRef);
     };
-    ints("outer_index", false, rows.iter().map(|r| Some(lines[r.0].o as i64)).collect());
-    ints("transition", false, rows.iter().map(|r| Some(r.1 as i64)).collect());
-    ints("bisection_runs", false, rows.iter().map(|r| Some(r.2.evals as i64)).collect());
-    ints("outer_runs", false, rows.iter().map(|r| lines[r.0].search.as_ref().map(|s| s.evals as i64)).collect());
-    ints("dir_jump", true, rows.iter().map(|r| r.3.and_then(|x| x.dir_jump).map(i64::from)).collect());
+    ints("outer_index", false, rows.iter().map(|r| Some(lines[r.line].o as i64)).collect());
+    ints("transition", false, rows.iter().map(|r| Some(r.index as i64)).collect());
+    ints("bisection_runs", false, rows.iter().map(|r| Some(r.transition.evals as i64)).collect());
+    ints("outer_runs", false, rows.iter().map(|r| lines[r.line].search.as_ref().map(|s| s.evals as i64)).collect());
+    ints("dir_jump", true, rows.iter().map(|r| r.jump.and_then(|x| x.dir_jump).map(i64::from)).collect());
     RecordBatch::try_new(Arc::new(Schema::new(fields)), arrays).map_err(|e| SweepError::Usage(e.to_string()))
 }

@@ -6,7 +6,7 @@
 //! directory) is the one moment a reader listing the directory
 //! can see a run twice: no set of files in one directory changes at once. It runs with nothing
 //! else in between, in a [`Critical`] section that no signal cuts (only SIGKILL can), and its
-//! length is measured and reported ([`CompactReport::swap`]).
+//! length is measured and reported ([`super::compact::CompactReport::swap`]).
 
 use std::path::Path;
 use std::time::{Duration, Instant};
