@@ -596,9 +596,10 @@ impl Digest {
         }
         d
     }
-    /// Adds one row.
+    /// Adds one row: its JSON without the columns added after checksums were introduced
+    /// (`origin`, derived), so that the parts of every version verify.
     pub fn add(&mut self, r: &RunRow) {
-        for b in to_json(r).to_string().bytes().chain(std::iter::once(b'\n')) {
+        for b in json_of(r, |c| c.name != "origin").to_string().bytes().chain(std::iter::once(b'\n')) {
             self.hash = (self.hash ^ u64::from(b)).wrapping_mul(0x100000001b3);
         }
         self.rows += 1;
@@ -612,9 +613,14 @@ impl Digest {
 /// The row as a JSON object, keys in column order; non-finite floats as the strings `NaN`,
 /// `inf`, `-inf` (JSON has no such numbers).
 pub fn to_json(row: &RunRow) -> serde_json::Value {
+    json_of(row, |_| true)
+}
+
+/// [`to_json`] of the columns `keep` selects.
+fn json_of(row: &RunRow, keep: impl Fn(&Column) -> bool) -> serde_json::Value {
     use serde_json::Value as Json;
     let mut m = serde_json::Map::new();
-    for c in columns() {
+    for c in columns().iter().filter(|c| keep(c)) {
         let j = match c.value(row) {
             Value::F64(Some(x)) if x.is_finite() => serde_json::json!(x),
             Value::F64(Some(x)) => Json::String(non_finite_name(x).into()),
@@ -691,6 +697,13 @@ mod tests {
         r.summary.max_stick_drift = f64::INFINITY;
         r.summary.rhs_evals = 12345;
         r
+    }
+
+    #[test]
+    fn the_row_checksum_is_the_one_parts_of_every_version_carry() {
+        // Parts store this digest; a column added to it would make every earlier part fail
+        // verification (it did, until `origin` was left out).
+        assert_eq!(Digest::of([&sample()]).text(), "1:20dd470e5071e9a4");
     }
 
     #[test]

@@ -118,10 +118,91 @@ pub type BoundaryProbe<'a> = &'a dyn Fn(&Spec, usize, u32) -> Result<(Vec<usize>
 pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<DatasetStatus, SweepError> {
     let study = Study::require(dir)?;
     let lock = super::lock::DatasetLock::open(dir)?;
-    // A compaction killed after its commit is completed first (what any writer would do), so
-    // that its parts are counted once, neither lost nor twice; where it cannot be (a read-only
-    // copy), it is reported, and the runs it shows twice are counted as duplicates.
-    let (mut compactions_completed, mut compactions_pending) = (0, Vec::new());
+    let (compactions_completed, compactions_pending) = complete_compactions(dir, &lock)?;
+    let _held = lock.shared()?;
+    let stored = stored_runs(dir, &study)?;
+    let unique = &stored.unique;
+    let lookup = |id: u64| unique.binary_search_by_key(&id, |s| s.0).ok().map(|i| unique[i].1);
+
+    let mut plans = Vec::new();
+    let mut in_plans: HashMap<u64, ()> = HashMap::new();
+    let mut total = Counts::default();
+    let mut boundaries = Vec::new();
+    for rec in &study.plans {
+        let spec = study.plan_spec(rec)?;
+        if rec.command == WriterCommand::Boundary {
+            let (shards_done, assembled) = boundary(&spec, rec.shards, study.results_version)?;
+            boundaries.push(BoundaryStatus { name: rec.name.clone(), shards: rec.shards, shards_done, assembled });
+            continue;
+        }
+        let plan = Plan::expand(spec)?.at_version(study.results_version);
+        let n = rec.shards.max(1);
+        let mut per_shard = vec![Counts::default(); n];
+        let mut t = Counts::default();
+        for (id, shard) in expected_runs(&plan, n, &lookup) {
+            let first = in_plans.insert(id, ()).is_none();
+            let s = lookup(id);
+            let counts: Vec<&mut Counts> = if first {
+                vec![&mut per_shard[shard], &mut t, &mut total]
+            } else {
+                vec![&mut per_shard[shard], &mut t]
+            };
+            for c in counts {
+                c.count(s);
+            }
+        }
+        plans.push(PlanStatus {
+            name: rec.name.clone(),
+            spec_hash: rec.spec_hash.clone(),
+            shards: n,
+            per_shard,
+            total: t,
+        });
+    }
+    let others: Vec<&(u64, RunStatus)> = unique.iter().filter(|s| !in_plans.contains_key(&s.0)).collect();
+    let other_failed = others.iter().filter(|s| s.1 == RunStatus::Failed).count();
+    let w = writers(dir)?;
+    Ok(DatasetStatus {
+        dir: dir.to_path_buf(),
+        plans,
+        total,
+        duplicated_runs: stored.duplicated_runs,
+        duplicate_rows: stored.duplicate_rows,
+        other_runs: others.len(),
+        other_failed,
+        parts: stored.parts,
+        rows: stored.rows,
+        live: w.live,
+        dead_journals: w.dead_journals,
+        dead_journal_rows: w.dead_journal_rows,
+        boundaries,
+        temp_files: w.temp_files,
+        unverified: stored.unverified,
+        compactions_completed,
+        compactions_pending,
+    })
+}
+
+impl Counts {
+    /// Counts one expected run, stored with status `s` or missing.
+    fn count(&mut self, s: Option<RunStatus>) {
+        self.expected += 1;
+        match s {
+            Some(st) => {
+                self.stored += 1;
+                self.failed += usize::from(st == RunStatus::Failed);
+            }
+            None => self.missing += 1,
+        }
+    }
+}
+
+/// Completes the compactions killed after their commit (what any writer would do), so that
+/// their parts are counted once, neither lost nor twice; where one cannot be (a read-only
+/// copy), it is reported, and the runs it shows twice are counted as duplicates. Returns how
+/// many were completed, and the pending ones.
+fn complete_compactions(dir: &Path, lock: &super::lock::DatasetLock) -> Result<(usize, Vec<String>), SweepError> {
+    let (mut completed, mut pending) = (0, Vec::new());
     let state = names::state_dir(dir);
     let logs: Vec<String> = state_files(dir)?.into_iter().filter(|n| names::compact_log_tag(n).is_some()).collect();
     if !logs.is_empty() {
@@ -129,20 +210,34 @@ pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<DatasetStatus, 
         for name in logs {
             let log = state.join(&name);
             match super::swap::complete(dir, &log) {
-                Ok(_) => compactions_completed += 1,
-                Err(e) if log.exists() => compactions_pending.push(format!("{}: {e}", log.display())),
+                Ok(_) => completed += 1,
+                Err(e) if log.exists() => pending.push(format!("{}: {e}", log.display())),
                 Err(e) => return Err(e),
             }
         }
     }
-    let _held = lock.shared()?;
-    // Stored runs, each part verified (a part that is not is named, and its runs do not count),
-    // sorted by id: duplicates are neighbours.
+    Ok((completed, pending))
+}
+
+/// The stored runs of a dataset.
+struct Stored {
+    parts: usize,
+    rows: usize,
+    /// Each stored run once, by id, with its status.
+    unique: Vec<(u64, RunStatus)>,
+    duplicated_runs: usize,
+    duplicate_rows: usize,
+    /// Parts that cannot be verified (their runs do not count), and files that are no parts.
+    unverified: Vec<String>,
+}
+
+/// The runs of every verified part, sorted by id (duplicates are neighbours).
+fn stored_runs(dir: &Path, study: &Study) -> Result<Stored, SweepError> {
     let part_names = parts(dir)?;
     let mut stored: Vec<(u64, RunStatus)> = Vec::new();
     let mut unverified = Vec::new();
     for p in &part_names {
-        match super::verify::verified_rows(&dir.join(p), &study) {
+        match super::verify::verified_rows(&dir.join(p), study) {
             Ok(rows) => stored.extend(rows.iter().map(|r| (r.id().expect("a verified id"), r.summary.status))),
             Err(e) => unverified.push(e.to_string()),
         }
@@ -164,84 +259,46 @@ pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<DatasetStatus, 
         }
         unique.push(group[0]);
     }
-    let lookup = |id: u64| unique.binary_search_by_key(&id, |s| s.0).ok().map(|i| unique[i].1);
+    Ok(Stored { parts: part_names.len(), rows, unique, duplicated_runs, duplicate_rows, unverified })
+}
 
-    let mut plans = Vec::new();
-    let mut in_plans: HashMap<u64, ()> = HashMap::new();
-    let mut total = Counts::default();
-    let mut boundaries = Vec::new();
-    for rec in &study.plans {
-        let spec = study.plan_spec(rec)?;
-        if rec.command == WriterCommand::Boundary {
-            let (shards_done, assembled) = boundary(&spec, rec.shards, study.results_version)?;
-            boundaries.push(BoundaryStatus { name: rec.name.clone(), shards: rec.shards, shards_done, assembled });
-            continue;
+/// The runs a grid plan in `n` shards expects, as (run id, shard). A sampled plan's repeated
+/// run counts once, in the shard of its first index. In rounds, the runs expected are those of
+/// the rounds the stored runs (`lookup`) reach, and a grid point belongs to shard g mod n.
+fn expected_runs(plan: &Plan, n: usize, lookup: &impl Fn(u64) -> Option<RunStatus>) -> Vec<(u64, usize)> {
+    let id_of = |i: usize| parse_id(&plan.run(i).run_id).expect("our own ids");
+    match plan.spec.sample.as_ref().filter(|d| d.target_ci.is_some()) {
+        None => (0..plan.len).filter(|&i| plan.is_first(i)).map(|i| (id_of(i), i % n)).collect(),
+        Some(d) => {
+            let pp = plan.per_point;
+            let mut v = Vec::new();
+            for g in 0..plan.len / pp {
+                let seen = |j: usize| {
+                    lookup(id_of(g * pp + j)).map(|st| crate::design::rounds::SampleResult {
+                        failed: st == RunStatus::Failed,
+                        jumped: st == RunStatus::Jumped,
+                    })
+                };
+                let p = crate::design::rounds::progress(d, seen);
+                let reach = p.next.unwrap_or(p.complete);
+                v.extend((g * pp..g * pp + reach).filter(|&i| plan.is_first(i)).map(|i| (id_of(i), g % n)));
+            }
+            v
         }
-        let plan = Plan::expand(spec)?.at_version(study.results_version);
-        let n = rec.shards.max(1);
-        let mut per_shard = vec![Counts::default(); n];
-        let mut t = Counts::default();
-        // A sampled plan's repeated run counts once, in the shard of its first index. In
-        // rounds, the runs expected are those of the rounds the stored runs reach, and a grid
-        // point belongs to shard g mod n.
-        let id_of = |i: usize| parse_id(&plan.run(i).run_id).expect("our own ids");
-        let expected: Vec<(usize, usize)> = match plan.spec.sample.as_ref().filter(|d| d.target_ci.is_some()) {
-            None => (0..plan.len).filter(|&i| plan.is_first(i)).map(|i| (i, i % n)).collect(),
-            Some(d) => {
-                let pp = plan.per_point;
-                let mut v = Vec::new();
-                for g in 0..plan.len / pp {
-                    let seen = |j: usize| {
-                        lookup(id_of(g * pp + j)).map(|st| crate::design::rounds::SampleResult {
-                            failed: st == RunStatus::Failed,
-                            jumped: st == RunStatus::Jumped,
-                        })
-                    };
-                    let p = crate::design::rounds::progress(d, seen);
-                    let reach = p.next.unwrap_or(p.complete);
-                    v.extend((g * pp..g * pp + reach).filter(|&i| plan.is_first(i)).map(|i| (i, g % n)));
-                }
-                v
-            }
-        };
-        for (i, shard) in expected {
-            let id = id_of(i);
-            let c = &mut per_shard[shard];
-            let first = in_plans.insert(id, ()).is_none();
-            let s = lookup(id);
-            for c in [c, &mut t] {
-                c.expected += 1;
-                match s {
-                    Some(st) => {
-                        c.stored += 1;
-                        c.failed += usize::from(st == RunStatus::Failed);
-                    }
-                    None => c.missing += 1,
-                }
-            }
-            if first {
-                total.expected += 1;
-                match s {
-                    Some(st) => {
-                        total.stored += 1;
-                        total.failed += usize::from(st == RunStatus::Failed);
-                    }
-                    None => total.missing += 1,
-                }
-            }
-        }
-        plans.push(PlanStatus {
-            name: rec.name.clone(),
-            spec_hash: rec.spec_hash.clone(),
-            shards: n,
-            per_shard,
-            total: t,
-        });
     }
-    let others: Vec<&(u64, RunStatus)> = unique.iter().filter(|s| !in_plans.contains_key(&s.0)).collect();
-    let other_failed = others.iter().filter(|s| s.1 == RunStatus::Failed).count();
+}
 
-    // Writers and journals.
+/// The writers of a dataset, as its state directory shows them.
+struct Writers {
+    live: Vec<LiveWriter>,
+    /// Journals of dead writers, and the runs they hold.
+    dead_journals: usize,
+    dead_journal_rows: usize,
+    temp_files: usize,
+}
+
+fn writers(dir: &Path) -> Result<Writers, SweepError> {
+    let state = names::state_dir(dir);
     let names_now = state_files(dir)?;
     let mut journal_rows: HashMap<String, usize> = HashMap::new();
     for n in &names_now {
@@ -265,25 +322,8 @@ pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<DatasetStatus, 
             }
         }
     }
-    Ok(DatasetStatus {
-        dir: dir.to_path_buf(),
-        plans,
-        total,
-        duplicated_runs,
-        duplicate_rows,
-        other_runs: others.len(),
-        other_failed,
-        parts: part_names.len(),
-        rows,
-        live,
-        dead_journals,
-        dead_journal_rows,
-        boundaries,
-        temp_files: names_now.iter().filter(|n| names::is_temp(n)).count(),
-        unverified,
-        compactions_completed,
-        compactions_pending,
-    })
+    let temp_files = names_now.iter().filter(|n| names::is_temp(n)).count();
+    Ok(Writers { live, dead_journals, dead_journal_rows, temp_files })
 }
 
 /// The report of `sweep status`.
