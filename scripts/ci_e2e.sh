@@ -4,8 +4,13 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=.venv/bin/python
-cargo build --release -p sweep
-sweep=target/release/sweep
+# SWEEP names a binary already built (CI passes the one its test step built); else build it.
+if [ -n "${SWEEP:-}" ]; then
+  sweep=$SWEEP
+else
+  cargo build --release -p sweep
+  sweep=target/release/sweep
+fi
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 "$sweep" params > /dev/null
