@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
-"""The module import graph of each crate has no cycle: every `crate::`, `super::` path outside
-comments and test modules is an edge (a child's use of its parent's items is not counted).
-Prints the cycles (strongly connected components) and exits 1 if there is one."""
+"""The module import graph of each crate has no cycle and no upward import: every `crate::`,
+`super::` path outside comments and test modules is an edge, and a module that uses an item
+(not a submodule) of one of its ancestors imports upward (the crate root's re-exports aside:
+`crate::Item` names the front door). Prints the cycles (strongly connected components) and the
+upward imports, and exits 1 if there is either."""
 import re, os, sys
 from collections import defaultdict
 def modules(crate_src):
@@ -17,7 +19,7 @@ def modules(crate_src):
     return mods
 def graph(crate_src):
     mods = modules(crate_src)
-    g = defaultdict(set)
+    g, up = defaultdict(set), []
     for m, p in mods.items():
         s = open(p).read()
         s = s.split('#[cfg(test)]')[0]  # tests may reach anywhere
@@ -30,13 +32,21 @@ def graph(crate_src):
                 if cand in mods:
                     if cand != m and not m.startswith(cand + '::'):
                         g[m].add(cand)
+                    elif cand != m:
+                        up.append(f"{m} uses crate::{use} of its ancestor {cand}")
                     break
-        for use in re.findall(r'\bsuper::([a-z_]+)', s):
-            parent = '::'.join(m.split('::')[:-1])
-            cand = (parent + '::' + use) if parent else use
-            if cand in mods and cand != m:
-                g[m].add(cand)
-    return mods, g
+        parent = '::'.join(m.split('::')[:-1])
+        for use in re.findall(r'\bsuper::(\{[^}]*\}|[A-Za-z_0-9]+)', s):
+            # the first segment of each path: a sibling module (an edge) or an item (upward)
+            firsts = [p.strip().split('::')[0] for p in use.strip('{}').split(',')] if use.startswith('{') else [use]
+            for name in filter(None, firsts):
+                cand = (parent + '::' + name) if parent else name
+                if cand in mods:
+                    if cand != m:
+                        g[m].add(cand)
+                elif name != 'self':
+                    up.append(f"{m} uses super::{name} of {parent or 'the crate root'}")
+    return mods, g, up
 def cycles(g):
     # strongly connected components (Tarjan)
     idx, low, st, on, out, n = {}, {}, [], set(), [], [0]
@@ -58,8 +68,10 @@ def cycles(g):
 found = False
 root = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..')
 for c in ['crates/wiper-core/src', 'crates/sweep/src']:
-    mods, g = graph(os.path.join(root, c))
+    mods, g, up = graph(os.path.join(root, c))
     cyc = cycles(g)
-    found |= bool(cyc)
-    print(f"{c}: {len(mods)} modules, {sum(len(v) for v in g.values())} imports, cycles: {cyc or 'none'}")
+    found |= bool(cyc) or bool(up)
+    print(f"{c}: {len(mods)} modules, {sum(len(v) for v in g.values())} imports, cycles: {cyc or 'none'}, upward imports: {len(up) or 'none'}")
+    for u in up:
+        print(f"  {u}")
 sys.exit(1 if found else 0)

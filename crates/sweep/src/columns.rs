@@ -5,13 +5,17 @@
 
 use std::sync::OnceLock;
 
-use wiper_core::{AfterJump, ErrorKind, FlightSummary, PARAMS, ParamInfo, Params, SolverOptions, Status, Summary};
+use crate::id::RunId;
+use wiper_core::{
+    AfterJump, ErrorKind, FlightSummary, MethodName, OPTIONS, OptionInfo, OptionValue, PARAMS, ParamInfo, Params,
+    SolverOptions, Status, Summary,
+};
 
 /// One finished run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunRow {
     /// Stable id: a hash of the run's parameters, solver options, span and results version.
-    pub run_id: String,
+    pub run_id: RunId,
     /// Position of the run in its plan.
     pub index: u64,
     pub params: Params,
@@ -25,7 +29,7 @@ impl RunRow {
     /// A row with defaults everywhere, to be filled column by column.
     pub fn blank() -> RunRow {
         RunRow {
-            run_id: String::new(),
+            run_id: RunId::default(),
             index: 0,
             params: Params::table1(),
             options: SolverOptions::default(),
@@ -33,16 +37,6 @@ impl RunRow {
             summary: Summary::new(0.0),
         }
     }
-
-    /// The run id as the 64-bit number its hex string spells.
-    pub fn id(&self) -> Option<u64> {
-        parse_id(&self.run_id)
-    }
-}
-
-/// The 64-bit value of a run id (16 hex digits).
-pub fn parse_id(s: &str) -> Option<u64> {
-    (s.len() == 16).then(|| u64::from_str_radix(s, 16).ok()).flatten()
 }
 
 /// Physical type of a column.
@@ -154,6 +148,16 @@ impl Cell for Option<String> {
         matches!(v, Value::Str(_)).then(|| v.str().map(str::to_string))
     }
 }
+impl Cell for RunId {
+    const KIND: Kind = Kind::Str;
+    const NULLABLE: bool = false;
+    fn to_value(&self) -> Value {
+        Value::Str(Some(self.to_string()))
+    }
+    fn from_value(v: &Value) -> Option<Self> {
+        v.str()?.parse().ok()
+    }
+}
 /// The attack-angle table as JSON text, `[[s, Δθ0], ...]`; null without one.
 impl Cell for wiper_core::Profile {
     const KIND: Kind = Kind::Str;
@@ -177,16 +181,6 @@ impl Cell for Status {
     }
     fn from_value(v: &Value) -> Option<Self> {
         Status::parse(v.str()?)
-    }
-}
-impl Cell for wiper_core::MethodName {
-    const KIND: Kind = Kind::Cat;
-    const NULLABLE: bool = false;
-    fn to_value(&self) -> Value {
-        Value::Str(Some(self.as_str().into()))
-    }
-    fn from_value(v: &Value) -> Option<Self> {
-        wiper_core::MethodName::parse(v.str()?)
     }
 }
 impl Cell for AfterJump {
@@ -217,6 +211,7 @@ impl Cell for Option<ErrorKind> {
 /// How a column reads and writes its row.
 enum Access {
     Param(&'static ParamInfo),
+    Option(&'static OptionInfo),
     Field { get: fn(&RunRow) -> Value, set: fn(&mut RunRow, &Value) -> Option<()> },
 }
 
@@ -235,8 +230,20 @@ impl Column {
     pub fn value(&self, row: &RunRow) -> Value {
         match &self.access {
             Access::Param(info) => Value::F64(Some(info.get(&row.params))),
+            Access::Option(info) => match info.get(&row.options) {
+                OptionValue::Method(m) => Value::Str(Some(m.as_str().into())),
+                OptionValue::Real(x) => Value::F64(Some(x)),
+                OptionValue::MaybeReal(x) => Value::F64(x),
+                OptionValue::Count(n) => Value::I64(Some(n as i64)),
+            },
             Access::Field { get, .. } => get(row),
         }
+    }
+
+    /// The results version that added the column (0: it was there from the start). Files of
+    /// earlier versions lack it; see [`ADDED`].
+    pub fn since(&self) -> u32 {
+        ADDED.iter().find(|(name, _)| *name == self.name).map_or(0, |a| a.1)
     }
 
     /// Whether the column is derived from others (`origin`, `stroke_jump`): recomputed from the
@@ -250,6 +257,16 @@ impl Column {
     pub fn set(&self, row: &mut RunRow, v: &Value) -> Option<()> {
         match &self.access {
             Access::Param(info) => row.params.set(info.name, v.f64()?).ok(),
+            Access::Option(info) => {
+                let v = match (info.default_value(), v) {
+                    (OptionValue::Method(_), Value::Str(Some(s))) => OptionValue::Method(MethodName::parse(s)?),
+                    (OptionValue::Real(_), Value::F64(Some(x))) => OptionValue::Real(*x),
+                    (OptionValue::MaybeReal(_), Value::F64(x)) => OptionValue::MaybeReal(*x),
+                    (OptionValue::Count(_), Value::I64(Some(n))) => OptionValue::Count(u64::try_from(*n).ok()?),
+                    _ => return None,
+                };
+                info.set(&mut row.options, v)
+            }
             Access::Field { set, .. } => set(row, v),
         }
     }
@@ -348,6 +365,12 @@ fn is_null(v: &Value) -> bool {
     matches!(v, Value::F64(None) | Value::I64(None) | Value::Bool(None) | Value::Str(None))
 }
 
+/// The columns added since row checksums were introduced (results version 11), with the version
+/// that added each: `origin` (derived), and the solver options that had been kept only in the
+/// study (a row of version 12 is completed from its study's options). Row checksums leave
+/// them out, so that the parts of every version verify; the run id covers the options.
+pub const ADDED: &[(&str, u32)] = &[("origin", 12), ("h_max", 13), ("max_steps", 13), ("max_events", 13)];
+
 /// The first `run_index` of the runs a boundary search adds beyond its plan (coarse points off
 /// the grid, continuation steps, bisection): their `origin` is `search`.
 pub const SEARCH_INDEX: u64 = 1 << 40;
@@ -382,16 +405,25 @@ fn build() -> Vec<Column> {
         nullable: false,
         access: Access::Param(p),
     }));
+    c.extend([field!(
+        "theta0_profile",
+        "deg",
+        "the attack angle's tabulated shape along the stroke, [[s = y/(2a), Δθ0], ...] as JSON; null without one",
+        params.profile
+    )]);
+    c.extend(OPTIONS.iter().map(|o| Column {
+        name: o.name,
+        kind: match o.default_value() {
+            OptionValue::Method(_) => Kind::Cat,
+            OptionValue::Real(_) | OptionValue::MaybeReal(_) => Kind::F64,
+            OptionValue::Count(_) => Kind::I64,
+        },
+        unit: o.unit,
+        doc: o.doc,
+        nullable: matches!(o.default_value(), OptionValue::MaybeReal(_)),
+        access: Access::Option(o),
+    }));
     c.extend([
-        field!(
-            "theta0_profile",
-            "deg",
-            "the attack angle's tabulated shape along the stroke, [[s = y/(2a), Δθ0], ...] as JSON; null without one",
-            params.profile
-        ),
-        field!("method", "", "the Runge-Kutta pair: dp5, tsit5, vern6 or dop853", options.method),
-        field!("rtol", "1", "relative tolerance of the integrator", options.rtol),
-        field!("atol", "rad", "absolute tolerance on the angles", options.atol),
         field!("t_end", "s", "end of the simulated span", summary.t_end),
         field!(
             "after_jump",
@@ -572,34 +604,36 @@ pub fn column(name: &str) -> Option<&'static Column> {
     columns().iter().find(|c| c.name == name)
 }
 
-/// A checksum of rows: 64-bit FNV-1a over each row's JSON text ([`to_json`]) and a newline, in
-/// order. Every single changed byte of that text changes it (each step of FNV-1a is a bijection
-/// of the state), so a changed value of any column shows.
+/// A checksum of the rows of a part of results version `version`: 64-bit FNV-1a over each row's
+/// JSON text ([`to_json`]) and a newline, in order, of every column the part holds but the
+/// derived `origin` (added after checksums, and never taken into them). Every single changed
+/// byte of that text changes it (each step of FNV-1a is a bijection of the state), so a changed
+/// value of any of those columns shows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Digest {
     hash: u64,
     rows: u64,
-}
-
-impl Default for Digest {
-    fn default() -> Self {
-        Digest { hash: 0xcbf29ce484222325, rows: 0 }
-    }
+    version: u32,
 }
 
 impl Digest {
-    /// The digest of `rows`.
-    pub fn of<'a>(rows: impl IntoIterator<Item = &'a RunRow>) -> Digest {
-        let mut d = Digest::default();
+    /// The digest of no rows, of a part of results version `version`.
+    pub fn new(version: u32) -> Digest {
+        Digest { hash: 0xcbf29ce484222325, rows: 0, version }
+    }
+    /// The digest of `rows`, of a part of results version `version`.
+    pub fn of<'a>(rows: impl IntoIterator<Item = &'a RunRow>, version: u32) -> Digest {
+        let mut d = Digest::new(version);
         for r in rows {
             d.add(r);
         }
         d
     }
-    /// Adds one row: its JSON without the columns added after checksums were introduced
-    /// (`origin`, derived), so that the parts of every version verify.
+    /// Adds one row.
     pub fn add(&mut self, r: &RunRow) {
-        for b in json_of(r, |c| c.name != "origin").to_string().bytes().chain(std::iter::once(b'\n')) {
+        let v = self.version;
+        for b in json_of(r, |c| c.name != "origin" && c.since() <= v).to_string().bytes().chain(std::iter::once(b'\n'))
+        {
             self.hash = (self.hash ^ u64::from(b)).wrapping_mul(0x100000001b3);
         }
         self.rows += 1;
@@ -646,12 +680,18 @@ fn non_finite_name(x: f64) -> &'static str {
 
 /// The row of a JSON object written by [`to_json`]; the name of the first column that is missing
 /// or does not fit, if any.
-pub fn from_json(j: &serde_json::Value) -> Result<RunRow, String> {
+/// `version` is the results version of the text (a journal's dataset's): the columns added
+/// after it, and derived ones, may be absent.
+pub fn from_json(j: &serde_json::Value, version: u32) -> Result<RunRow, String> {
     use serde_json::Value as Json;
     let m = j.as_object().ok_or("not a JSON object")?;
     let mut row = RunRow::blank();
     for c in columns() {
-        let v = m.get(c.name).ok_or_else(|| format!("column {} is missing", c.name))?;
+        let v = match m.get(c.name) {
+            Some(v) => v,
+            None if c.derived() || c.since() > version => continue,
+            None => return Err(format!("column {} is missing", c.name)),
+        };
         let cell = match (c.kind, v) {
             (Kind::F64, Json::Null) => Some(Value::F64(None)),
             (Kind::I64, Json::Null) => Some(Value::I64(None)),
@@ -683,7 +723,7 @@ mod tests {
 
     fn sample() -> RunRow {
         let mut r = RunRow::blank();
-        r.run_id = "00ff00ff00ff00ff".into();
+        r.run_id = RunId(0x00ff_00ff_00ff_00ff);
         r.index = 7;
         r.params.theta0_deg = 10.0;
         r.params.profile = wiper_core::Profile::new(&[(0.0, 0.0), (0.3, 0.1 + 0.2), (1.0, -2.5e-7)]).unwrap();
@@ -703,7 +743,12 @@ mod tests {
     fn the_row_checksum_is_the_one_parts_of_every_version_carry() {
         // Parts store this digest; a column added to it would make every earlier part fail
         // verification (it did, until `origin` was left out).
-        assert_eq!(Digest::of([&sample()]).text(), "1:20dd470e5071e9a4");
+        assert_eq!(Digest::of([&sample()], 12).text(), "1:20dd470e5071e9a4");
+        // Version 13 takes in the solver options it added as columns.
+        let (a, mut b) = (sample(), sample());
+        b.options.max_events += 1;
+        assert_ne!(Digest::of([&a], 13).text(), Digest::of([&b], 13).text());
+        assert_eq!(Digest::of([&a], 12).text(), Digest::of([&b], 12).text());
     }
 
     #[test]
@@ -736,13 +781,13 @@ mod tests {
         let j = to_json(&r);
         assert_eq!((j["lift_offs"].as_i64(), j["after_jump"].as_str()), (Some(3), Some("continue")));
         assert!(j["t_last_landing"].is_null());
-        assert_eq!(from_json(&j).unwrap().summary.flight, r.summary.flight);
+        assert_eq!(from_json(&j, wiper_core::RESULTS_VERSION).unwrap().summary.flight, r.summary.flight);
     }
 
     #[test]
     fn every_column_round_trips_through_json() {
         let r = sample();
-        let back = from_json(&to_json(&r)).unwrap();
+        let back = from_json(&to_json(&r), wiper_core::RESULTS_VERSION).unwrap();
         // NaN != NaN in the typed row: compare the rows with their NaN fields zeroed, and the
         // JSON forms (NaN as "NaN") as they are.
         assert!(back.summary.n_min.is_nan() && back.summary.max_stick_drift == f64::INFINITY);
@@ -762,16 +807,23 @@ mod tests {
     fn a_row_that_does_not_fit_names_the_column() {
         let mut j = to_json(&sample());
         j["status"] = serde_json::json!("exploded");
-        assert!(from_json(&j).unwrap_err().contains("status"));
+        assert!(from_json(&j, wiper_core::RESULTS_VERSION).unwrap_err().contains("status"));
         let mut j = to_json(&sample());
         j.as_object_mut().unwrap().remove("k0");
-        assert!(from_json(&j).unwrap_err().contains("k0"));
+        assert!(from_json(&j, wiper_core::RESULTS_VERSION).unwrap_err().contains("k0"));
         let mut j = to_json(&sample());
         j["t_end"] = serde_json::Value::Null;
-        assert!(from_json(&j).unwrap_err().contains("t_end"));
+        assert!(from_json(&j, wiper_core::RESULTS_VERSION).unwrap_err().contains("t_end"));
         let mut j = to_json(&sample());
         j["rhs_evals"] = serde_json::json!("many");
-        assert!(from_json(&j).unwrap_err().contains("rhs_evals"));
+        assert!(from_json(&j, wiper_core::RESULTS_VERSION).unwrap_err().contains("rhs_evals"));
+        // A journal of a dataset of version 12 has no h_max, max_steps, max_events.
+        let mut old = to_json(&sample());
+        for k in ["h_max", "max_steps", "max_events", "origin"] {
+            old.as_object_mut().unwrap().remove(k);
+        }
+        assert_eq!(from_json(&old, 12).unwrap().options, SolverOptions::default());
+        assert!(from_json(&old, 13).unwrap_err().contains("h_max is missing"));
     }
 
     #[test]

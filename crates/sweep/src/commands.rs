@@ -1,64 +1,24 @@
 //! The bodies of the subcommands; `main.rs` only parses arguments and maps errors to exit codes.
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
-use wiper_core::{AfterJump, PARAMS, Params, SolverOptions};
+use wiper_core::{AfterJump, Params, SolverOptions};
 
 use crate::columns::{RunRow, to_json};
 use crate::dataset::compact::{self, CompactReport};
 use crate::dataset::lock::{WriterCommand, WriterInfo};
-use crate::dataset::recover::Recovery;
 use crate::dataset::status::{self, DatasetStatus};
 use crate::dataset::study::Study;
 use crate::dataset::{Dataset, Open};
 use crate::error::SweepError;
 use crate::execute::{RunArgs, RunReport, run_sweep};
-use crate::plan::{Plan, describe};
+use crate::plan::Plan;
 use crate::runner::execute;
 use crate::shard::Shard;
 use crate::spec::Spec;
-
-/// `sweep params`: every parameter with unit, default and range, in aligned columns.
-pub fn params() -> String {
-    let rows: Vec<[String; 5]> = PARAMS
-        .iter()
-        .map(|p| {
-            let doc = p.doc.split(" (").next().unwrap_or(p.doc);
-            [
-                p.name.to_string(),
-                p.unit.to_string(),
-                wiper_core::params::shown(p.default),
-                p.range.to_string(),
-                doc.to_string(),
-            ]
-        })
-        .collect();
-    let head = ["name", "unit", "default", "range", "meaning"].map(String::from);
-    let w: Vec<usize> = (0..4)
-        .map(|c| rows.iter().chain(std::iter::once(&head)).map(|r| r[c].chars().count()).max().unwrap_or(0))
-        .collect();
-    let mut s = String::new();
-    for r in std::iter::once(&head).chain(&rows) {
-        let _ = writeln!(
-            s,
-            "{:<a$}  {:<b$}  {:>c$}  {:<d$}  {}",
-            r[0],
-            r[1],
-            r[2],
-            r[3],
-            r[4],
-            a = w[0],
-            b = w[1],
-            c = w[2],
-            d = w[3]
-        );
-    }
-    s
-}
 
 /// Span of `simulate`: seconds, round trips, or one round trip.
 pub fn span(p: &Params, t_end: Option<f64>, cycles: Option<f64>) -> Result<f64, SweepError> {
@@ -74,6 +34,22 @@ pub fn span(p: &Params, t_end: Option<f64>, cycles: Option<f64>) -> Result<f64, 
         (None, Some(c)) => positive("--cycles", c)? * p.period(),
         (None, None) => p.period(),
     })
+}
+
+/// `base` with the solver options `NAME=VALUE` set ([`wiper_core::OPTIONS`]), each checked.
+pub fn solver_options(base: SolverOptions, sets: &[String]) -> Result<SolverOptions, SweepError> {
+    let mut o = base;
+    for s in sets {
+        let names: Vec<&str> = wiper_core::OPTIONS.iter().map(|o| o.name).collect();
+        let usage = |why: String| SweepError::Usage(format!("--solver {s}: {why}"));
+        let (name, value) = s.split_once('=').ok_or_else(|| usage("expected NAME=VALUE".into()))?;
+        let info = wiper_core::option_info(name.trim())
+            .ok_or_else(|| usage(format!("no solver option `{name}` (one of {})", names.join(", "))))?;
+        let v = info.parse(value).map_err(|why| usage(format!("{why}, got {value:?}")))?;
+        info.set(&mut o, v).expect("a value of the option's kind");
+    }
+    o.validate()?;
+    Ok(o)
 }
 
 /// What `sweep simulate` runs: parameter overrides, the span, the trace, the solver.
@@ -157,94 +133,19 @@ fn simulate_into(a: SimulateArgs<'_>, memory: bool) -> Result<(String, Option<Tr
 pub fn plan(spec_path: &Path, force: bool, jobs: Option<usize>, stop: &AtomicBool) -> Result<String, SweepError> {
     let spec = Spec::load(spec_path)?;
     let plan = Plan::build(spec, force, stop)?;
-    let mut s = String::new();
-    let _ = writeln!(s, "sweep `{}`: {} run{}", plan.spec.name, plan.len, if plan.len == 1 { "" } else { "s" });
-    if plan.spec.sample.is_some() && plan.distinct() < plan.len {
-        let _ =
-            writeln!(s, "  {} distinct: the samples draw some runs more than once (each runs once)", plan.distinct());
-    }
-    if !plan.spec.description.is_empty() {
-        let _ = writeln!(s, "  {}", plan.spec.description);
-    }
-    for d in &plan.dims {
-        for (n, v) in d.names.iter().zip(&d.values) {
-            let shown: Vec<String> = v.iter().take(8).map(|x| format!("{x}")).collect();
-            let more = if v.len() > 8 { format!(", … ({} values)", v.len()) } else { String::new() };
-            let zipped =
-                if d.names.len() > 1 { format!(" (zipped with {})", d.names.join(", ")) } else { String::new() };
-            let _ = writeln!(s, "  axis {n}: [{}{more}]{zipped}", shown.join(", "));
-        }
-    }
-    if let Some(d) = &plan.spec.sample {
-        let per = if d.method == crate::design::Method::Saltelli {
-            format!("{} base points × {} rows (A, AB_1..AB_{}, B)", d.n, d.params.len() + 2, d.params.len())
-        } else {
-            format!("{} points", d.n)
-        };
-        let names: Vec<&str> = d.params.iter().map(|p| p.0).collect();
-        let _ = writeln!(
-            s,
-            "  sample: {per} of `{}` (seed {}) at each of {} grid point(s), over {}",
-            d.method.as_str(),
-            d.seed,
-            plan.len / plan.per_point,
-            names.join(", ")
-        );
-        if let Some(t) = d.target_ci {
-            let _ = writeln!(
-                s,
-                "  in rounds: {} samples per grid point, doubled while p_jump's 95% interval is wider than ±{t} (the {} runs above are the most)",
-                d.n0, plan.len
-            );
-        }
-    }
-    for r in (0..plan.len.min(5)).map(|i| plan.run(i)) {
-        let what = match &plan.spec.sample {
-            None => describe(&r.params, &plan.dims),
-            Some(d) => {
-                let vals: Vec<String> =
-                    d.params.iter().map(|(n, _)| format!("{n}={:.6}", r.params.get(n).expect("a parameter"))).collect();
-                format!(
-                    "grid point {} sample {}: {}",
-                    r.index as usize / plan.per_point,
-                    r.index as usize % plan.per_point,
-                    vals.join(", ")
-                )
-            }
-        };
-        let _ = writeln!(s, "  run {:>5} {}  t_end = {:.4} s  id {}", r.index, what, r.span.t_end, r.run_id);
-    }
-    if plan.len > 5 {
-        let _ = writeln!(s, "  …");
-    }
-    // Estimate from up to 3 runs spread over the plan.
+    // Timed on up to 3 runs spread over the plan.
     let n = plan.len;
-    let samples: Vec<usize> =
-        [0, n / 2, n.saturating_sub(1)].into_iter().collect::<std::collections::BTreeSet<_>>().into_iter().collect();
+    let samples: std::collections::BTreeSet<usize> = [0, n / 2, n.saturating_sub(1)].into_iter().collect();
     let t0 = Instant::now();
     for &i in &samples {
         execute(&plan.run(i), &plan.spec.solver);
     }
-    let per_run = t0.elapsed().as_secs_f64() / samples.len() as f64;
-    let threads = jobs.unwrap_or_else(rayon::current_num_threads);
-    let _ = writeln!(
-        s,
-        "estimate: {} on {threads} thread(s) ({:.1} ms per run, timed on {} sample run(s))",
-        duration(per_run * n as f64 / threads as f64),
-        per_run * 1e3,
-        samples.len()
-    );
-    Ok(s)
-}
-
-/// A duration for people: seconds, minutes, hours or days.
-fn duration(secs: f64) -> String {
-    match secs {
-        s if s < 120.0 => format!("{s:.1} s"),
-        s if s < 7200.0 => format!("{:.1} min", s / 60.0),
-        s if s < 172_800.0 => format!("{:.1} h", s / 3600.0),
-        s => format!("{:.1} days", s / 86_400.0),
-    }
+    let estimate = crate::report::Estimate {
+        per_run: t0.elapsed().as_secs_f64() / samples.len() as f64,
+        threads: jobs.unwrap_or_else(rayon::current_num_threads),
+        samples: samples.len(),
+    };
+    Ok(crate::report::plan(&plan, &estimate))
 }
 
 /// Most worker threads (`--jobs`).
@@ -342,7 +243,8 @@ pub fn status(p: &Path) -> Result<DatasetStatus, SweepError> {
 /// parts carry the study's specs (one, or a list), solver options and the command.
 fn open_existing(dir: &Path, command: WriterCommand, study: &Study) -> Result<crate::dataset::Opened, SweepError> {
     use parquet::file::metadata::KeyValue;
-    let mut meta = crate::parquet_io::base_metadata();
+    // Parts of the dataset's own results version (values, ids and schema).
+    let mut meta = crate::parquet_io::base_metadata_of(study.results_version);
     let specs: Vec<&serde_json::Value> = study.plans.iter().map(|p| &p.spec).collect();
     let spec = if specs.len() == 1 { specs[0].to_string() } else { serde_json::json!(specs).to_string() };
     meta.push(KeyValue::new("wiper_jump.spec".to_string(), spec));
@@ -383,9 +285,43 @@ pub fn merge(
     stop: &AtomicBool,
 ) -> Result<CompactReport, SweepError> {
     let (out, dir) = dataset_dirs(into);
-    // A source that is the destination, or holds it, or lies in it, would wait on its own lock
-    // or copy into itself: refused at once, paths and links resolved.
-    let (dst_real, mut seen) = (resolved(&dir), Vec::new());
+    refuse_overlaps(into, &dir, sources)?;
+    let (study, srcs) = merged_study(&dir, sources)?;
+    let created = !dir.exists();
+    let merged = (|| {
+        let opened = open_existing(&dir, WriterCommand::Merge, &study)?;
+        let _held = opened.ds.lock.exclusive()?;
+        let src_dirs: Vec<compact::MergeSource<'_>> =
+            srcs.iter().map(|s| compact::MergeSource { runs: &s.runs, study: &s.study }).collect();
+        let r = compact::merge(&dir, &src_dirs, &opened.ds.namer, &opened.ds.meta, max_rows, stop)?;
+        Ok::<_, SweepError>((r, opened.recovery))
+    })();
+    let r = match merged {
+        Ok((mut r, recovery)) => {
+            r.recovery = recovery;
+            r
+        }
+        Err(e) => {
+            // A dataset this merge created and could not complete is removed again.
+            if created {
+                let _ = std::fs::remove_dir_all(&dir);
+                let _ = std::fs::remove_dir_all(crate::dataset::names::state_dir(&dir));
+            }
+            return Err(e);
+        }
+    };
+    // Boundary table parts travel too; the table is assembled once all are there.
+    let lock = crate::dataset::lock::DatasetLock::open(&dir)?;
+    let _held = lock.exclusive()?;
+    let src_outs: Vec<&Path> = srcs.iter().map(|s| s.out.as_path()).collect();
+    crate::boundary::merge_tables(&out, &src_outs, &study)?;
+    Ok(r)
+}
+
+/// A source that is the destination `dir`, or holds it, or lies in it, would wait on its own
+/// lock or copy into itself: refused at once, paths and links resolved; so is a source given twice.
+fn refuse_overlaps(into: &Path, dir: &Path, sources: &[PathBuf]) -> Result<(), SweepError> {
+    let (dst_real, mut seen) = (resolved(dir), Vec::new());
     for s in sources {
         let src_real = resolved(&dataset_dirs(s).1);
         let (a, b) = (&src_real, &dst_real);
@@ -404,7 +340,23 @@ pub fn merge(
         }
         seen.push(src_real);
     }
-    let mut study = Study::load(&dir)?;
+    Ok(())
+}
+
+/// One source of a merge.
+struct Source {
+    /// Its output directory (holding `boundary/`).
+    out: PathBuf,
+    /// Its runs dataset.
+    runs: PathBuf,
+    study: Study,
+}
+
+/// The study of the merged dataset (the destination's, if any, extended by every source's) and
+/// the sources, each checked before anything is written: finished (no journals to recover, no
+/// live writer), every part and run id readable, and of the same study.
+fn merged_study(dir: &Path, sources: &[PathBuf]) -> Result<(Study, Vec<Source>), SweepError> {
+    let mut study = Study::load(dir)?;
     let mut srcs = Vec::new();
     for s in sources {
         let (src_out, src) = dataset_dirs(s);
@@ -427,7 +379,6 @@ pub fn merge(
                 ));
             }
         }
-        // Every part and run id must be readable before anything is written.
         for p in crate::dataset::parts(&src)? {
             crate::parquet_io::read_ids(&src.join(p), &st.fingerprint())?;
         }
@@ -441,182 +392,8 @@ pub fn merge(
             }
             None => study = Some(st.clone()),
         }
-        srcs.push((src_out, src, st));
+        srcs.push(Source { out: src_out, runs: src, study: st });
     }
     let study = study.ok_or_else(|| SweepError::Usage("sweep merge needs at least one source".into()))?;
-    let created = !dir.exists();
-    let merged = (|| {
-        let opened = open_existing(&dir, WriterCommand::Merge, &study)?;
-        let _held = opened.ds.lock.exclusive()?;
-        let src_dirs: Vec<(PathBuf, Study)> = srcs.iter().map(|s| (s.1.clone(), s.2.clone())).collect();
-        let r = compact::merge(&dir, &src_dirs, &opened.ds.namer, &opened.ds.meta, max_rows, stop)?;
-        Ok::<_, SweepError>((r, opened.recovery))
-    })();
-    let r = match merged {
-        Ok((mut r, recovery)) => {
-            r.recovery = recovery;
-            r
-        }
-        Err(e) => {
-            // A dataset this merge created and could not complete is removed again.
-            if created {
-                let _ = std::fs::remove_dir_all(&dir);
-                let _ = std::fs::remove_dir_all(crate::dataset::names::state_dir(&dir));
-            }
-            return Err(e);
-        }
-    };
-    // Boundary table parts travel too; the table is assembled once all are there.
-    let lock = crate::dataset::lock::DatasetLock::open(&dir)?;
-    let _held = lock.exclusive()?;
-    let bdir = out.join("boundary");
-    for (src_out, _, _) in &srcs {
-        for name in crate::dataset::list(&src_out.join("boundary"))?.into_iter().filter(|n| n.ends_with(".parquet")) {
-            let dst = bdir.join(&name);
-            if !dst.exists() {
-                std::fs::create_dir_all(&bdir).map_err(SweepError::io(&bdir))?;
-                let tmp = bdir.join(crate::parquet_io::temp_name(&name));
-                std::fs::copy(src_out.join("boundary").join(&name), &tmp).map_err(SweepError::io(&tmp))?;
-                std::fs::rename(&tmp, &dst).map_err(SweepError::io(&dst))?;
-            }
-        }
-    }
-    for plan in study.plans.iter().filter(|p| p.command == WriterCommand::Boundary) {
-        let spec = Spec::from_value(plan.spec.clone())?;
-        crate::boundary::assemble_for(&out, &spec, plan.shards)?;
-    }
-    Ok(r)
-}
-
-/// The report of a boundary search.
-pub fn boundary_text(r: &crate::boundary::BoundaryReport) -> String {
-    let shard = if r.shard.is_split() && r.outer_points == 0 {
-        format!(
-            " (shard {}: none of the {} outer points; the search has {} block(s) of lines for {} shards: lower boundary.scan_every to share it among more)",
-            r.shard, r.outer_total, r.blocks, r.shard.count
-        )
-    } else if r.shard.is_split() {
-        format!(" (shard {}: {} of {} outer points)", r.shard, r.outer_points, r.outer_total)
-    } else {
-        String::new()
-    };
-    let mut s = format!(
-        "{}: {} transition(s) over {} outer point(s){shard}, {} unresolved; {} runs used ({} reused from {}); a dense grid at the same resolution needs {} runs ({:.1}x more)",
-        r.boundary_file.display(),
-        r.transitions,
-        r.outer_points,
-        r.unresolved,
-        r.runs_used,
-        r.runs_reused,
-        r.dataset.display(),
-        r.dense_equivalent,
-        r.dense_equivalent as f64 / r.runs_used.max(1) as f64
-    );
-    s += &recovery_text(&r.recovery);
-    if !r.interrupted {
-        if r.assembled {
-            s += &format!("\nboundary table written: {}", r.boundary_file.display());
-        } else {
-            // At most ten named: with thousands of shards the list would be the whole output.
-            const NAMED: usize = 10;
-            let mut w: Vec<String> =
-                r.waiting_for.iter().take(NAMED).map(|k| format!("{k}/{}", r.shard.count)).collect();
-            if r.waiting_for.len() > NAMED {
-                w.push(format!("and {} more", r.waiting_for.len() - NAMED));
-            }
-            s += &format!(
-                "\nthis shard's table part is written; {} is assembled when shard(s) {} finish",
-                r.boundary_file.display(),
-                w.join(", ")
-            );
-        }
-    }
-    s + interrupted_hint(r.interrupted)
-}
-
-/// The one-paragraph report of a sweep.
-pub fn report_text(r: &RunReport) -> String {
-    let mut s = format!(
-        "{}: {} runs in this shard; {} already stored, {} run now ({} jumped, {} failed); {} part file(s) written",
-        r.dataset.display(),
-        r.planned,
-        r.already_done,
-        r.ran,
-        r.jumped,
-        r.failed,
-        r.parts
-    );
-    if r.rounds > 0 {
-        s += &format!("; in {} round(s) of sampling", r.rounds);
-    }
-    if r.stored_elsewhere + r.duplicates_dropped > 0 {
-        s += &format!(
-            "; other writers stored {} of them meanwhile ({} not started, {} computed twice and dropped)",
-            r.stored_elsewhere + r.duplicates_dropped,
-            r.stored_elsewhere,
-            r.duplicates_dropped
-        );
-    }
-    s += &recovery_text(&r.recovery);
-    s + interrupted_hint(r.interrupted)
-}
-
-/// What a recovery did, if anything, as lines of a report.
-pub fn recovery_text(r: &Recovery) -> String {
-    let mut s = String::new();
-    if r.journals > 0 {
-        s += &format!(
-            "\nrecovered {} run(s) from {} journal(s) of {} interrupted writer(s) ({} were stored already)",
-            r.rows, r.journals, r.writers, r.duplicates
-        );
-    }
-    for note in &r.skipped {
-        s += &format!("\nwarning: {note}");
-    }
-    if r.temps_removed > 0 {
-        s += &format!("\nremoved {} temporary file(s) left by interrupted writers", r.temps_removed);
-    }
-    if r.compactions_completed > 0 {
-        s += &format!("\ncompleted {} compaction(s) of an interrupted `sweep compact`", r.compactions_completed);
-    }
-    s
-}
-
-/// The report of `sweep compact` or `sweep merge`.
-pub fn compact_text(what: &str, r: &CompactReport) -> String {
-    let s = format!(
-        "{what}: {} part file(s) with {} rows → {} part file(s) with {} rows ({} duplicate rows dropped)",
-        r.parts_before, r.rows_before, r.parts_after, r.rows_after, r.duplicates
-    );
-    let swap = match r.swap {
-        Some(d) => format!(
-            "\nthe new parts replaced the old in {:.0} µs (readers listing the directory then could see runs twice)",
-            d.as_secs_f64() * 1e6
-        ),
-        None => String::new(),
-    };
-    let stop = if r.interrupted {
-        if what_changes_nothing(r) {
-            "\ninterrupted: nothing was changed; run the same command again"
-        } else {
-            "\ninterrupted: the part files written so far are complete and kept; run the same command again to finish"
-        }
-    } else {
-        ""
-    };
-    s + &swap + &recovery_text(&r.recovery) + stop
-}
-
-/// Whether an interrupted compaction or merge left the dataset as it was.
-fn what_changes_nothing(r: &CompactReport) -> bool {
-    r.parts_after == 0 || r.rows_after == 0
-}
-
-/// The line that tells an interrupted user how to finish.
-fn interrupted_hint(interrupted: bool) -> &'static str {
-    if interrupted {
-        "\ninterrupted: the runs so far are stored; run the same command with --resume to finish"
-    } else {
-        ""
-    }
+    Ok((study, srcs))
 }

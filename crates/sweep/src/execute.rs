@@ -8,12 +8,12 @@ use std::sync::atomic::AtomicBool;
 use parquet::file::metadata::KeyValue;
 use rayon::prelude::*;
 
-use crate::columns::parse_id;
 use crate::dataset::lock::{WriterCommand, WriterInfo};
 use crate::dataset::recover::Recovery;
 use crate::dataset::study::{Study, spec_hash};
 use crate::dataset::{Dataset, Open};
 use crate::error::SweepError;
+use crate::id::RunId;
 use crate::parquet_io::base_metadata;
 use crate::plan::Plan;
 use crate::progress::Progress;
@@ -90,20 +90,20 @@ pub fn run_sweep(plan: &Plan, args: &RunArgs, signal: Arc<AtomicBool>) -> Result
 /// still needs, until none does. Resuming reads the same decisions from the same runs.
 fn run_rounds(plan: &Plan, args: &RunArgs, signal: Arc<AtomicBool>) -> Result<RunReport, SweepError> {
     use crate::design::rounds::{SampleResult, progress};
-    let design = plan.spec.sample.as_ref().expect("a sampled plan");
+    let rounds = plan.spec.sample.as_ref().and_then(|d| d.rounds()).expect("a plan sampled in rounds");
     let dir = runs_dir(&args.out);
     let Shard { index: k, count: n } = args.shard;
     let pp = plan.per_point;
-    let id = |i: usize| parse_id(&plan.run(i).run_id).expect("our own ids");
+    let id = |i: usize| plan.run(i).run_id;
     let mut total = RunReport { dataset: dir.clone(), ..RunReport::default() };
     for round in 0.. {
-        let seen: std::collections::HashMap<u64, SampleResult> = match Study::load(&dir)? {
+        let seen: std::collections::HashMap<RunId, SampleResult> = match Study::load(&dir)? {
             Some(study) => crate::summary::seen(&dir, &study)?,
             None => Default::default(),
         };
         let mut todo = Vec::new();
         for g in (k..plan.len / pp).step_by(n) {
-            let p = progress(design, |j| seen.get(&id(g * pp + j)).copied());
+            let p = progress(rounds, |j| seen.get(&id(g * pp + j)).copied());
             if let Some(size) = p.next {
                 todo.extend((g * pp + p.complete..g * pp + size).filter(|&i| plan.is_first(i)));
             }
@@ -149,8 +149,8 @@ fn run_some<I: Iterator<Item = usize>>(
 ) -> Result<RunReport, SweepError> {
     let dir = runs_dir(&args.out);
     let Shard { index: k, count: n } = args.shard;
-    let id = |i: usize| parse_id(&plan.run(i).run_id).expect("our own ids");
-    let mut wanted: HashSet<u64> = HashSet::new();
+    let id = |i: usize| plan.run(i).run_id;
+    let mut wanted: HashSet<RunId> = HashSet::new();
     for (j, i) in select().enumerate() {
         if j % 65_536 == 0 && signal.load(std::sync::atomic::Ordering::Relaxed) {
             return Err(SweepError::Interrupted);
@@ -172,7 +172,7 @@ fn run_some<I: Iterator<Item = usize>>(
     // Only the indices still to do are kept (8 bytes a run); runs are rebuilt from them.
     let todo: Vec<usize> = select().filter(|&i| !opened.stored.contains(&id(i))).collect();
     let todo = crate::progress::spread(&todo);
-    let still: HashSet<u64> = wanted.difference(&opened.stored).copied().collect();
+    let still: HashSet<RunId> = wanted.difference(&opened.stored).copied().collect();
     drop(wanted);
     let label = if n > 1 { format!("{} shard {}/{}", plan.spec.name, k + 1, n) } else { plan.spec.name.clone() };
     let progress = Progress::new(todo.len() as u64, &label, args.quiet);

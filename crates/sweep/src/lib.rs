@@ -18,6 +18,7 @@ pub mod overrides;
 pub mod parquet_io;
 pub mod plan;
 pub mod progress;
+pub mod report;
 pub mod runner;
 pub mod shard;
 pub mod signals;

@@ -8,7 +8,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand};
-use sweep::{SweepError, commands};
+use sweep::{SweepError, commands, report};
 use wiper_core::SolverOptions;
 
 #[derive(Parser)]
@@ -58,6 +58,10 @@ enum Cmd {
         /// The Runge-Kutta pair: dp5, tsit5, vern6 or dop853.
         #[arg(long, default_value = SolverOptions::default().method.as_str(), value_parser = parse_method)]
         method: wiper_core::MethodName,
+        /// Any solver option of a spec's `solver` section, e.g. --solver h_max=1e-4 (`none`: the
+        /// default period/200), --solver max_steps=100000; over --method, --rtol, --atol. Repeatable.
+        #[arg(long = "solver", value_name = "NAME=VALUE")]
+        solver: Vec<String>,
     },
     /// List every parameter with its unit, default and allowed range.
     Params,
@@ -228,9 +232,10 @@ fn run(cli: Cli) -> Result<ExitCode, SweepError> {
     let stop = Arc::new(AtomicBool::new(false));
     let done = |interrupted: bool| if interrupted { ExitCode::from(1) } else { ExitCode::SUCCESS };
     match cli.cmd {
-        Cmd::Params => print_out(&commands::params()),
-        Cmd::Simulate { set, profile, t_end, cycles, after_jump, trace, dt, rtol, atol, method } => {
-            let opts = SolverOptions { method, rtol, atol, ..SolverOptions::default() };
+        Cmd::Params => print_out(&report::params()),
+        Cmd::Simulate { set, profile, t_end, cycles, after_jump, trace, dt, rtol, atol, method, solver } => {
+            let opts =
+                commands::solver_options(SolverOptions { method, rtol, atol, ..SolverOptions::default() }, &solver)?;
             print_out(&commands::simulate(commands::SimulateArgs {
                 sets: &set,
                 profile: profile.as_deref(),
@@ -249,13 +254,13 @@ fn run(cli: Cli) -> Result<ExitCode, SweepError> {
         Cmd::Run { spec, data } => {
             stop_on_signal(stop.clone())?;
             let r = commands::run(&spec, &data.request(), stop)?;
-            eprintln!("{}", commands::report_text(&r));
+            eprintln!("{}", report::run(&r));
             Ok(done(r.interrupted))
         }
         Cmd::Boundary { spec, data } => {
             stop_on_signal(stop.clone())?;
             let r = commands::boundary(&spec, &data.request(), stop)?;
-            eprintln!("{}", commands::boundary_text(&r));
+            eprintln!("{}", report::boundary(&r));
             Ok(done(r.interrupted))
         }
         Cmd::Status { dir, json } => {
@@ -263,7 +268,7 @@ fn run(cli: Cli) -> Result<ExitCode, SweepError> {
             if json {
                 print_out(&(serde_json::to_string_pretty(&s).expect("plain values") + "\n"))?;
             } else {
-                print_out(&sweep::dataset::status::text(&s))?;
+                print_out(&report::status(&s))?;
             }
             Ok(ExitCode::from(s.exit_code()))
         }
@@ -276,20 +281,20 @@ fn run(cli: Cli) -> Result<ExitCode, SweepError> {
                     &(serde_json::to_string_pretty(&sweep::summary::to_json(&points)).expect("plain values") + "\n"),
                 )?;
             } else {
-                print_out(&sweep::summary::to_text(&points))?;
+                print_out(&report::summary(&points))?;
             }
             Ok(ExitCode::SUCCESS)
         }
         Cmd::Compact { dir, max_rows } => {
             stop_on_signal(stop.clone())?;
             let r = commands::compact(&dir, max_rows as usize, &stop)?;
-            eprintln!("{}", commands::compact_text(&dir.display().to_string(), &r));
+            eprintln!("{}", report::compaction(&dir.display().to_string(), &r));
             Ok(done(r.interrupted))
         }
         Cmd::Merge { into, sources, max_rows } => {
             stop_on_signal(stop.clone())?;
             let r = commands::merge(&into, &sources, max_rows as usize, &stop)?;
-            eprintln!("{}", commands::compact_text(&into.display().to_string(), &r));
+            eprintln!("{}", report::compaction(&into.display().to_string(), &r));
             Ok(done(r.interrupted))
         }
     }

@@ -18,8 +18,9 @@ use parquet::basic::Compression;
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
 
-use crate::columns::{Kind, RunRow, Value, columns, parse_id};
+use crate::columns::{Column, Kind, RunRow, Value, columns};
 use crate::error::SweepError;
+use crate::id::RunId;
 
 /// The Arrow type of a column kind.
 pub fn data_type(kind: Kind) -> DataType {
@@ -36,15 +37,31 @@ pub fn data_type(kind: Kind) -> DataType {
 /// `description` in its metadata, so that `pyarrow.parquet.read_schema(p).field(name).metadata`
 /// tells what a column holds.
 pub fn runs_schema() -> Arc<Schema> {
+    runs_schema_of(wiper_core::RESULTS_VERSION)
+}
+
+/// The columns a part of results version `version` holds ([`Column::since`]).
+fn columns_of(version: u32) -> impl Iterator<Item = &'static Column> {
+    columns().iter().filter(move |c| c.since() <= version)
+}
+
+/// The type of a column in parts of results version `version`: the enum-like columns are
+/// dictionary-encoded from version 12 on, plain strings before.
+fn data_type_of(kind: Kind, version: u32) -> DataType {
+    if kind == Kind::Cat && version < 12 { DataType::Utf8 } else { data_type(kind) }
+}
+
+/// The schema of the parts of a dataset of results version `version`: a dataset of an earlier
+/// version is written in its own schema (its parts stay one schema for directory readers).
+pub fn runs_schema_of(version: u32) -> Arc<Schema> {
     Arc::new(Schema::new(
-        columns()
-            .iter()
+        columns_of(version)
             .map(|c| {
                 let mut m = std::collections::HashMap::from([("description".to_string(), c.doc.trim().to_string())]);
                 if !c.unit.is_empty() {
                     m.insert("unit".to_string(), c.unit.to_string());
                 }
-                Field::new(c.name, data_type(c.kind), c.nullable).with_metadata(m)
+                Field::new(c.name, data_type_of(c.kind, version), c.nullable).with_metadata(m)
             })
             .collect::<Vec<_>>(),
     ))
@@ -60,8 +77,12 @@ pub fn with_file_metadata(schema: &Schema, meta: &[KeyValue]) -> Arc<Schema> {
 
 /// Rows to one record batch.
 pub fn runs_batch(rows: &[RunRow]) -> Result<RecordBatch, arrow_schema::ArrowError> {
-    let arrays: Vec<ArrayRef> = columns()
-        .iter()
+    runs_batch_of(rows, wiper_core::RESULTS_VERSION)
+}
+
+/// Rows to one record batch of the schema of results version `version` ([`runs_schema_of`]).
+pub fn runs_batch_of(rows: &[RunRow], version: u32) -> Result<RecordBatch, arrow_schema::ArrowError> {
+    let arrays: Vec<ArrayRef> = columns_of(version)
         .map(|c| {
             let vals = rows.iter().map(|r| c.value(r));
             let a: ArrayRef = match c.kind {
@@ -69,6 +90,9 @@ pub fn runs_batch(rows: &[RunRow]) -> Result<RecordBatch, arrow_schema::ArrowErr
                 Kind::I64 => Arc::new(vals.map(|v| v.i64()).collect::<Int64Array>()),
                 Kind::Bool => Arc::new(vals.map(|v| v.bool()).collect::<BooleanArray>()),
                 Kind::Str => Arc::new(vals.map(|v| v.str().map(str::to_string)).collect::<StringArray>()),
+                Kind::Cat if version < 12 => {
+                    Arc::new(vals.map(|v| v.str().map(str::to_string)).collect::<StringArray>())
+                }
                 Kind::Cat => {
                     let vals: Vec<Value> = vals.collect();
                     Arc::new(vals.iter().map(Value::str).collect::<DictionaryArray<Int32Type>>())
@@ -77,15 +101,28 @@ pub fn runs_batch(rows: &[RunRow]) -> Result<RecordBatch, arrow_schema::ArrowErr
             a
         })
         .collect();
-    RecordBatch::try_new(runs_schema(), arrays)
+    RecordBatch::try_new(runs_schema_of(version), arrays)
+}
+
+/// The metadata key of a file's results version: that of its values, ids and schema.
+pub const RESULTS_VERSION_KEY: &str = "wiper_jump.results_version";
+
+/// The results version that `meta` (a file's, or a writer's) names; this build's without one.
+pub fn version_in(meta: &[KeyValue]) -> u32 {
+    metadata_value(meta, RESULTS_VERSION_KEY).and_then(|v| v.parse().ok()).unwrap_or(wiper_core::RESULTS_VERSION)
 }
 
 /// Key-value metadata common to every file: tool version, git commit and results version.
 pub fn base_metadata() -> Vec<KeyValue> {
+    base_metadata_of(wiper_core::RESULTS_VERSION)
+}
+
+/// [`base_metadata`] of a file of results version `version` (a part of a dataset of that version).
+pub fn base_metadata_of(version: u32) -> Vec<KeyValue> {
     vec![
         KeyValue::new("wiper_jump.version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
         KeyValue::new("wiper_jump.git_commit".to_string(), env!("WIPER_GIT_COMMIT").to_string()),
-        KeyValue::new("wiper_jump.results_version".to_string(), wiper_core::RESULTS_VERSION.to_string()),
+        KeyValue::new(RESULTS_VERSION_KEY.to_string(), version.to_string()),
     ]
 }
 
@@ -178,7 +215,7 @@ pub fn foreign(path: &Path, found: Option<&str>, want: &str) -> SweepError {
 
 /// The run ids of a part file of the study `study` (its fingerprint; only the `run_id` column
 /// is read); a part of another study is refused.
-fn read_ids_unguarded(path: &Path, study: &str) -> Result<Vec<u64>, SweepError> {
+fn read_ids_unguarded(path: &Path, study: &str) -> Result<Vec<RunId>, SweepError> {
     let b = open(path)?;
     let meta = b.metadata().file_metadata().key_value_metadata();
     let found = meta.and_then(|m| metadata_value(m, STUDY_KEY));
@@ -193,7 +230,11 @@ fn read_ids_unguarded(path: &Path, study: &str) -> Result<Vec<u64>, SweepError> 
         let col =
             batch.column(0).as_string_opt::<i32>().ok_or_else(|| corrupt(path, "run_id is not a string column"))?;
         for i in 0..col.len() {
-            let id = parse_id(col.value(i)).ok_or_else(|| corrupt(path, format!("bad run_id {:?}", col.value(i))))?;
+            let id = col
+                .value(i)
+                .parse::<RunId>()
+                .ok()
+                .ok_or_else(|| corrupt(path, format!("bad run_id {:?}", col.value(i))))?;
             out.push(id);
         }
     }
@@ -202,8 +243,11 @@ fn read_ids_unguarded(path: &Path, study: &str) -> Result<Vec<u64>, SweepError> 
 
 /// Every row of a part file, in file order. `keep(id)` selects the rows to decode (all others
 /// are skipped after their id is read).
-fn read_rows_unguarded(path: &Path, keep: impl Fn(u64) -> bool) -> Result<Vec<RunRow>, SweepError> {
+fn read_rows_unguarded(path: &Path, keep: impl Fn(RunId) -> bool) -> Result<Vec<RunRow>, SweepError> {
     let b = open(path)?;
+    // The file's results version: the columns added after it are absent.
+    let version =
+        b.metadata().file_metadata().key_value_metadata().map_or(wiper_core::RESULTS_VERSION, |m| version_in(m));
     let mut out = Vec::new();
     for batch in b.build().map_err(|e| corrupt(path, e))? {
         let batch = batch.map_err(|e| corrupt(path, e))?;
@@ -213,7 +257,11 @@ fn read_rows_unguarded(path: &Path, keep: impl Fn(u64) -> bool) -> Result<Vec<Ru
             .ok_or_else(|| corrupt(path, "no run_id string column: not a runs dataset"))?;
         let mut wanted = Vec::new();
         for i in 0..batch.num_rows() {
-            let id = parse_id(ids.value(i)).ok_or_else(|| corrupt(path, format!("bad run_id {:?}", ids.value(i))))?;
+            let id = ids
+                .value(i)
+                .parse::<RunId>()
+                .ok()
+                .ok_or_else(|| corrupt(path, format!("bad run_id {:?}", ids.value(i))))?;
             if keep(id) {
                 wanted.push(i);
             }
@@ -226,7 +274,7 @@ fn read_rows_unguarded(path: &Path, keep: impl Fn(u64) -> bool) -> Result<Vec<Ru
             let bad = || corrupt(path, format!("column {} is missing or of the wrong type", c.name));
             let a = match batch.column_by_name(c.name) {
                 Some(a) => a,
-                None if c.derived() => continue,
+                None if c.derived() || c.since() > version => continue,
                 None => return Err(bad()),
             };
             for (row, &i) in rows.iter_mut().zip(&wanted) {
@@ -306,12 +354,12 @@ pub fn metadata(path: &Path) -> Result<Vec<KeyValue>, SweepError> {
 
 /// The run ids of a part file of the study with fingerprint `study` (only its `run_id` column
 /// is read); a part of another study is refused with its name.
-pub fn read_ids(path: &Path, study: &str) -> Result<Vec<u64>, SweepError> {
+pub fn read_ids(path: &Path, study: &str) -> Result<Vec<RunId>, SweepError> {
     guarded(path, || read_ids_unguarded(path, study))
 }
 
 /// Every row of a part file, in file order. `keep(id)` selects the rows to decode (all others
 /// are skipped after their id is read).
-pub fn read_rows(path: &Path, keep: impl Fn(u64) -> bool) -> Result<Vec<RunRow>, SweepError> {
+pub fn read_rows(path: &Path, keep: impl Fn(RunId) -> bool) -> Result<Vec<RunRow>, SweepError> {
     guarded(path, || read_rows_unguarded(path, keep))
 }

@@ -39,7 +39,7 @@ pub struct PlannedRun {
     pub params: Params,
     /// Its span: end time and what happens after a lift-off.
     pub span: wiper_core::Span,
-    pub run_id: String,
+    pub run_id: crate::id::RunId,
 }
 
 /// A plan.

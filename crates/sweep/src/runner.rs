@@ -7,8 +7,9 @@ use std::sync::mpsc::Sender;
 use rayon::prelude::*;
 use wiper_core::{ErrorKind, SolverOptions, Status, Summary, simulate};
 
-use crate::columns::{RunRow, parse_id};
+use crate::columns::RunRow;
 use crate::error::SweepError;
+use crate::id::RunId;
 use crate::plan::PlannedRun;
 use crate::progress::Progress;
 use crate::writer::{Halt, Skip};
@@ -29,7 +30,7 @@ pub fn execute(run: &PlannedRun, opts: &SolverOptions) -> RunRow {
         }
     };
     RunRow {
-        run_id: run.run_id.clone(),
+        run_id: run.run_id,
         index: run.index,
         params: run.params.clone(),
         options: opts.clone(),
@@ -43,7 +44,7 @@ pub enum Done<T> {
     /// Computed and sent to the writer.
     Ran(T),
     /// Not started: another writer stored it meanwhile (its id).
-    StoredElsewhere(u64),
+    StoredElsewhere(RunId),
     /// Not started: halted (a signal, or the writer failed).
     Halted,
 }
@@ -81,9 +82,9 @@ pub fn run_many<T: Send>(
                 if halt.halted() {
                     return Done::Halted;
                 }
-                if let Some(id) = parse_id(&run.run_id).filter(|&id| skip.contains(id)) {
+                if skip.contains(run.run_id) {
                     progress.inc(false, false);
-                    return Done::StoredElsewhere(id);
+                    return Done::StoredElsewhere(run.run_id);
                 }
                 let row = execute(&run, solver);
                 progress.inc(row.summary.jumped(), row.summary.status == Status::Failed);

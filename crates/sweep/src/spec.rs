@@ -3,7 +3,7 @@
 //! names its JSON path (`axes.h_d.linspace.num must be ≥ 1`).
 
 use serde_json::{Map, Value};
-use wiper_core::{AfterJump, Params, SolverOptions, closest_name, param_info};
+use wiper_core::{AfterJump, MethodName, OPTIONS, OptionValue, Params, SolverOptions, closest_name, param_info};
 
 use crate::error::SweepError;
 
@@ -371,28 +371,22 @@ fn first_repeat(tuples: Vec<Vec<f64>>) -> Option<(usize, usize)> {
 
 fn parse_solver(v: &Value, path: &str) -> R<SolverOptions> {
     let m = object(v, path)?;
-    check_keys(m, path, &["method", "rtol", "atol", "h_max", "max_steps", "max_events"])?;
+    let names: Vec<&str> = OPTIONS.iter().map(|o| o.name).collect();
+    check_keys(m, path, &names)?;
     let mut o = SolverOptions::default();
-    if let Some(x) = m.get("method") {
-        let names: Vec<&str> = wiper_core::MethodName::ALL.iter().map(|m| m.as_str()).collect();
-        o.method = x.as_str().and_then(wiper_core::MethodName::parse).ok_or_else(|| {
-            SweepError::spec(format!("{path}.method"), format!("must be one of {}, got {x}", names.join(", ")))
-        })?;
-    }
-    if let Some(x) = m.get("rtol") {
-        o.rtol = num(x, &format!("{path}.rtol"))?;
-    }
-    if let Some(x) = m.get("atol") {
-        o.atol = num(x, &format!("{path}.atol"))?;
-    }
-    if let Some(x) = m.get("h_max") {
-        o.h_max = if x.is_null() { None } else { Some(num(x, &format!("{path}.h_max"))?) };
-    }
-    if let Some(x) = m.get("max_steps") {
-        o.max_steps = count(x, &format!("{path}.max_steps"))? as u64;
-    }
-    if let Some(x) = m.get("max_events") {
-        o.max_events = count(x, &format!("{path}.max_events"))? as u64;
+    for info in OPTIONS {
+        let Some(x) = m.get(info.name) else { continue };
+        let at = format!("{path}.{}", info.name);
+        let v = match info.default_value() {
+            OptionValue::Method(_) => OptionValue::Method(x.as_str().and_then(MethodName::parse).ok_or_else(|| {
+                let names: Vec<&str> = MethodName::ALL.iter().map(|m| m.as_str()).collect();
+                SweepError::spec(&at, format!("must be one of {}, got {x}", names.join(", ")))
+            })?),
+            OptionValue::Real(_) => OptionValue::Real(num(x, &at)?),
+            OptionValue::MaybeReal(_) => OptionValue::MaybeReal(if x.is_null() { None } else { Some(num(x, &at)?) }),
+            OptionValue::Count(_) => OptionValue::Count(count(x, &at)? as u64),
+        };
+        info.set(&mut o, v).expect("a value of the option's kind");
     }
     o.validate().map_err(|e| match e {
         wiper_core::ParamError::Option { name, value, range } => {

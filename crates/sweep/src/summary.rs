@@ -18,6 +18,7 @@ use crate::dataset::lock::WriterCommand;
 use crate::dataset::study::Study;
 use crate::design::Method;
 use crate::error::SweepError;
+use crate::id::RunId;
 use crate::plan::Plan;
 use crate::spec::Spec;
 use crate::stats::{Indices, Saltelli, Z95, quantile, sobol_indices, wilson};
@@ -100,22 +101,20 @@ fn stored(
     runs: &Path,
     study: &Study,
     outputs: &[&'static crate::columns::Column],
-) -> Result<HashMap<u64, RunOutcome>, SweepError> {
+) -> Result<HashMap<RunId, RunOutcome>, SweepError> {
     let lock = crate::dataset::lock::DatasetLock::open(runs)?;
     let _held = lock.shared()?;
     let mut m = HashMap::new();
     for p in crate::dataset::parts(runs)? {
         for r in crate::dataset::verify::verified_rows(&runs.join(p), study)? {
-            if let Some(id) = r.id() {
-                m.insert(id, outcome(&r, outputs));
-            }
+            m.insert(r.run_id, outcome(&r, outputs));
         }
     }
     Ok(m)
 }
 
 /// What the stored runs of the dataset in `runs` tell sampling in rounds, by id.
-pub fn seen(runs: &Path, study: &Study) -> Result<HashMap<u64, crate::design::rounds::SampleResult>, SweepError> {
+pub fn seen(runs: &Path, study: &Study) -> Result<HashMap<RunId, crate::design::rounds::SampleResult>, SweepError> {
     Ok(stored(runs, study, &[])?
         .into_iter()
         .map(|(id, o)| (id, crate::design::rounds::SampleResult { failed: o.failed, jumped: o.jumped }))
@@ -153,11 +152,8 @@ pub fn summarise(runs: &Path, extra: &[String]) -> Result<Vec<PointSummary>, Swe
     for (spec_hash, spec) in sampled {
         let plan = Plan::expand(spec)?.at_version(study.results_version);
         for g in 0..plan.len / plan.per_point {
-            let rows: Vec<Option<&RunOutcome>> = (0..plan.per_point)
-                .map(|j| {
-                    have.get(&crate::columns::parse_id(&plan.run(g * plan.per_point + j).run_id).expect("our ids"))
-                })
-                .collect();
+            let rows: Vec<Option<&RunOutcome>> =
+                (0..plan.per_point).map(|j| have.get(&plan.run(g * plan.per_point + j).run_id)).collect();
             out.push(point_summary(&plan, &spec_hash, g, rows, &names));
         }
     }
@@ -177,10 +173,10 @@ fn point_summary(
     let d = design.params.len();
     // In rounds, the samples are those of the rounds reached (the last perhaps not finished:
     // its runs not stored yet count as missing).
-    let stopped = design.target_ci.map(|_| {
+    let stopped = design.rounds().map(|r| {
         let seen =
             |j: usize| rows[j].map(|o| crate::design::rounds::SampleResult { failed: o.failed, jumped: o.jumped });
-        let p = crate::design::rounds::progress(design, seen);
+        let p = crate::design::rounds::progress(r, seen);
         rows.truncate(p.next.unwrap_or(p.complete));
         p.next.is_none()
     });
@@ -296,71 +292,6 @@ pub fn to_json(points: &[PointSummary]) -> Json {
             })
             .collect(),
     )
-}
-
-fn fmt_opt(x: Option<f64>) -> String {
-    x.map_or("-".into(), |v| format!("{v:.4}"))
-}
-
-/// The summary as text: one line per grid point, then the indices of Saltelli designs.
-pub fn to_text(points: &[PointSummary]) -> String {
-    use std::fmt::Write as _;
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "{:<16} {:<28} {:>6} {:>6} {:>6} {:>7}  {:<17} {:>10}",
-        "plan", "grid point", "n", "jumps", "failed", "p_jump", "95% interval", "t_jump q50"
-    );
-    // Plans of one name (a spec changed and run again) are told apart by their spec's hash.
-    let label = |p: &PointSummary| {
-        let shared = points.iter().any(|q| q.plan == p.plan && q.spec_hash != p.spec_hash);
-        if shared { format!("{}@{}", p.plan, p.spec_hash) } else { p.plan.clone() }
-    };
-    for p in points {
-        let at = if p.point.is_empty() {
-            "base".to_string()
-        } else {
-            p.point.iter().map(|(n, v)| format!("{n}={v}")).collect::<Vec<_>>().join(" ")
-        };
-        let _ = writeln!(
-            s,
-            "{:<16} {:<28} {:>6} {:>6} {:>6} {:>7}  [{:.4}, {:.4}]  {:>10}{}",
-            label(p),
-            at,
-            p.n,
-            p.jumps,
-            p.failed,
-            fmt_opt(p.p_jump),
-            p.ci_low,
-            p.ci_high,
-            fmt_opt(p.t_jump[1]),
-            if p.missing > 0 { format!("  ({} not run yet)", p.missing) } else { String::new() }
-        );
-    }
-    for p in points.iter().filter(|p| !p.sobol.is_empty()) {
-        let _ = writeln!(
-            s,
-            "\nSobol indices, {} grid point {} ({} base points, ± 95% bootstrap):",
-            label(p),
-            p.grid_point,
-            p.sobol_n
-        );
-        for (out, ps) in &p.sobol {
-            let _ = writeln!(s, "  {out}:");
-            for (n, i) in ps {
-                if i.first.is_nan() {
-                    let _ = writeln!(s, "    {n:<14} (the output does not vary: no indices)");
-                    continue;
-                }
-                let _ = writeln!(
-                    s,
-                    "    {n:<14} S1 {:>7.4} ± {:.4}   ST {:>7.4} ± {:.4}",
-                    i.first, i.first_conf, i.total, i.total_conf
-                );
-            }
-        }
-    }
-    s
 }
 
 /// Writes the summary as `summary.parquet` (one row per grid point; `stopped` null for a fixed n) and, for Saltelli designs,

@@ -17,7 +17,8 @@ use crate::columns::RunRow;
 use crate::dataset::journal::Journal;
 use crate::dataset::{Dataset, names, parts};
 use crate::error::SweepError;
-use crate::parquet_io::{read_ids, runs_batch, write_file_via};
+use crate::id::RunId;
+use crate::parquet_io::{read_ids, runs_batch_of, version_in, write_file_via};
 
 /// Runs per part file.
 pub const PART_ROWS: usize = 256;
@@ -49,21 +50,21 @@ impl Halt {
 /// afterwards is noted, and a commit drops every buffered run that is noted.
 #[derive(Debug, Default)]
 pub struct Skip {
-    wanted: RwLock<HashSet<u64>>,
-    found: RwLock<HashSet<u64>>,
+    wanted: RwLock<HashSet<RunId>>,
+    found: RwLock<HashSet<RunId>>,
 }
 
 impl Skip {
     /// Tracks the runs `wanted`.
-    pub fn new(wanted: HashSet<u64>) -> Skip {
+    pub fn new(wanted: HashSet<RunId>) -> Skip {
         Skip { wanted: RwLock::new(wanted), found: RwLock::new(HashSet::new()) }
     }
     /// Adds runs to those tracked; call it before looking for them in the dataset.
-    pub fn want(&self, ids: impl IntoIterator<Item = u64>) {
+    pub fn want(&self, ids: impl IntoIterator<Item = RunId>) {
         self.wanted.write().expect("not poisoned").extend(ids);
     }
     /// Whether another writer has stored run `id`.
-    pub fn contains(&self, id: u64) -> bool {
+    pub fn contains(&self, id: RunId) -> bool {
         self.found.read().expect("not poisoned").contains(&id)
     }
     /// How many runs other writers stored meanwhile.
@@ -73,9 +74,9 @@ impl Skip {
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
-    fn note(&self, ids: &[u64]) {
+    fn note(&self, ids: &[RunId]) {
         let wanted = self.wanted.read().expect("not poisoned");
-        let hits: Vec<u64> = ids.iter().copied().filter(|id| wanted.contains(id)).collect();
+        let hits: Vec<RunId> = ids.iter().copied().filter(|id| wanted.contains(id)).collect();
         drop(wanted);
         if !hits.is_empty() {
             self.found.write().expect("not poisoned").extend(hits);
@@ -192,7 +193,7 @@ impl Writing {
     }
 
     /// Reads the ids of the parts not read yet; returns which of `buf` they hold.
-    fn look(&mut self, buf: Option<&HashSet<u64>>) -> Result<HashSet<u64>, SweepError> {
+    fn look(&mut self, buf: Option<&HashSet<RunId>>) -> Result<HashSet<RunId>, SweepError> {
         let mut dup = HashSet::new();
         for p in parts(&self.ds.dir)? {
             if self.known.contains(&p) {
@@ -229,17 +230,17 @@ impl Writing {
                 None => return Ok(false),
             }
         };
-        let ids: HashSet<u64> = self.buf.iter().filter_map(RunRow::id).collect();
+        let ids: HashSet<RunId> = self.buf.iter().map(|r| r.run_id).collect();
         let mut dup = self.look(Some(&ids))?;
         dup.extend(ids.iter().copied().filter(|&id| self.skip.contains(id)));
         let mut rows = std::mem::take(&mut self.buf);
-        rows.retain(|r| !r.id().is_some_and(|id| dup.contains(&id)));
+        rows.retain(|r| !dup.contains(&r.run_id));
         self.stats.duplicates += dup.len();
         if !rows.is_empty() {
-            rows.sort_by(|a, b| a.index.cmp(&b.index).then_with(|| a.run_id.cmp(&b.run_id)));
+            rows.sort_by_key(|r| (r.index, r.run_id));
             let name = names::part(&self.ds.namer.tag, self.ds.namer.next());
             let path = self.ds.dir.join(&name);
-            let batch = runs_batch(&rows).map_err(SweepError::file(&path))?;
+            let batch = runs_batch_of(&rows, version_in(&self.ds.meta)).map_err(SweepError::file(&path))?;
             let state = names::state_dir(&self.ds.dir);
             let meta = crate::dataset::verify::with_digest(&self.ds.meta, &rows);
             write_file_via(&state, &self.ds.dir, &name, &batch, meta)?;

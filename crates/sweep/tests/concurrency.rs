@@ -138,12 +138,12 @@ fn trial(t: &Path, spec: &str, rng: &mut Rng, reference: &[sweep::columns::RunRo
     let dir = out.join("runs");
     let got = rows(&dir);
     if got.len() != reference.len() {
-        let mut ids: Vec<&str> = got.iter().map(|r| r.run_id.as_str()).collect();
+        let mut ids: Vec<String> = got.iter().map(|r| r.run_id.to_string()).collect();
         ids.sort();
-        let dups: Vec<&&str> = ids.windows(2).filter(|w| w[0] == w[1]).map(|w| &w[0]).collect();
-        let want: std::collections::HashSet<&str> = reference.iter().map(|r| r.run_id.as_str()).collect();
-        let extra: Vec<(&str, u64)> =
-            got.iter().filter(|r| !want.contains(r.run_id.as_str())).map(|r| (r.run_id.as_str(), r.index)).collect();
+        let dups: Vec<&String> = ids.windows(2).filter(|w| w[0] == w[1]).map(|w| &w[0]).collect();
+        let want: std::collections::HashSet<_> = reference.iter().map(|r| r.run_id).collect();
+        let extra: Vec<(String, u64)> =
+            got.iter().filter(|r| !want.contains(&r.run_id)).map(|r| (r.run_id.to_string(), r.index)).collect();
         let keep = t.join(format!("kept-trial{n}"));
         let _ = std::process::Command::new("cp").args(["-a", out.to_str().unwrap(), keep.to_str().unwrap()]).status();
         panic!(

@@ -265,9 +265,9 @@ fn shards_in_separate_directories_merge_into_the_unsharded_dataset_and_table() {
     assert_eq!(table(&shared), table(&whole), "sharded boundary table vs unsharded");
     // The same runs as the unsharded search, which has the grid's besides.
     let sharded = rows(&shared.join("runs"));
-    let ids: std::collections::HashSet<&str> = sharded.iter().map(|r| r.run_id.as_str()).collect();
+    let ids: std::collections::HashSet<_> = sharded.iter().map(|r| r.run_id).collect();
     let (of_search, grid_only): (Vec<_>, Vec<_>) =
-        rows(&whole.join("runs")).into_iter().partition(|r| ids.contains(r.run_id.as_str()));
+        rows(&whole.join("runs")).into_iter().partition(|r| ids.contains(&r.run_id));
     assert!(grid_only.iter().all(|r| r.index < 16), "{grid_only:?}");
     assert_same(&of_search, &sharded, "sharded boundary runs");
     // Grid and boundary shards each in a directory of their own, then merged.
@@ -532,9 +532,8 @@ fn maintenance_commands_refuse_what_they_cannot_do_safely() {
     let dir = a.join("runs");
     // A row whose run_id is not one: compaction names the part and drops nothing.
     let p = sweep::dataset::parts(&dir).unwrap()[0].clone();
-    let mut rows = sweep::parquet_io::read_rows(&dir.join(&p), |_| true).unwrap();
-    rows[0].run_id = "bogus".into();
-    let batch = sweep::parquet_io::runs_batch(&rows).unwrap();
+    let rows = sweep::parquet_io::read_rows(&dir.join(&p), |_| true).unwrap();
+    let batch = bogus_first_id(sweep::parquet_io::runs_batch(&rows).unwrap());
     let mut meta = sweep::parquet_io::metadata(&dir.join(&p)).unwrap();
     meta.retain(|kv| kv.key != sweep::dataset::verify::DIGEST_KEY);
     sweep::parquet_io::write_file(
@@ -733,7 +732,7 @@ fn a_foreign_part_is_refused_by_name() {
 /// The run ids of every file in `dir`, as a reader of the directory sees them (`None` when a
 /// file vanished between the listing and its read); a file that is not a part of the study
 /// (so would break or mislead a directory reader) panics.
-fn glob_read(dir: &Path) -> Option<Vec<u64>> {
+fn glob_read(dir: &Path) -> Option<Vec<sweep::id::RunId>> {
     let (mut ids, study) = (Vec::new(), sweep::dataset::study::Study::load(dir).ok()??.fingerprint());
     for name in sweep::dataset::list(dir).ok()? {
         assert!(sweep::dataset::names::is_part(&name), "{name} in {}: not a part", dir.display());
@@ -753,7 +752,7 @@ fn glob_read(dir: &Path) -> Option<Vec<u64>> {
 /// the first read that missed a run of `want` or saw one of no run, if any).
 fn read_along(
     dir: std::path::PathBuf,
-    want: Vec<u64>,
+    want: Vec<sweep::id::RunId>,
     stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
 ) -> std::thread::JoinHandle<(usize, usize, Option<String>)> {
     std::thread::spawn(move || {
@@ -1065,4 +1064,137 @@ fn the_runs_directory_holds_only_parts_and_a_dataset_of_the_earlier_layout_is_mo
     assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
     assert!(stderr(&r).contains("earlier layout") && stderr(&r).contains(".journal-s001of001"), "{}", stderr(&r));
     assert_eq!(snapshot(&out), before);
+}
+
+/// The batch with its first `run_id` replaced by "bogus" (a part no writer of ours makes).
+fn bogus_first_id(batch: arrow_array::RecordBatch) -> arrow_array::RecordBatch {
+    use arrow_array::{Array, StringArray, cast::AsArray};
+    let i = batch.schema().index_of("run_id").unwrap();
+    let old = batch.column(i).as_string::<i32>();
+    let new: StringArray = (0..old.len()).map(|k| Some(if k == 0 { "bogus" } else { old.value(k) })).collect();
+    let mut cols = batch.columns().to_vec();
+    cols[i] = std::sync::Arc::new(new);
+    arrow_array::RecordBatch::try_new(batch.schema(), cols).unwrap()
+}
+
+/// Every solver option is a column, and a dataset whose options are not the defaults verifies:
+/// before results version 13, `h_max`, `max_steps` and `max_events` were not stored, so every
+/// row of such a dataset failed its id check (`status` counted none, `compact` refused).
+#[test]
+fn a_dataset_with_every_solver_option_changed_stores_and_verifies_them() {
+    let t = tempfile::tempdir().unwrap();
+    let solver = serde_json::json!({"method": "dp5", "rtol": 1e-7, "atol": 2e-9, "h_max": 1e-3, "max_steps": 200000, "max_events": 5000});
+    let s = write_spec(t.path(), "o", &grid("o", 4, serde_json::json!({"solver": solver})));
+    let out = t.path().join("o");
+    let o = out.to_str().unwrap();
+    ok(&["run", s.to_str().unwrap(), "--out", o, "--quiet"]);
+    let want = wiper_core::SolverOptions {
+        method: wiper_core::MethodName::Dp5,
+        rtol: 1e-7,
+        atol: 2e-9,
+        h_max: Some(1e-3),
+        max_steps: 200_000,
+        max_events: 5000,
+    };
+    let got = rows(&out.join("runs"));
+    assert_eq!(got.len(), 4);
+    assert!(got.iter().all(|r| r.options == want), "{:?}", got[0].options);
+    let (code, text) = status(&out);
+    assert_eq!(code, Some(0), "{text}");
+    assert!(text.contains("4 stored, 0 missing") && text.contains("status: complete"), "{text}");
+    let again = ok(&["run", s.to_str().unwrap(), "--out", o, "--resume"]);
+    assert!(again.contains("4 already stored, 0 run now"), "{again}");
+    ok(&["compact", o]);
+    let into = t.path().join("into");
+    ok(&["merge", into.to_str().unwrap(), o]);
+    assert_same(&rows(&into.join("runs")), &got, "merged");
+    assert_eq!(status(&into).0, Some(0));
+}
+
+/// The dataset of `out` turned into one of results version 12 (no option columns but method,
+/// rtol and atol; ids and checksums of 12), as that version wrote it.
+fn as_version_12(out: &Path) {
+    use parquet::file::metadata::KeyValue;
+    let runs = out.join("runs");
+    let study_file = runs.parent().unwrap().join("runs.state/study.json");
+    let mut st: serde_json::Value = serde_json::from_slice(&std::fs::read(&study_file).unwrap()).unwrap();
+    st["results_version"] = 12.into();
+    std::fs::write(&study_file, serde_json::to_vec_pretty(&st).unwrap()).unwrap();
+    let key = sweep::dataset::study::Study::require(&runs).unwrap().fingerprint();
+    for p in sweep::dataset::parts(&runs).unwrap() {
+        let mut rows = sweep::parquet_io::read_rows(&runs.join(&p), |_| true).unwrap();
+        for r in &mut rows {
+            let span = wiper_core::Span { t_end: r.summary.t_end, after_jump: r.after_jump };
+            r.run_id = sweep::id::run_id_of(12, &r.params, &r.options, span);
+        }
+        let mut meta = sweep::parquet_io::metadata(&runs.join(&p)).unwrap();
+        meta.retain(|kv| kv.key != sweep::dataset::verify::DIGEST_KEY);
+        for kv in &mut meta {
+            if kv.key == sweep::parquet_io::RESULTS_VERSION_KEY {
+                *kv = KeyValue::new(kv.key.clone(), "12".to_string());
+            } else if kv.key == sweep::parquet_io::STUDY_KEY {
+                *kv = KeyValue::new(kv.key.clone(), key.clone());
+            }
+        }
+        let batch = sweep::parquet_io::runs_batch_of(&rows, 12).unwrap();
+        std::fs::remove_file(runs.join(&p)).unwrap();
+        sweep::parquet_io::write_file(&runs, &p, &batch, sweep::dataset::verify::with_digest(&meta, &rows)).unwrap();
+    }
+}
+
+/// Every part's column names, and whether all parts share one schema.
+fn part_columns(runs: &Path) -> Vec<Vec<String>> {
+    sweep::dataset::parts(runs)
+        .unwrap()
+        .iter()
+        .map(|p| {
+            let f = std::fs::File::open(runs.join(p)).unwrap();
+            let b = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(f).unwrap();
+            b.schema().fields().iter().map(|f| f.name().clone()).collect()
+        })
+        .collect()
+}
+
+/// A dataset of results version 12 with non-default solver options (its rows lack h_max,
+/// max_steps and max_events) verifies, completed from its study; compact and merge keep its
+/// parts in its own schema, so directory readers still see one schema.
+#[test]
+fn a_dataset_of_version_12_with_changed_options_verifies_and_keeps_its_schema() {
+    let t = tempfile::tempdir().unwrap();
+    let solver = serde_json::json!({"h_max": 1e-3, "max_steps": 200000});
+    let spec = grid("v", 4, serde_json::json!({"solver": solver}));
+    let (a, b) = (t.path().join("a"), t.path().join("b"));
+    for (out, shard) in [(&a, "1/2"), (&b, "2/2")] {
+        let s = write_spec(t.path(), "v", &spec);
+        ok(&["run", s.to_str().unwrap(), "--out", out.to_str().unwrap(), "--shard", shard, "--quiet"]);
+        as_version_12(out);
+        assert!(part_columns(&out.join("runs")).iter().all(|c| !c.iter().any(|n| n == "h_max")));
+        let (code, text) = status(out);
+        assert!(text.contains("2 stored, 0 missing") && text.contains("status: incomplete"), "{code:?} {text}");
+    }
+    let into = t.path().join("m");
+    ok(&["merge", into.to_str().unwrap(), a.to_str().unwrap()]);
+    ok(&["merge", into.to_str().unwrap(), b.to_str().unwrap()]);
+    ok(&["compact", a.to_str().unwrap()]);
+    for out in [&a, &into] {
+        let runs = out.join("runs");
+        let cols = part_columns(&runs);
+        assert!(cols.windows(2).all(|w| w[0] == w[1]), "{} has parts of two schemas: {cols:?}", out.display());
+        assert!(!cols[0].iter().any(|n| n == "h_max"), "{cols:?}");
+        let study = sweep::dataset::study::Study::require(&runs).unwrap();
+        assert_eq!(study.results_version, 12);
+        for p in sweep::dataset::parts(&runs).unwrap() {
+            for r in sweep::dataset::verify::verified_rows(&runs.join(p), &study).unwrap() {
+                assert_eq!((r.options.h_max, r.options.max_steps), (Some(1e-3), 200_000));
+            }
+        }
+    }
+    let (code, text) = status(&into);
+    assert_eq!(code, Some(0), "{text}");
+    assert!(text.contains("4 stored, 0 missing"), "{text}");
+    // This build does not extend it.
+    let s = write_spec(t.path(), "v", &spec);
+    let r = sweep(&["run", s.to_str().unwrap(), "--out", into.to_str().unwrap(), "--resume", "--quiet"]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(stderr(&r).contains("results version: the dataset holds results of version 12"), "{}", stderr(&r));
 }

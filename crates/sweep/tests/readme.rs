@@ -9,17 +9,22 @@ fn readme() -> String {
     doc("README.md")
 }
 
-#[test]
-fn every_result_and_trace_column_is_in_the_manual() {
-    let r = doc("docs/output.md");
-    // The runs table: every column in schema order, with its type, nullability and unit.
-    let start = r.find("| column | type | unit | meaning |").expect("the column table");
-    let rows: Vec<Vec<&str>> = r[start..]
+/// The cells of the rows of the Markdown table in `doc` under the header line `header`.
+fn table<'a>(doc: &'a str, header: &str) -> Vec<Vec<&'a str>> {
+    let start = doc.find(header).unwrap_or_else(|| panic!("no table {header}"));
+    doc[start..]
         .lines()
         .skip(2)
         .take_while(|l| l.starts_with('|'))
         .map(|l| l.split(" | ").map(|c| c.trim_matches(|x| x == '|' || x == ' ')).collect())
-        .collect();
+        .collect()
+}
+
+#[test]
+fn every_result_and_trace_column_is_in_the_manual() {
+    let r = doc("docs/output.md");
+    // The runs table: every column in schema order, with its type, nullability and unit.
+    let rows = table(&r, "| column | type | unit | meaning |");
     let cols = sweep::columns::columns();
     assert_eq!(rows.len(), cols.len(), "docs/output.md's column table has {} rows", rows.len());
     for (row, c) in rows.iter().zip(cols) {
@@ -85,5 +90,26 @@ fn every_subcommand_is_in_the_manual() {
     for cmd in cmds {
         assert!(cli.contains(&format!("## `sweep {cmd}")), "docs/cli.md lacks a section for `sweep {cmd}`");
         assert!(r.contains(&format!("| `sweep {cmd}")), "README.md's tour lacks `sweep {cmd}`");
+    }
+}
+
+#[test]
+fn every_solver_option_is_in_the_manual_with_its_default_and_range() {
+    use wiper_core::{OPTIONS, OptionValue};
+    let s = doc("docs/spec.md");
+    let rows = table(&s, "| option | default | allowed | meaning |");
+    assert_eq!(rows.len(), OPTIONS.len(), "docs/spec.md's solver options table");
+    for (info, row) in OPTIONS.iter().zip(&rows) {
+        assert_eq!(row[0], format!("`{}`", info.name));
+        let default = row[1].trim_matches('`');
+        let same = match info.default_value() {
+            OptionValue::Method(m) => default == m.as_str(),
+            OptionValue::Real(x) => default.parse::<f64>() == Ok(x),
+            OptionValue::MaybeReal(None) => default == info.unset,
+            OptionValue::MaybeReal(Some(x)) => default.parse::<f64>() == Ok(x),
+            OptionValue::Count(n) => default.parse::<u64>() == Ok(n),
+        };
+        assert!(same, "{}: the manual's default {default:?}, the code's {:?}", info.name, info.default_value());
+        assert_eq!(row[2], info.range, "{}'s range", info.name);
     }
 }

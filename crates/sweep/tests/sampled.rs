@@ -72,7 +72,7 @@ fn a_sampled_study_is_the_same_whatever_the_sharding() {
     assert_eq!(sa[0]["point"], json!({"h_d": 0.004}));
     assert_eq!(sa[1]["point"], json!({"h_d": 0.006}));
     let ids = |d: &std::path::Path| {
-        let mut v: Vec<String> = common::rows(&d.join("runs")).into_iter().map(|r| r.run_id).collect();
+        let mut v: Vec<sweep::id::RunId> = common::rows(&d.join("runs")).into_iter().map(|r| r.run_id).collect();
         v.sort();
         v
     };

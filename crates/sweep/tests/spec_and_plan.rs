@@ -29,7 +29,7 @@ fn axis_values_are_computed_from_their_index() {
     let third = AxisValues::Linspace { start: 0.0, stop: 1.0, num: 4 }.expand()[1];
     assert!((third - 1.0 / 3.0).abs() < 5e-15 / 3.0, "{third}");
     // So a range and a list of the same points plan the same runs.
-    let ids = |axis: serde_json::Value| -> Vec<String> {
+    let ids = |axis: serde_json::Value| -> Vec<sweep::id::RunId> {
         let p = plan(json!({"name": "t", "axes": {"h_d": axis}}));
         (0..p.len).map(|i| p.run(i).run_id).collect()
     };

@@ -136,6 +136,13 @@ fn bad_input_exits_non_zero_and_writes_nothing() {
         (vec!["simulate", "--set", "k0"], "NAME=VALUE"),
         (vec!["simulate", "--rtol", "0"], "rtol"),
         (
+            vec!["simulate", "--solver", "h_max=-1"],
+            "solver option `h_max` = -1 is outside its allowed range (0, inf) s",
+        ),
+        (vec!["simulate", "--solver", "hmax=1"], "no solver option `hmax` (one of method, rtol, atol, h_max"),
+        (vec!["simulate", "--solver", "max_steps=1.5"], "--solver max_steps=1.5: must be a whole number"),
+        (vec!["simulate", "--solver", "rtol"], "NAME=VALUE"),
+        (
             vec!["simulate", "--set", "restitution=0.3"],
             "restitution acts only after a lift-off: add --after-jump continue",
         ),
@@ -160,6 +167,14 @@ fn simulate_prints_the_summary_and_writes_the_trace() {
     assert_eq!(j["status"], "jumped");
     assert!((j["t_jump"].as_f64().unwrap() - 1.7078).abs() < 1e-3);
     assert!(std::fs::metadata(&trace).unwrap().len() > 10_000);
+    // Any solver option: a binding h_max takes more steps to the same jump, and is in the row.
+    let o = sweep(&["simulate", "--set", "theta0_deg=10", "--solver", "h_max=2e-5", "--solver", "max_events=100000"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let h: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!((h["h_max"].as_f64(), h["max_events"].as_i64(), j["h_max"].as_f64()), (Some(2e-5), Some(100_000), None));
+    assert!(h["steps_accepted"].as_i64() > j["steps_accepted"].as_i64(), "{h}");
+    assert!((h["t_jump"].as_f64().unwrap() - j["t_jump"].as_f64().unwrap()).abs() < 1e-6);
+    assert_ne!(h["run_id"], j["run_id"]);
     let plan = sweep(&["plan", "../../sweeps/smoke.json"]);
     assert!(String::from_utf8_lossy(&plan.stdout).contains("sweep `smoke`: 6 runs\n"));
     // Continued after the jump: the same first lift-off, then the flight columns, in the summary

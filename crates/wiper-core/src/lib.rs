@@ -45,7 +45,7 @@ pub mod real;
 pub use error::{ErrorKind, ParamError, SolveError};
 pub use mode::{Contact, Mode, Tip};
 pub use observer::{Observer, StepView, TraceSink};
-pub use options::{AfterJump, MethodName, SolverOptions, Span};
+pub use options::{AfterJump, MethodName, OPTIONS, OptionInfo, OptionValue, SolverOptions, Span, option_info};
 pub use params::{PARAMS, ParamInfo, Params, RELATED, Range, closest_name, param_info};
 pub use profile::Profile;
 pub use record::{Event, EventKind, Run, TracePoint};
@@ -56,5 +56,6 @@ pub use summary::{FlightSummary, Status, Summary};
 /// for bit (`tests/results_version.rs` fails until it is), or the types of the stored row (so
 /// that no dataset mixes two schemas). It is part of every run id, and a dataset refuses runs
 /// of another version. 12: the values of 11, with the enum-like columns dictionary-encoded and
-/// the derived column `origin`.
-pub const RESULTS_VERSION: u32 = 12;
+/// the derived column `origin`. 13: the values of 12, with every solver option a column
+/// (`h_max`, `max_steps`, `max_events` had been kept only in the study).
+pub const RESULTS_VERSION: u32 = 13;

@@ -50,6 +50,20 @@ pub struct Rows<T> {
     pub q: [T; 3],
 }
 
+/// The tip's response to a prescribed friction force f (`Model::friction_response`): both are
+/// affine in f, v̈3 = a + k f and N = n0 + n_f f.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrictionResponse {
+    /// v̈3 at f = 0 (m/s²).
+    pub a: f64,
+    /// ∂v̈3/∂f (m/(s² N)).
+    pub k: f64,
+    /// N at f = 0 (N).
+    pub n0: f64,
+    /// ∂N/∂f (dimensionless).
+    pub n_f: f64,
+}
+
 /// The model's terms at one state: the rows of Eqs. 2-4 and the tip kinematics of Eqs. 6, 7.
 #[derive(Clone, Copy, Debug)]
 pub struct Terms<T> {
@@ -282,9 +296,9 @@ impl Model {
 
     /// The response of the tip to a prescribed friction force f at (t, x) on branch `contact`:
     /// with f given, Eqs. 2-4 are linear in (θ̈, φ̈, N), so v̈3 = a + k f and N = N0 + n_f f.
-    /// Returns (a, k, N0, n_f); `None` if the system is singular. k and n_f decide which slip
-    /// directions are consistent (see `switching` and MODEL.md, Painlevé).
-    pub fn friction_response(&self, contact: Contact, t: f64, x: &[f64; 4]) -> Option<(f64, f64, f64, f64)> {
+    /// `None` if the system is singular. k and n_f decide which slip directions are consistent
+    /// (see `switching` and MODEL.md, Painlevé).
+    pub fn friction_response(&self, contact: Contact, t: f64, x: &[f64; 4]) -> Option<FrictionResponse> {
         let Terms { rows: rw, b4: [b41, b42], tip } = self.rows(contact, t, x);
         let rest = tip.v3dd_rest;
         let a: [[f64; 3]; 3] = std::array::from_fn(|i| [rw.a[i][0], rw.a[i][1], -rw.n[i]]);
@@ -293,7 +307,7 @@ impl Model {
             solve3(a, r).map(|[thdd, phdd, n]| (b41 * thdd + b42 * phdd + rest, n))
         };
         let ((v0, n0), (v1, n1)) = (at(0.0)?, at(1.0)?);
-        Some((v0, v1 - v0, n0, n1 - n0))
+        Some(FrictionResponse { a: v0, k: v1 - v0, n0, n_f: n1 - n0 })
     }
 
     /// Evaluates the right-hand side, forces and tip kinematics in the given state (in stick,

@@ -31,7 +31,7 @@ use crate::events::Guard;
 use crate::flow::{Flow, Obs};
 use crate::integrate::State;
 use crate::mode::{Contact, Mode, Tip};
-use crate::model::Model;
+use crate::model::{FrictionResponse, Model};
 use crate::record::EventKind;
 
 /// The tip counts as at rest when a slip starts from rest if |v̇3| is within this fraction of
@@ -114,7 +114,7 @@ pub fn slip_at_saturation(
     needed: (f64, f64),
 ) -> Result<i8, SolveError> {
     let m = flow.model;
-    let (_, k, _, n_f) =
+    let FrictionResponse { k, n_f, .. } =
         m.friction_response(mode.contact, t, x).ok_or(SolveError::Singular { t, mode, what: "friction response" })?;
     for d in [pushed, -pushed] {
         let d_f = f64::from(d);
@@ -250,7 +250,7 @@ mod tests {
             let contact = Contact::of(x[0] + model.attack_angle(t), model.theta_c);
             let dir = if k % 2 == 0 { 1 } else { -1 };
             let mode = Mode { tip: Tip::Slip { dir }, contact };
-            let Some((_, _, _, n_f)) = model.friction_response(contact, t, &x) else { continue };
+            let Some(FrictionResponse { n_f, .. }) = model.friction_response(contact, t, &x) else { continue };
             let v3d = model.tip_velocity(t, &x);
             let mu_d = crate::friction::mu_dynamic(&p, dir, v3d);
             let d = contact_compliance(&flow, mode, t, &x).unwrap();

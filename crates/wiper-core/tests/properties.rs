@@ -319,15 +319,6 @@ fn sequence_mismatch(a: &Run, b: &Run) -> Option<String> {
 }
 
 fn properties(n: usize, seed: u64, wide: bool) {
-    let mut rng = Rng(seed);
-    let (mut steps, mut samples, mut events, mut ran) = (0, 0, 0, 0);
-    let (mut interpolant, mut interpolant_err) = (0, 0.0f64);
-    let mut by_status = std::collections::BTreeMap::new();
-    let mut by_status_continued = std::collections::BTreeMap::new();
-    let (mut stiffness, mut stiffness_missed) = (Vec::new(), Vec::new());
-    let (mut lift_offs, mut flight_steps, mut landings) = (0, 0, 0);
-    let mut order = Vec::new();
-    let mut found = Findings::default();
     let default = SolverOptions { max_steps: 400_000, ..SolverOptions::default() };
     // Another method or tolerance only measures (MODEL.md, "Choosing the integrator").
     let method = std::env::var("WIPER_PROPERTIES_METHOD").ok().map(|m| MethodName::parse(&m).expect("a method name"));
@@ -346,100 +337,50 @@ fn properties(n: usize, seed: u64, wide: bool) {
         ..default.clone()
     };
     let (tight, tightest) = (tighter(1e-2), tighter(1e-4));
-    let mut at_defaults = 0;
     // `WIPER_PROPERTIES_ONLY=1,151`: only these draws (the others drawn and skipped), measuring.
     let only: Option<Vec<usize>> = std::env::var("WIPER_PROPERTIES_ONLY")
         .ok()
         .map(|v| v.split(',').map(|k| k.trim().parse().expect("draw numbers")).collect());
     let measuring = measuring || only.is_some();
-    for k in 0..n {
-        let p = draw(&mut rng, wide);
-        if only.as_ref().is_some_and(|o| !o.contains(&k)) {
-            continue;
+    // Every draw first (in order, so that each run's parameters do not depend on `only`),
+    // then the runs in two halves on two threads, tallied in draw order.
+    let mut rng = Rng(seed);
+    let draws: Vec<(usize, Params)> = (0..n)
+        .map(|k| (k, draw(&mut rng, wide)))
+        .filter(|(k, _)| only.as_ref().is_none_or(|o| o.contains(k)))
+        .collect();
+    let run_all = |d: &[(usize, Params)]| {
+        let mut t = Tally::default();
+        for (k, p) in d {
+            one_draw(*k, p, [&default, &tight, &tightest], &mut t);
         }
-        let t_end = 0.6 * p.period();
-        let (r, mut scan) = run_scanned(&p, &default, t_end);
-        let s = &r.summary;
-        // 1. A status, and a reason exactly when it failed.
-        let ok = match s.status {
-            Status::Failed => s.error.is_some() && s.error_kind.is_some(),
-            Status::Jumped => s.error.is_none() && s.t_jump == Some(s.t_reached),
-            Status::NoJump => s.error.is_none() && s.t_reached == t_end,
-        };
-        assert!(ok && s.t_reached.is_finite(), "run {k}: {s:?}");
-        let kind = s.error_kind.map_or(s.status.as_str(), |e| e.as_str());
-        *by_status.entry(kind).or_insert(0) += 1;
-        steps += scan.steps;
-        stiffness.extend(scan.stiffness.iter().copied().filter(|v: &f64| v.is_finite()));
-        stiffness_missed.extend(scan.stiffness_missed.iter().map(|&v| (k, v)));
-        interpolant += scan.interpolant;
-        interpolant_err = interpolant_err.max(scan.interpolant_err);
-        samples += scan.samples;
-        events += r.events.len();
-        found.add(k, "", &r, &mut scan);
-        // 6. After the lift-off (`after_jump: continue`, with restitution 0, 0.3 or 0.8): the
-        // same run up to the first lift-off, bit for bit; the guards in flight (landing,
-        // shoulder) scanned as in 2; every landing located on the glass; a status and a reason,
-        // and whether the run ends on the glass.
-        if s.status == Status::Jumped {
-            let mut pc = p.clone();
-            pc.restitution = [0.0, 0.0, 0.3, 0.8][k % 4];
-            let (rc, mut scan_c) = run_scanned(&pc, &default, Span { t_end, after_jump: AfterJump::Continue });
-            let c = &rc.summary;
-            assert_eq!(c.t_jump.map(f64::to_bits), s.t_jump.map(f64::to_bits), "run {k}: the first lift-off moved");
-            if c.status == Status::Jumped {
-                assert_eq!(
-                    c.jump_margin.map(f64::to_bits),
-                    s.jump_margin.map(f64::to_bits),
-                    "run {k}: the margin moved"
-                );
-            }
-            let f = c.flight.as_ref().expect("flight metrics when continuing");
-            // (A run may fail at its first lift-off, where flight is not consistent either.)
-            let ok = match c.status {
-                Status::Failed => c.error.is_some() && f.ends_in_contact.is_none(),
-                Status::Jumped => {
-                    c.error.is_none() && c.t_reached == t_end && f.ends_in_contact.is_some() && f.airborne_time > 0.0
-                }
-                Status::NoJump => false,
-            };
-            assert!(ok && f.lift_offs >= 1, "run {k} continued: {c:?}");
-            for e in rc.events.iter().filter(|e| matches!(e.kind, EventKind::Landing | EventKind::Bounce)) {
-                assert!(e.slack_iterations == 0 || e.residual < 1e-9, "run {k}: landing off the glass: {e:?}");
-                landings += 1;
-            }
-            let kind = c.error_kind.map_or(c.status.as_str(), |e| e.as_str());
-            *by_status_continued.entry(kind).or_insert(0) += 1;
-            if std::env::var("WIPER_PROPERTIES_VERBOSE").is_ok() {
-                eprintln!("run {k} continued (e = {}): {kind} {:?} {f:?}\n  {pc:?}", pc.restitution, c.error);
-            }
-            (lift_offs, flight_steps) = (lift_offs + f.lift_offs, flight_steps + scan_c.flight_steps);
-            steps += scan_c.steps;
-            samples += scan_c.samples;
-            found.add(k, " (continued)", &rc, &mut scan_c);
-        }
-        // 4. The same events at 100× and 10,000× tighter tolerances (runs that complete).
-        if s.status != Status::Failed {
-            let (rt, mut scan_t) = run_scanned(&p, &tight, t_end);
-            found.add(k, " (tight)", &rt, &mut scan_t);
-            let rtt = simulate_observed(&p, &tightest, t_end, None, Start::Equilibrium, &mut |_| {}).unwrap();
-            if rt.summary.status != Status::Failed && rtt.summary.status != Status::Failed {
-                ran += 1;
-                if let Some(m) = sequence_mismatch(&rt, &rtt) {
-                    order.push(format!("run {k}: {m}"));
-                }
-                if let Some(m) = sequence_mismatch(&r, &rt) {
-                    at_defaults += 1;
-                    if std::env::var("WIPER_PROPERTIES_VERBOSE").is_ok() {
-                        eprintln!("run {k}, the defaults vs 100× tighter: {m}");
-                    }
-                }
-            }
-        }
-        // A jump ends the run as jumped (or, at t = 0, fails it as `initial_state`).
-        let jump_ok = s.status == Status::Jumped || s.error_kind == Some(wiper_core::ErrorKind::InitialState);
-        assert!(r.events.iter().all(|e| e.kind != EventKind::Jump || jump_ok), "run {k}: {s:?}");
-    }
+        t
+    };
+    let (first, second) = draws.split_at(draws.len().div_ceil(2));
+    let (mut t, rest) = std::thread::scope(|s| {
+        let h = s.spawn(|| run_all(second));
+        let t = run_all(first);
+        (t, h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+    });
+    t.merge(rest);
+    let Tally {
+        steps,
+        samples,
+        events,
+        ran,
+        interpolant,
+        interpolant_err,
+        by_status,
+        by_status_continued,
+        mut stiffness,
+        stiffness_missed,
+        lift_offs,
+        flight_steps,
+        landings,
+        order,
+        found,
+        at_defaults,
+    } = t;
     eprintln!(
         "{n} runs with {} at rtol {:e} ({by_status:?}), {steps} steps, {events} events; {samples} scan points × active guards: {} past a surface and {} friction-law breaches on the trajectory, silent, in {} runs {:?}; findings in {} runs {:?} that fail where they are; {interpolant} steps with an interpolant error (up to {interpolant_err:.1e} of a guard's scale); {ran} compared at 100× and 10,000× tighter tolerances: {} sequences differ (at the defaults vs 100× tighter: {at_defaults})",
         default.method.as_str(),
@@ -492,6 +433,135 @@ fn properties(n: usize, seed: u64, wide: bool) {
         order.len(),
         order[..order.len().min(5)].join("\n")
     );
+}
+
+/// What the runs of the property test add up to.
+#[derive(Default)]
+struct Tally {
+    steps: usize,
+    samples: usize,
+    events: usize,
+    ran: usize,
+    interpolant: usize,
+    interpolant_err: f64,
+    by_status: std::collections::BTreeMap<&'static str, usize>,
+    by_status_continued: std::collections::BTreeMap<&'static str, usize>,
+    stiffness: Vec<f64>,
+    stiffness_missed: Vec<(usize, f64)>,
+    lift_offs: u64,
+    flight_steps: usize,
+    landings: usize,
+    order: Vec<String>,
+    found: Findings,
+    at_defaults: usize,
+}
+
+impl Tally {
+    /// Adds the tally of later draws.
+    fn merge(&mut self, o: Tally) {
+        (self.steps, self.samples, self.events, self.ran) =
+            (self.steps + o.steps, self.samples + o.samples, self.events + o.events, self.ran + o.ran);
+        self.interpolant += o.interpolant;
+        self.interpolant_err = self.interpolant_err.max(o.interpolant_err);
+        for (k, v) in o.by_status {
+            *self.by_status.entry(k).or_insert(0) += v;
+        }
+        for (k, v) in o.by_status_continued {
+            *self.by_status_continued.entry(k).or_insert(0) += v;
+        }
+        self.stiffness.extend(o.stiffness);
+        self.stiffness_missed.extend(o.stiffness_missed);
+        (self.lift_offs, self.flight_steps, self.landings) =
+            (self.lift_offs + o.lift_offs, self.flight_steps + o.flight_steps, self.landings + o.landings);
+        self.order.extend(o.order);
+        self.found.missed.extend(o.found.missed);
+        self.found.friction.extend(o.found.friction);
+        self.found.runs.extend(o.found.runs);
+        self.found.at_failure.extend(o.found.at_failure);
+        self.at_defaults += o.at_defaults;
+    }
+}
+
+/// Draw `k` (parameters `p`) run and checked at the default, 100× and 10,000× tighter options.
+fn one_draw(k: usize, p: &Params, [default, tight, tightest]: [&SolverOptions; 3], t: &mut Tally) {
+    let t_end = 0.6 * p.period();
+    let (r, mut scan) = run_scanned(p, default, t_end);
+    let s = &r.summary;
+    // 1. A status, and a reason exactly when it failed.
+    let ok = match s.status {
+        Status::Failed => s.error.is_some() && s.error_kind.is_some(),
+        Status::Jumped => s.error.is_none() && s.t_jump == Some(s.t_reached),
+        Status::NoJump => s.error.is_none() && s.t_reached == t_end,
+    };
+    assert!(ok && s.t_reached.is_finite(), "run {k}: {s:?}");
+    let kind = s.error_kind.map_or(s.status.as_str(), |e| e.as_str());
+    *t.by_status.entry(kind).or_insert(0) += 1;
+    t.steps += scan.steps;
+    t.stiffness.extend(scan.stiffness.iter().copied().filter(|v: &f64| v.is_finite()));
+    t.stiffness_missed.extend(scan.stiffness_missed.iter().map(|&v| (k, v)));
+    t.interpolant += scan.interpolant;
+    t.interpolant_err = t.interpolant_err.max(scan.interpolant_err);
+    t.samples += scan.samples;
+    t.events += r.events.len();
+    t.found.add(k, "", &r, &mut scan);
+    // 6. After the lift-off (`after_jump: continue`, with restitution 0, 0.3 or 0.8): the
+    // same run up to the first lift-off, bit for bit; the guards in flight (landing,
+    // shoulder) scanned as in 2; every landing located on the glass; a status and a reason,
+    // and whether the run ends on the glass.
+    if s.status == Status::Jumped {
+        let mut pc = p.clone();
+        pc.restitution = [0.0, 0.0, 0.3, 0.8][k % 4];
+        let (rc, mut scan_c) = run_scanned(&pc, default, Span { t_end, after_jump: AfterJump::Continue });
+        let c = &rc.summary;
+        assert_eq!(c.t_jump.map(f64::to_bits), s.t_jump.map(f64::to_bits), "run {k}: the first lift-off moved");
+        if c.status == Status::Jumped {
+            assert_eq!(c.jump_margin.map(f64::to_bits), s.jump_margin.map(f64::to_bits), "run {k}: the margin moved");
+        }
+        let f = c.flight.as_ref().expect("flight metrics when continuing");
+        // (A run may fail at its first lift-off, where flight is not consistent either.)
+        let ok = match c.status {
+            Status::Failed => c.error.is_some() && f.ends_in_contact.is_none(),
+            Status::Jumped => {
+                c.error.is_none() && c.t_reached == t_end && f.ends_in_contact.is_some() && f.airborne_time > 0.0
+            }
+            Status::NoJump => false,
+        };
+        assert!(ok && f.lift_offs >= 1, "run {k} continued: {c:?}");
+        for e in rc.events.iter().filter(|e| matches!(e.kind, EventKind::Landing | EventKind::Bounce)) {
+            assert!(e.slack_iterations == 0 || e.residual < 1e-9, "run {k}: landing off the glass: {e:?}");
+            t.landings += 1;
+        }
+        let kind = c.error_kind.map_or(c.status.as_str(), |e| e.as_str());
+        *t.by_status_continued.entry(kind).or_insert(0) += 1;
+        if std::env::var("WIPER_PROPERTIES_VERBOSE").is_ok() {
+            eprintln!("run {k} continued (e = {}): {kind} {:?} {f:?}\n  {pc:?}", pc.restitution, c.error);
+        }
+        (t.lift_offs, t.flight_steps) = (t.lift_offs + f.lift_offs, t.flight_steps + scan_c.flight_steps);
+        t.steps += scan_c.steps;
+        t.samples += scan_c.samples;
+        t.found.add(k, " (continued)", &rc, &mut scan_c);
+    }
+    // 4. The same t.events at 100× and 10,000× tighter tolerances (runs that complete).
+    if s.status != Status::Failed {
+        let (rt, mut scan_t) = run_scanned(p, tight, t_end);
+        t.found.add(k, " (tight)", &rt, &mut scan_t);
+        let rtt = simulate_observed(p, tightest, t_end, None, Start::Equilibrium, &mut |_| {}).unwrap();
+        if rt.summary.status != Status::Failed && rtt.summary.status != Status::Failed {
+            t.ran += 1;
+            if let Some(m) = sequence_mismatch(&rt, &rtt) {
+                t.order.push(format!("run {k}: {m}"));
+            }
+            if let Some(m) = sequence_mismatch(&r, &rt) {
+                t.at_defaults += 1;
+                if std::env::var("WIPER_PROPERTIES_VERBOSE").is_ok() {
+                    eprintln!("run {k}, the defaults vs 100× tighter: {m}");
+                }
+            }
+        }
+    }
+    // A jump ends the run as jumped (or, at t = 0, fails it as `initial_state`).
+    let jump_ok = s.status == Status::Jumped || s.error_kind == Some(wiper_core::ErrorKind::InitialState);
+    assert!(r.events.iter().all(|e| e.kind != EventKind::Jump || jump_ok), "run {k}: {s:?}");
 }
 
 #[test]

@@ -7,7 +7,7 @@
 use wiper_core::{AfterJump, Params, RESULTS_VERSION, SolverOptions, Span, simulate};
 
 /// (version, fingerprint) as last recorded.
-const RECORDED: (u32, u64) = (12, 0xcb89c92fb8f14d52);
+const RECORDED: (u32, u64) = (13, 0xcb89c92fb8f14d52);
 
 fn fingerprint() -> u64 {
     let mut text = String::new();

@@ -92,7 +92,7 @@ fn params_json() -> String {
 /// One run, as `sweep simulate` runs it; returns its summary as JSON text (the CLI's output),
 /// and writes its trace to `trace` if given.
 #[pyfunction]
-#[pyo3(signature = (sets, profile=None, t_end=None, cycles=None, after_jump="stop", method=None, rtol=None, atol=None, trace=None, dt=1e-3))]
+#[pyo3(signature = (sets, profile=None, t_end=None, cycles=None, after_jump="stop", method=None, rtol=None, atol=None, trace=None, dt=1e-3, solver=Vec::new()))]
 #[allow(clippy::too_many_arguments)]
 fn simulate_json(
     py: Python<'_>,
@@ -106,8 +106,9 @@ fn simulate_json(
     atol: Option<f64>,
     trace: Option<PathBuf>,
     dt: f64,
+    solver: Vec<String>,
 ) -> PyResult<String> {
-    let (after_jump, opts) = run_options(after_jump, method, rtol, atol)?;
+    let (after_jump, opts) = run_options(after_jump, method, rtol, atol, &solver)?;
     interruptible(py, false, move |_| {
         commands::simulate(SimulateArgs {
             sets: &sets,
@@ -122,12 +123,14 @@ fn simulate_json(
     })
 }
 
-/// The span's mode and the solver options from Python's arguments.
+/// The span's mode and the solver options from Python's arguments (`solver`: `NAME=VALUE`
+/// texts, as the CLI's `--solver`).
 fn run_options(
     after_jump: &str,
     method: Option<String>,
     rtol: Option<f64>,
     atol: Option<f64>,
+    solver: &[String],
 ) -> PyResult<(AfterJump, SolverOptions)> {
     let after_jump = AfterJump::parse(after_jump).ok_or_else(|| {
         PyValueError::new_err(format!("after_jump must be \"stop\" or \"continue\", got {after_jump:?}"))
@@ -140,6 +143,7 @@ fn run_options(
     }
     opts.rtol = rtol.unwrap_or(opts.rtol);
     opts.atol = atol.unwrap_or(opts.atol);
+    let opts = commands::solver_options(opts, solver).map_err(to_py)?;
     Ok((after_jump, opts))
 }
 
@@ -159,9 +163,10 @@ fn trace_stream<'py>(
     rtol: Option<f64>,
     atol: Option<f64>,
     dt: f64,
+    solver: Vec<String>,
 ) -> PyResult<(String, Bound<'py, PyCapsule>)> {
     use arrow_array::ffi_stream::FFI_ArrowArrayStream;
-    let (after_jump, opts) = run_options(after_jump, method, rtol, atol)?;
+    let (after_jump, opts) = run_options(after_jump, method, rtol, atol, &solver)?;
     let (json, (schema, batches)) = interruptible(py, false, move |_| {
         commands::simulate_traced(SimulateArgs {
             sets: &sets,
@@ -199,7 +204,7 @@ fn run(
     force: bool,
 ) -> PyResult<String> {
     let req = request(out, jobs, shard, resume, force);
-    interruptible(py, true, move |stop| commands::run(&spec, &req, stop).map(|r| commands::report_text(&r)))
+    interruptible(py, true, move |stop| commands::run(&spec, &req, stop).map(|r| sweep::report::run(&r)))
 }
 
 /// `sweep boundary SPEC`: returns the CLI's report.
@@ -215,7 +220,7 @@ fn boundary(
     force: bool,
 ) -> PyResult<String> {
     let req = request(out, jobs, shard, resume, force);
-    interruptible(py, true, move |stop| commands::boundary(&spec, &req, stop).map(|r| commands::boundary_text(&r)))
+    interruptible(py, true, move |stop| commands::boundary(&spec, &req, stop).map(|r| sweep::report::boundary(&r)))
 }
 
 /// `sweep status DIR --json`: the status as JSON text, and the CLI's exit code.

@@ -11,6 +11,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import polars as pl
 import pyarrow as pa
 import pyarrow.parquet as pq
@@ -46,6 +47,13 @@ def test_simulate_is_sweep_simulate(after_jump):
                           "--after-jump", after_jump).stdout)
     assert got == want
     assert got["status"] == "jumped"
+    # Any solver option, as the CLI's --solver: numpy numbers, None for the default.
+    got = wj.simulate(theta0_deg=10, after_jump=after_jump,
+                      solver={"h_max": np.float64(2e-5), "max_events": np.int64(100000), "method": "dp5"})
+    want = json.loads(cli("simulate", "--set", "theta0_deg=10", "--after-jump", after_jump, "--solver", "h_max=2e-5",
+                          "--solver", "max_events=100000", "--solver", "method=dp5").stdout)
+    assert got == want and (got["h_max"], got["max_events"], got["method"]) == (2e-5, 100000, "dp5")
+    assert wj.simulate(theta0_deg=10, solver={"h_max": None}) == wj.simulate(theta0_deg=10)
 
 
 def test_trace_is_a_pyarrow_table_of_the_clis_trace(tmp_path):
@@ -96,6 +104,10 @@ def test_bad_input_raises_valueerror_with_the_clis_message(tmp_path):
         wj.simulate(theta0_deg=95)
     with pytest.raises(ValueError, match="after_jump"):
         wj.simulate(after_jump="fly")
+    with pytest.raises(ValueError, match=r"no solver option `hmax`"):
+        wj.simulate(solver={"hmax": 1e-4})
+    with pytest.raises(ValueError, match=r"`h_max` = -1 is outside its allowed range \(0, inf\) s"):
+        wj.trace(solver={"h_max": -1})
     with pytest.raises(wj.WiperJumpError):
         wj.status(tmp_path / "nowhere")
     assert not (tmp_path / "o").exists()

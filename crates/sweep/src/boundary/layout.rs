@@ -1,6 +1,6 @@
 //! The outer points of a boundary search, and how its runs map to the plan's indices.
 
-use super::Line;
+use super::line::Line;
 use crate::error::SweepError;
 use crate::id::short_hash;
 use crate::plan::{Dim, dims, product_len};

@@ -11,12 +11,14 @@
 //! (the boundary table: its parts, their assembly, its schema).
 
 mod layout;
+mod line;
 mod table;
 
 pub use layout::Layout;
 use layout::unflatten;
+use line::{Line, SearchRun, TableRow};
 use table::{assemble, part_name, remove_table_leftovers, table_batch};
-pub use table::{assemble_for, table_status};
+pub use table::{assemble_for, merge_tables, table_status};
 
 use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
@@ -25,17 +27,16 @@ use std::sync::atomic::AtomicBool;
 
 use parquet::file::metadata::KeyValue;
 use rayon::prelude::*;
-use wiper_core::{Params, Status};
 
-use crate::bisect::{BracketState, Outcome, Search, Transition};
-use crate::columns::{RunRow, parse_id};
+use crate::bisect::{BracketState, Outcome, Search};
+use crate::columns::RunRow;
 use crate::dataset::lock::{WriterCommand, WriterInfo};
 use crate::dataset::recover::Recovery;
 use crate::dataset::study::{Study, spec_hash};
 use crate::dataset::{Dataset, Open, parts};
 use crate::error::SweepError;
 use crate::execute::{RunArgs, metadata, runs_dir};
-use crate::id::run_id;
+use crate::id::{RunId, run_id};
 use crate::parquet_io::{read_ids, read_rows, write_file};
 use crate::plan::{Dim, MAX_RUNS, PlannedRun, over_cap, point};
 use crate::progress::Progress;
@@ -74,55 +75,6 @@ pub struct BoundaryReport {
     pub interrupted: bool,
 }
 
-/// What a search needs to know of a run.
-#[derive(Clone, Copy, Debug)]
-struct SearchRun {
-    outcome: Outcome,
-    t_jump: Option<f64>,
-    y_jump: Option<f64>,
-    dir_jump: Option<i8>,
-    amplitude: f64,
-}
-
-impl SearchRun {
-    fn of(r: &RunRow) -> SearchRun {
-        let outcome = match r.summary.status {
-            Status::Jumped => Outcome::Jump,
-            Status::NoJump => Outcome::NoJump,
-            Status::Failed => Outcome::Failed,
-        };
-        SearchRun {
-            outcome,
-            t_jump: r.summary.t_jump,
-            y_jump: r.summary.y_jump,
-            dir_jump: r.summary.dir_jump,
-            amplitude: r.params.amplitude,
-        }
-    }
-}
-
-struct Line {
-    /// Index of the outer point among all outer points.
-    o: usize,
-    /// Index of each outer dimension.
-    outer_idx: Vec<usize>,
-    base: Params,
-    /// The search, once it has started: anchors at once, other lines once their parents are done.
-    search: Option<Search>,
-    /// The lines (indices into this shard's lines) it is continued from; `None` for an anchor.
-    parents: Option<(usize, usize)>,
-    /// Its value of the last outer axis, along which lines are continued.
-    u: f64,
-    /// Runs asked for so far that are not grid points.
-    extra: u64,
-}
-
-impl Line {
-    fn done(&self) -> bool {
-        self.search.as_ref().is_some_and(|s| s.pending().is_empty())
-    }
-}
-
 /// Starts the search of every waiting line whose parents are done, predicted from them.
 fn start_ready(lines: &mut [Line], b: &crate::spec::BoundarySpec) {
     loop {
@@ -151,8 +103,8 @@ fn start_ready(lines: &mut [Line], b: &crate::spec::BoundarySpec) {
 fn scan(
     dir: &Path,
     ds: &crate::dataset::Dataset,
-    wanted: &HashSet<u64>,
-) -> Result<HashMap<u64, SearchRun>, SweepError> {
+    wanted: &HashSet<RunId>,
+) -> Result<HashMap<RunId, SearchRun>, SweepError> {
     let mut found = HashMap::new();
     if wanted.is_empty() {
         return Ok(found);
@@ -162,7 +114,7 @@ fn scan(
         let path = dir.join(p);
         if read_ids(&path, &ds.study_key)?.iter().any(|id| wanted.contains(id)) {
             for r in read_rows(&path, |id| wanted.contains(&id))? {
-                found.insert(r.id().expect("read ids parse"), SearchRun::of(&r));
+                found.insert(r.run_id, SearchRun::of(&r));
             }
         }
     }
@@ -223,8 +175,8 @@ fn asks(lines: &mut [Line], layout: &Layout<'_>, spec: &Spec) -> Vec<(usize, Pla
 }
 
 /// Feeds each search the outcomes of the runs it asked for (in the order it asked).
-fn feed(lines: &mut [Line], asks: &[(usize, PlannedRun)], cache: &HashMap<u64, SearchRun>) {
-    let id = |r: &PlannedRun| parse_id(&r.run_id).expect("our own ids");
+fn feed(lines: &mut [Line], asks: &[(usize, PlannedRun)], cache: &HashMap<RunId, SearchRun>) {
+    let id = |r: &PlannedRun| r.run_id;
     let mut i = 0;
     while i < asks.len() {
         let li = asks[i].0;
@@ -235,25 +187,14 @@ fn feed(lines: &mut [Line], asks: &[(usize, PlannedRun)], cache: &HashMap<u64, S
     }
 }
 
-/// One row of the boundary table: a transition of a line's search, and the run at the
-/// bracket's jumping end.
-pub(super) struct TableRow {
-    /// The line (index into this shard's lines).
-    line: usize,
-    /// The transition's place among the line's.
-    index: usize,
-    transition: Transition,
-    jump: Option<SearchRun>,
-}
-
 /// This shard's rows of the boundary table, in the order of the outer points (lines are in
 /// the order of their strands' blocks).
-fn table_rows(lines: &[Line], cache: &HashMap<u64, SearchRun>, spec: &Spec) -> Vec<TableRow> {
+fn table_rows(lines: &[Line], cache: &HashMap<RunId, SearchRun>, spec: &Spec) -> Vec<TableRow> {
     let b = spec.boundary.as_ref().expect("checked by Layout");
     let lookup = |line: &Line, x: f64| -> Option<SearchRun> {
         let mut p = line.base.clone();
         p.set(b.axis, x).ok()?;
-        cache.get(&parse_id(&run_id(&p, &spec.solver, spec.span.of(&p)))?).copied()
+        cache.get(&run_id(&p, &spec.solver, spec.span.of(&p))).copied()
     };
     let mut rows = Vec::new();
     for (li, line) in lines.iter().enumerate() {
@@ -303,7 +244,7 @@ pub fn run_boundary(
     let skip = Arc::new(Skip::default());
     let writer = DatasetWriter::start(ds.clone(), opened.parts_seen, skip.clone(), halt.clone());
     let progress = Progress::new(0, &format!("{} boundary", spec.name), true);
-    let mut cache: HashMap<u64, SearchRun> = HashMap::new();
+    let mut cache: HashMap<RunId, SearchRun> = HashMap::new();
     // Distinct runs the searches used, and how many of those this process ran.
     let (mut used, mut ran, mut counted) = (0usize, 0usize, HashSet::new());
     let mut interrupted = false;
@@ -315,8 +256,8 @@ pub fn run_boundary(
         if asks.is_empty() {
             break Ok(());
         }
-        let id = |r: &PlannedRun| parse_id(&r.run_id).expect("our own ids");
-        let unknown: HashSet<u64> = asks.iter().map(|a| id(&a.1)).filter(|i| !cache.contains_key(i)).collect();
+        let id = |r: &PlannedRun| r.run_id;
+        let unknown: HashSet<RunId> = asks.iter().map(|a| id(&a.1)).filter(|i| !cache.contains_key(i)).collect();
         // Wanted before the look, so that a part committed after it is noted by the writer.
         skip.want(unknown.iter().copied());
         match scan(&dir, &ds, &unknown) {
@@ -333,7 +274,7 @@ pub fn run_boundary(
             eprintln!("{} boundary: round {round}: {} points ({} new)", spec.name, asks.len(), todo.len());
         }
         // Invalid parameter combinations (e.g. h_d ≥ l0) become failed rows, like any failure.
-        let keep = |r: &RunRow| (r.id().expect("our own ids"), SearchRun::of(r));
+        let keep = |r: &RunRow| (r.run_id, SearchRun::of(r));
         let workers = Workers {
             solver: &spec.solver,
             jobs: args.jobs,

@@ -8,10 +8,12 @@ use arrow_array::{ArrayRef, Float64Array, Int64Array, RecordBatch, StringArray, 
 use arrow_schema::{DataType, Field, Schema};
 use parquet::file::metadata::KeyValue;
 
-use super::{Layout, Line, TableRow};
+use super::layout::Layout;
+use super::line::{Line, TableRow};
 use crate::bisect::BracketState;
 use crate::dataset::list;
-use crate::dataset::lock::DatasetLock;
+use crate::dataset::lock::{DatasetLock, WriterCommand};
+use crate::dataset::study::Study;
 use crate::error::SweepError;
 use crate::parquet_io::{metadata as file_metadata, metadata_value, write_file};
 use crate::shard::Shard;
@@ -179,4 +181,27 @@ pub(super) fn table_batch(layout: &Layout<'_>, lines: &[Line], rows: &[TableRow]
     ints("outer_runs", false, rows.iter().map(|r| lines[r.line].search.as_ref().map(|s| s.evals as i64)).collect());
     ints("dir_jump", true, rows.iter().map(|r| r.jump.and_then(|x| x.dir_jump).map(i64::from)).collect());
     RecordBatch::try_new(Arc::new(Schema::new(fields)), arrays).map_err(|e| SweepError::Usage(e.to_string()))
+}
+
+/// `sweep merge`'s part for boundary tables: the table parts of each source's output directory
+/// (`src_outs`) copied into `out` (each through a temporary file, those already there kept),
+/// then every boundary plan's table assembled once all its parts are there.
+pub fn merge_tables(out: &Path, src_outs: &[&Path], study: &Study) -> Result<(), SweepError> {
+    let bdir = out.join("boundary");
+    for src_out in src_outs {
+        for name in list(&src_out.join("boundary"))?.into_iter().filter(|n| n.ends_with(".parquet")) {
+            let dst = bdir.join(&name);
+            if !dst.exists() {
+                std::fs::create_dir_all(&bdir).map_err(SweepError::io(&bdir))?;
+                let tmp = bdir.join(crate::parquet_io::temp_name(&name));
+                std::fs::copy(src_out.join("boundary").join(&name), &tmp).map_err(SweepError::io(&tmp))?;
+                std::fs::rename(&tmp, &dst).map_err(SweepError::io(&dst))?;
+            }
+        }
+    }
+    for plan in study.plans.iter().filter(|p| p.command == WriterCommand::Boundary) {
+        let spec = Spec::from_value(plan.spec.clone())?;
+        assemble_for(out, &spec, plan.shards)?;
+    }
+    Ok(())
 }

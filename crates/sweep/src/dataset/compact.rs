@@ -20,14 +20,14 @@ use parquet::basic::Compression;
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
 
+use super::files::parts;
 use super::names::{self, Namer};
-use super::parts;
 use super::recover::Recovery;
 use super::study::Study;
 use super::swap::{Log, complete};
 use crate::columns::{Digest, RunRow};
 use crate::error::SweepError;
-use crate::parquet_io::{read_ids, runs_batch, runs_schema, sync_dir, temp_name};
+use crate::parquet_io::{read_ids, runs_batch_of, runs_schema_of, sync_dir, temp_name, version_in};
 
 /// Rows per record batch (and row group) while streaming.
 const BATCH_ROWS: usize = 8192;
@@ -65,6 +65,11 @@ struct Sink {
 }
 
 impl Sink {
+    /// The results version of the parts it writes (that of the dataset's study).
+    fn version(&self) -> u32 {
+        version_in(&self.meta)
+    }
+
     fn new(dir: &Path, namer: &Namer, meta: &[KeyValue], max_rows: usize, hidden: bool) -> Sink {
         Sink {
             dir: dir.to_path_buf(),
@@ -101,14 +106,16 @@ impl Sink {
                 .set_max_row_group_row_count(Some(BATCH_ROWS * 8))
                 .set_key_value_metadata(Some(self.meta.clone()))
                 .build();
-            let schema = crate::parquet_io::with_file_metadata(&runs_schema(), &self.meta);
+            let schema = crate::parquet_io::with_file_metadata(&runs_schema_of(self.version()), &self.meta);
             let w = ArrowWriter::try_new(file, schema, Some(props)).map_err(SweepError::file(&tmp))?;
-            self.current = Some((w, name, 0, Digest::default()));
+            self.current = Some((w, name, 0, Digest::new(self.version())));
         }
+        let version = self.version();
         let (w, name, n, digest) = self.current.as_mut().expect("opened above");
         let tmp = self.state.join(temp_name(name));
-        let schema = crate::parquet_io::with_file_metadata(&runs_schema(), &self.meta);
-        let batch = runs_batch(&self.buf).and_then(|b| b.with_schema(schema)).map_err(SweepError::file(&tmp))?;
+        let schema = crate::parquet_io::with_file_metadata(&runs_schema_of(version), &self.meta);
+        let batch =
+            runs_batch_of(&self.buf, version).and_then(|b| b.with_schema(schema)).map_err(SweepError::file(&tmp))?;
         w.write(&batch).map_err(SweepError::file(&tmp))?;
         self.buf.iter().for_each(|r| digest.add(r));
         *n += self.buf.len();
@@ -181,7 +188,7 @@ pub fn compact(
         };
         for row in rows {
             r.rows_before += 1;
-            if seen.insert(row.id().unwrap_or(0)) {
+            if seen.insert(row.run_id) {
                 r.rows_after += 1;
                 if let Err(e) = sink.push(row) {
                     abort(sink);
@@ -215,12 +222,18 @@ pub fn compact(
     Ok(r)
 }
 
-/// Merges the runs of `sources` (runs dataset directories, each with its study) into `dir`,
+/// A dataset a merge reads: its runs directory and its study.
+pub struct MergeSource<'a> {
+    pub runs: &'a Path,
+    pub study: &'a Study,
+}
+
+/// Merges the runs of `sources` into `dir`,
 /// dropping runs already stored; each new part is published when complete, and a source part
 /// that cannot be verified stops the merge. Call it holding the lock of `dir`.
 pub fn merge(
     dir: &Path,
-    sources: &[(PathBuf, Study)],
+    sources: &[MergeSource<'_>],
     namer: &Namer,
     meta: &[KeyValue],
     max_rows: usize,
@@ -233,7 +246,7 @@ pub fn merge(
         seen.extend(read_ids(&dir.join(p), &key)?);
     }
     let mut sink = Sink::new(dir, namer, meta, max_rows, false);
-    for (src, study) in sources {
+    for &MergeSource { runs: src, study } in sources {
         // Held shared while the source is read, so that no compaction of it interferes.
         let lock = super::lock::DatasetLock::open(src).ok();
         let _held = lock.as_ref().map(|l| l.shared()).transpose()?;
@@ -245,7 +258,7 @@ pub fn merge(
             r.parts_before += 1;
             for row in super::verify::verified_rows(&src.join(&p), study)? {
                 r.rows_before += 1;
-                if seen.insert(row.id().unwrap_or(0)) {
+                if seen.insert(row.run_id) {
                     r.rows_after += 1;
                     sink.push(row)?;
                 } else {

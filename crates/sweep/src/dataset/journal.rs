@@ -46,13 +46,14 @@ pub struct Read {
 }
 
 /// Reads a journal; see the module docs.
-pub fn read(path: &Path) -> Result<Read, SweepError> {
+pub fn read(path: &Path, version: u32) -> Result<Read, SweepError> {
     let bytes = std::fs::read(path).map_err(SweepError::io(path))?;
-    Ok(parse(&bytes, path))
+    Ok(parse(&bytes, path, version))
 }
 
 /// Parses journal bytes (see [`read`]); `path` only names the file in the notes.
-pub fn parse(bytes: &[u8], path: &Path) -> Read {
+/// `version` is the dataset's results version (the columns added after it are absent).
+pub fn parse(bytes: &[u8], path: &Path, version: u32) -> Read {
     let mut out = Read::default();
     let mut lines = bytes.split(|&b| b == b'\n').enumerate().peekable();
     while let Some((i, line)) = lines.next() {
@@ -67,7 +68,7 @@ pub fn parse(bytes: &[u8], path: &Path) -> Read {
                 .map_err(|e| format!("torn: not UTF-8 ({e})"))
                 .and_then(checked)
                 .and_then(|s| serde_json::from_str(s).map_err(|e| format!("not a JSON object: {e}")))
-                .and_then(|j| from_json(&j))
+                .and_then(|j| from_json(&j, version))
         };
         match why {
             Ok(r) => out.rows.push(r),
@@ -99,7 +100,7 @@ mod tests {
 
     fn row(i: u64, err: &str) -> RunRow {
         let mut r = RunRow::blank();
-        r.run_id = format!("{i:016x}");
+        r.run_id = crate::id::RunId(i);
         r.index = i;
         r.summary.error = Some(err.into());
         r
@@ -119,13 +120,13 @@ mod tests {
         torn.extend(&text[lines[1] + 1..]);
         // And the last line torn halfway, without its newline.
         torn.truncate(torn.len() - 40);
-        let r = parse(&torn, Path::new("j"));
+        let r = parse(&torn, Path::new("j"), wiper_core::RESULTS_VERSION);
         assert_eq!(r.rows.iter().map(|r| r.index).collect::<Vec<_>>(), vec![0, 2]);
         assert_eq!(r.skipped.len(), 2, "{:?}", r.skipped);
         assert!(r.skipped[0].contains("line 2") && r.skipped[0].contains("UTF-8"), "{:?}", r.skipped);
         assert!(r.skipped[1].contains("line 4") && r.skipped[1].contains("newline"), "{:?}", r.skipped);
         // Garbage that is valid UTF-8 but not a row is skipped too.
-        let r = parse(b"{\"run_id\": 1}\n\xff\xfe\n", Path::new("j"));
+        let r = parse(b"{\"run_id\": 1}\n\xff\xfe\n", Path::new("j"), wiper_core::RESULTS_VERSION);
         assert!(r.rows.is_empty() && r.skipped.len() == 2);
     }
 
@@ -146,7 +147,7 @@ mod tests {
             let k = (state >> 11) as usize % text.len();
             let mut flipped = text.clone();
             flipped[k] ^= 1 << (state % 8);
-            let r = parse(&flipped, Path::new("j"));
+            let r = parse(&flipped, Path::new("j"), wiper_core::RESULTS_VERSION);
             let hit = line_of(k);
             // (Rows compared by their JSON: NaN fields are not equal to themselves.)
             let known: Vec<String> = rows.iter().map(|x| to_json(x).to_string()).collect();

@@ -342,7 +342,7 @@ pub fn probe(dir: &Path, tag: &str) -> Result<Liveness, SweepError> {
 /// The tags of every writer lock file of dataset `dir`.
 pub fn writer_tags(dir: &Path) -> Result<Vec<String>, SweepError> {
     let mut v: Vec<String> =
-        super::state_files(dir)?.iter().filter_map(|n| names::writer_lock_tag(n).map(str::to_string)).collect();
+        super::files::state_files(dir)?.iter().filter_map(|n| names::writer_lock_tag(n).map(str::to_string)).collect();
     v.sort();
     Ok(v)
 }

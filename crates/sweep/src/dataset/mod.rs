@@ -9,6 +9,7 @@
 //! finished parts, everything else is in its state directory beside it.
 
 pub mod compact;
+pub mod files;
 pub mod journal;
 pub mod lock;
 pub mod names;
@@ -26,57 +27,13 @@ use std::sync::Arc;
 use parquet::file::metadata::KeyValue;
 
 use crate::error::SweepError;
-use crate::parquet_io::{STUDY_KEY, read_ids};
+use crate::id::RunId;
+use crate::parquet_io::STUDY_KEY;
+pub use files::{list, parts, state_files, stored_among};
 use lock::{DatasetLock, Liveness, WriterCommand, WriterInfo, WriterLock};
 use names::Namer;
 use recover::Recovery;
 use study::{Study, refusal};
-
-/// The names in a directory (empty if it does not exist), sorted.
-pub fn list(dir: &Path) -> Result<Vec<String>, SweepError> {
-    let rd = match std::fs::read_dir(dir) {
-        Ok(rd) => rd,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
-        Err(e) => return Err(SweepError::io(dir)(e)),
-    };
-    let mut v = Vec::new();
-    for e in rd {
-        let e = e.map_err(SweepError::io(dir))?;
-        if let Some(n) = e.file_name().to_str() {
-            v.push(n.to_string());
-        }
-    }
-    v.sort();
-    Ok(v)
-}
-
-/// The part files of a dataset directory, sorted by name.
-pub fn parts(dir: &Path) -> Result<Vec<String>, SweepError> {
-    Ok(list(dir)?.into_iter().filter(|n| names::is_part(n)).collect())
-}
-
-/// The files in the state directory of dataset directory `dir`, sorted by name.
-pub fn state_files(dir: &Path) -> Result<Vec<String>, SweepError> {
-    list(&names::state_dir(dir))
-}
-
-/// The ids among `wanted` that the parts of `dir` (other than those `skip` names) hold; each
-/// part must be of the study with fingerprint `study`.
-pub fn stored_among(
-    dir: &Path,
-    study: &str,
-    wanted: &HashSet<u64>,
-    skip: impl Fn(&str) -> bool,
-) -> Result<HashSet<u64>, SweepError> {
-    let mut found = HashSet::new();
-    if wanted.is_empty() {
-        return Ok(found);
-    }
-    for p in parts(dir)?.iter().filter(|p| !skip(p)) {
-        found.extend(read_ids(&dir.join(p), study)?.into_iter().filter(|id| wanted.contains(id)));
-    }
-    Ok(found)
-}
 
 /// A dataset opened by one writer: the directory, its lock, this writer's registration.
 pub struct Dataset {
@@ -102,7 +59,7 @@ pub struct Open<'a> {
     pub meta: Vec<KeyValue>,
     /// The runs the request would compute; those already stored are returned, and without
     /// `resume` any of them stored is a refusal.
-    pub wanted: &'a HashSet<u64>,
+    pub wanted: &'a HashSet<RunId>,
 }
 
 /// An opened dataset, and what was found while opening it.
@@ -110,7 +67,7 @@ pub struct Opened {
     pub ds: Dataset,
     pub recovery: Recovery,
     /// The wanted runs already stored.
-    pub stored: HashSet<u64>,
+    pub stored: HashSet<RunId>,
     /// The parts read while opening (their ids are known).
     pub parts_seen: HashSet<String>,
 }

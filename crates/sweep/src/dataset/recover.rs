@@ -7,12 +7,13 @@ use std::path::Path;
 
 use parquet::file::metadata::KeyValue;
 
+use super::files::{state_files, stored_among};
+use super::journal;
 use super::lock::{self, Liveness};
 use super::names::{self, Namer};
-use super::{journal, state_files, stored_among};
 use crate::columns::RunRow;
 use crate::error::SweepError;
-use crate::parquet_io::{runs_batch, sync_dir, write_file_via};
+use crate::parquet_io::{runs_batch_of, sync_dir, version_in, write_file_via};
 
 /// What a recovery did.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -113,11 +114,10 @@ pub fn recover_dead(dir: &Path, namer: &Namer, meta: &[KeyValue]) -> Result<Reco
         let Some(js) = by_tag.get(&tag) else { continue };
         r.writers += 1;
         for j in js {
-            let read = journal::read(&state.join(j))?;
+            let read = journal::read(&state.join(j), version_in(meta))?;
             r.skipped.extend(read.skipped);
             for row in read.rows {
-                let Some(id) = row.id() else { continue };
-                if seen.insert(id) {
+                if seen.insert(row.run_id) {
                     rows.push(row);
                 } else {
                     r.duplicates += 1;
@@ -131,13 +131,13 @@ pub fn recover_dead(dir: &Path, namer: &Namer, meta: &[KeyValue]) -> Result<Reco
         let key = crate::parquet_io::metadata_value(meta, crate::parquet_io::STUDY_KEY).unwrap_or_default();
         let stored = stored_among(dir, &key, &seen, |_| false)?;
         let before = rows.len();
-        rows.retain(|row| !row.id().is_some_and(|id| stored.contains(&id)));
+        rows.retain(|row| !stored.contains(&row.run_id));
         r.duplicates += before - rows.len();
-        rows.sort_by(|a, b| a.index.cmp(&b.index).then_with(|| a.run_id.cmp(&b.run_id)));
+        rows.sort_by_key(|r| (r.index, r.run_id));
         if !rows.is_empty() {
             let name = names::part(&namer.tag, namer.next());
             let path = dir.join(&name);
-            let batch = runs_batch(&rows).map_err(SweepError::file(&path))?;
+            let batch = runs_batch_of(&rows, version_in(meta)).map_err(SweepError::file(&path))?;
             write_file_via(&state, dir, &name, &batch, super::verify::with_digest(meta, &rows))?;
         }
         r.rows = rows.len();

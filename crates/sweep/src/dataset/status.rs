@@ -3,17 +3,17 @@
 //! boundary searches; live writers and the journals of dead ones; the boundary tables.
 
 use std::collections::HashMap;
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 use wiper_core::Status as RunStatus;
 
+use super::files::{list, parts, state_files};
 use super::lock::{self, Liveness, WriterCommand, WriterInfo};
 use super::study::Study;
-use super::{journal, list, names, parts, state_files};
-use crate::columns::parse_id;
+use super::{journal, names};
 use crate::error::SweepError;
+use crate::id::RunId;
 use crate::plan::Plan;
 use crate::spec::Spec;
 
@@ -122,10 +122,10 @@ pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<DatasetStatus, 
     let _held = lock.shared()?;
     let stored = stored_runs(dir, &study)?;
     let unique = &stored.unique;
-    let lookup = |id: u64| unique.binary_search_by_key(&id, |s| s.0).ok().map(|i| unique[i].1);
+    let lookup = |id: RunId| unique.binary_search_by_key(&id, |s| s.0).ok().map(|i| unique[i].1);
 
     let mut plans = Vec::new();
-    let mut in_plans: HashMap<u64, ()> = HashMap::new();
+    let mut in_plans: HashMap<RunId, ()> = HashMap::new();
     let mut total = Counts::default();
     let mut boundaries = Vec::new();
     for rec in &study.plans {
@@ -159,9 +159,9 @@ pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<DatasetStatus, 
             total: t,
         });
     }
-    let others: Vec<&(u64, RunStatus)> = unique.iter().filter(|s| !in_plans.contains_key(&s.0)).collect();
+    let others: Vec<&(RunId, RunStatus)> = unique.iter().filter(|s| !in_plans.contains_key(&s.0)).collect();
     let other_failed = others.iter().filter(|s| s.1 == RunStatus::Failed).count();
-    let w = writers(dir)?;
+    let w = writers(dir, study.results_version)?;
     Ok(DatasetStatus {
         dir: dir.to_path_buf(),
         plans,
@@ -224,7 +224,7 @@ struct Stored {
     parts: usize,
     rows: usize,
     /// Each stored run once, by id, with its status.
-    unique: Vec<(u64, RunStatus)>,
+    unique: Vec<(RunId, RunStatus)>,
     duplicated_runs: usize,
     duplicate_rows: usize,
     /// Parts that cannot be verified (their runs do not count), and files that are no parts.
@@ -234,11 +234,11 @@ struct Stored {
 /// The runs of every verified part, sorted by id (duplicates are neighbours).
 fn stored_runs(dir: &Path, study: &Study) -> Result<Stored, SweepError> {
     let part_names = parts(dir)?;
-    let mut stored: Vec<(u64, RunStatus)> = Vec::new();
+    let mut stored: Vec<(RunId, RunStatus)> = Vec::new();
     let mut unverified = Vec::new();
     for p in &part_names {
         match super::verify::verified_rows(&dir.join(p), study) {
-            Ok(rows) => stored.extend(rows.iter().map(|r| (r.id().expect("a verified id"), r.summary.status))),
+            Ok(rows) => stored.extend(rows.iter().map(|r| (r.run_id, r.summary.status))),
             Err(e) => unverified.push(e.to_string()),
         }
     }
@@ -251,7 +251,7 @@ fn stored_runs(dir: &Path, study: &Study) -> Result<Stored, SweepError> {
     let rows = stored.len();
     stored.sort_by_key(|s| s.0);
     let (mut duplicated_runs, mut duplicate_rows) = (0, 0);
-    let mut unique: Vec<(u64, RunStatus)> = Vec::with_capacity(stored.len());
+    let mut unique: Vec<(RunId, RunStatus)> = Vec::with_capacity(stored.len());
     for group in stored.chunk_by(|a, b| a.0 == b.0) {
         if group.len() > 1 {
             duplicated_runs += 1;
@@ -265,9 +265,9 @@ fn stored_runs(dir: &Path, study: &Study) -> Result<Stored, SweepError> {
 /// The runs a grid plan in `n` shards expects, as (run id, shard). A sampled plan's repeated
 /// run counts once, in the shard of its first index. In rounds, the runs expected are those of
 /// the rounds the stored runs (`lookup`) reach, and a grid point belongs to shard g mod n.
-fn expected_runs(plan: &Plan, n: usize, lookup: &impl Fn(u64) -> Option<RunStatus>) -> Vec<(u64, usize)> {
-    let id_of = |i: usize| parse_id(&plan.run(i).run_id).expect("our own ids");
-    match plan.spec.sample.as_ref().filter(|d| d.target_ci.is_some()) {
+fn expected_runs(plan: &Plan, n: usize, lookup: &impl Fn(RunId) -> Option<RunStatus>) -> Vec<(RunId, usize)> {
+    let id_of = |i: usize| plan.run(i).run_id;
+    match plan.spec.sample.as_ref().and_then(|d| d.rounds()) {
         None => (0..plan.len).filter(|&i| plan.is_first(i)).map(|i| (id_of(i), i % n)).collect(),
         Some(d) => {
             let pp = plan.per_point;
@@ -297,13 +297,13 @@ struct Writers {
     temp_files: usize,
 }
 
-fn writers(dir: &Path) -> Result<Writers, SweepError> {
+fn writers(dir: &Path, version: u32) -> Result<Writers, SweepError> {
     let state = names::state_dir(dir);
     let names_now = state_files(dir)?;
     let mut journal_rows: HashMap<String, usize> = HashMap::new();
     for n in &names_now {
         if let Some(tag) = names::journal_tag(n) {
-            let rows = journal::read(&state.join(n)).map(|r| r.rows.len()).unwrap_or(0);
+            let rows = journal::read(&state.join(n), version).map(|r| r.rows.len()).unwrap_or(0);
             *journal_rows.entry(tag.to_string()).or_default() += rows;
         }
     }
@@ -324,125 +324,4 @@ fn writers(dir: &Path) -> Result<Writers, SweepError> {
     }
     let temp_files = names_now.iter().filter(|n| names::is_temp(n)).count();
     Ok(Writers { live, dead_journals, dead_journal_rows, temp_files })
-}
-
-/// The report of `sweep status`.
-pub fn text(s: &DatasetStatus) -> String {
-    let mut o = String::new();
-    let _ = writeln!(o, "{}: {} part file(s), {} rows", s.dir.display(), s.parts, s.rows);
-    for u in &s.unverified {
-        let _ = writeln!(o, "NOT VERIFIED: {u}");
-    }
-    if s.compactions_completed > 0 {
-        let _ = writeln!(
-            o,
-            "completed {} compaction(s) killed while swapping their parts (until now readers could see runs twice)",
-            s.compactions_completed
-        );
-    }
-    for c in &s.compactions_pending {
-        let _ = writeln!(
-            o,
-            "INTERRUPTED COMPACTION, not completed: {c}; any sweep command with write access to the dataset completes it"
-        );
-    }
-    for p in &s.plans {
-        let _ = writeln!(
-            o,
-            "plan `{}` (spec {}, {} runs, {} shard{}):",
-            p.name,
-            p.spec_hash,
-            p.total.expected,
-            p.shards,
-            plural(p.shards)
-        );
-        if p.shards > 1 {
-            // Every shard of a few; of many, those with runs missing.
-            let few = p.shards <= 32;
-            let mut quiet = 0;
-            for (k, c) in p.per_shard.iter().enumerate() {
-                if few || c.missing > 0 {
-                    let _ = writeln!(o, "  shard {}/{}: {}", k + 1, p.shards, counts(c));
-                } else {
-                    quiet += 1;
-                }
-            }
-            if quiet > 0 {
-                let _ = writeln!(o, "  ({quiet} other shards complete)");
-            }
-        }
-        let _ = writeln!(o, "  total: {}", counts(&p.total));
-    }
-    if s.plans.len() > 1 {
-        let _ = writeln!(o, "all plans: {}", counts(&s.total));
-    }
-    if s.other_runs > 0 {
-        let _ =
-            writeln!(o, "boundary-search runs (in no grid plan): {} stored, {} failed", s.other_runs, s.other_failed);
-    }
-    for b in &s.boundaries {
-        let _ = writeln!(
-            o,
-            "boundary `{}`: {} of {} shard table(s) written{}",
-            b.name,
-            b.shards_done.len(),
-            b.shards,
-            if b.assembled { "; boundary.parquet assembled" } else { "; boundary.parquet not assembled yet" }
-        );
-    }
-    if s.duplicated_runs > 0 {
-        let _ = writeln!(
-            o,
-            "DUPLICATED: {} run(s) stored more than once ({} surplus rows); `sweep compact` removes them",
-            s.duplicated_runs, s.duplicate_rows
-        );
-    }
-    for w in &s.live {
-        let _ = writeln!(
-            o,
-            "live writer: sweep {} `{}` shard {} (pid {} on {}), {} run(s) journalled",
-            w.info.command, w.info.spec, w.info.shard, w.info.pid, w.info.host, w.journal_rows
-        );
-    }
-    if s.dead_journals > 0 {
-        let _ = writeln!(
-            o,
-            "{} journal(s) of interrupted writers hold {} run(s): run the sweep again with --resume to recover them",
-            s.dead_journals, s.dead_journal_rows
-        );
-    }
-    let verdict = if s.complete() {
-        "complete".to_string()
-    } else {
-        let mut why = Vec::new();
-        if s.total.missing > 0 {
-            why.push(format!("{} run(s) missing", s.total.missing));
-        }
-        if s.duplicated_runs > 0 {
-            why.push(format!("{} run(s) duplicated", s.duplicated_runs));
-        }
-        if !s.compactions_pending.is_empty() {
-            why.push("an interrupted compaction".into());
-        }
-        if !s.live.is_empty() {
-            why.push(format!("{} writer(s) still running", s.live.len()));
-        }
-        if s.dead_journals > 0 {
-            why.push("journals to recover".into());
-        }
-        if s.boundaries.iter().any(|b| !b.assembled) {
-            why.push("a boundary table not assembled".into());
-        }
-        format!("incomplete ({})", why.join(", "))
-    };
-    let _ = writeln!(o, "status: {verdict}");
-    o
-}
-
-fn counts(c: &Counts) -> String {
-    format!("{} expected, {} stored, {} missing, {} failed", c.expected, c.stored, c.missing, c.failed)
-}
-
-fn plural(n: usize) -> &'static str {
-    if n == 1 { "" } else { "s" }
 }

@@ -10,7 +10,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
-use wiper_core::{PARAMS, SolverOptions};
+use wiper_core::{MethodName, OPTIONS, PARAMS, SolverOptions};
 
 use super::lock::WriterCommand;
 use super::names;
@@ -44,6 +44,20 @@ impl From<&SolverOptions> for SolverRecord {
             max_steps: o.max_steps,
             max_events: o.max_events,
         }
+    }
+}
+
+impl SolverRecord {
+    /// The options it records; `None` for a method this build does not know.
+    pub fn options(&self) -> Option<SolverOptions> {
+        Some(SolverOptions {
+            method: MethodName::parse(&self.method)?,
+            rtol: self.rtol,
+            atol: self.atol,
+            h_max: self.h_max,
+            max_steps: self.max_steps,
+            max_events: self.max_events,
+        })
     }
 }
 
@@ -142,7 +156,7 @@ impl Study {
         }
         if self.results_version != new.results_version {
             d.push(format!(
-                "results version: the dataset holds results of version {}, this wiper-jump computes version {} (the results differ)",
+                "results version: the dataset holds results of version {}, this wiper-jump computes version {} (its values or columns differ; the dataset stays readable: run into another --out)",
                 self.results_version, new.results_version
             ));
         }
@@ -160,19 +174,19 @@ impl Study {
                 if same_end { " (the same end, written otherwise: write it as the dataset does)" } else { "" }
             ));
         }
-        let (a, b) = (&self.solver, &new.solver);
-        let mut solver = |name: &str, x: String, y: String| {
-            if x != y {
-                d.push(format!("solver.{name}: the dataset's runs have {x}, this spec {y}"));
+        match (self.solver.options(), new.solver.options()) {
+            (Some(a), Some(b)) => {
+                for info in OPTIONS.iter().filter(|i| i.get(&a) != i.get(&b)) {
+                    let (x, y) = (info.show(&a), info.show(&b));
+                    d.push(format!("solver.{}: the dataset's runs have {x}, this spec {y}", info.name));
+                }
             }
-        };
-        solver("method", a.method.clone(), b.method.clone());
-        solver("rtol", a.rtol.to_string(), b.rtol.to_string());
-        solver("atol", a.atol.to_string(), b.atol.to_string());
-        let h_max = |h: Option<f64>| h.map_or("period/200 (the default)".to_string(), |h| format!("{h} s"));
-        solver("h_max", h_max(a.h_max), h_max(b.h_max));
-        solver("max_steps", a.max_steps.to_string(), b.max_steps.to_string());
-        solver("max_events", a.max_events.to_string(), b.max_events.to_string());
+            _ if self.solver != new.solver => d.push(format!(
+                "solver.method: the dataset's runs have {}, this spec {} (a method this build does not know)",
+                self.solver.method, new.solver.method
+            )),
+            _ => {}
+        }
         let bits = |p: &[(f64, f64)]| p.iter().map(|(s, d)| (s.to_bits(), d.to_bits())).collect::<Vec<_>>();
         if bits(&self.profile) != bits(&new.profile) {
             let show = |p: &[(f64, f64)]| {

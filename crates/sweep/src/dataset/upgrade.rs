@@ -10,7 +10,8 @@
 use std::fs::{File, TryLockError};
 use std::path::Path;
 
-use super::{list, names};
+use super::files::list;
+use super::names;
 use crate::error::SweepError;
 use crate::parquet_io::sync_dir;
 

@@ -10,7 +10,7 @@ use std::path::Path;
 use parquet::file::metadata::KeyValue;
 
 use super::study::{SolverRecord, Study};
-use crate::columns::{Digest, RunRow};
+use crate::columns::{ADDED, Digest, RunRow};
 use crate::error::SweepError;
 use crate::parquet_io::{STUDY_KEY, foreign, metadata, metadata_value, read_rows};
 
@@ -22,10 +22,10 @@ pub fn digest_entry(d: &Digest) -> KeyValue {
     KeyValue::new(DIGEST_KEY.to_string(), d.text())
 }
 
-/// `meta` with the checksum of `rows` added.
+/// `meta` (a part's, naming its results version) with the checksum of `rows` added.
 pub fn with_digest(meta: &[KeyValue], rows: &[RunRow]) -> Vec<KeyValue> {
     let mut m = meta.to_vec();
-    m.push(digest_entry(&Digest::of(rows)));
+    m.push(digest_entry(&Digest::of(rows, crate::parquet_io::version_in(meta))));
     m
 }
 
@@ -48,18 +48,30 @@ pub fn verified_rows(path: &Path, study: &Study) -> Result<Vec<RunRow>, SweepErr
     }
     let stored = metadata_value(&meta, DIGEST_KEY)
         .ok_or_else(|| refused(path, "it has no checksum of its rows (not a part of this wiper-jump)"))?;
-    let rows = read_rows(path, |_| true)?;
-    let read = Digest::of(&rows);
+    let mut rows = read_rows(path, |_| true)?;
+    let read = Digest::of(&rows, crate::parquet_io::version_in(&meta));
     if read.text() != stored {
         return Err(refused(
             path,
             format!("its rows do not match their checksum ({} stored, {} read)", stored, read.text()),
         ));
     }
-    for r in &rows {
+    for r in &mut rows {
+        complete(r, study);
         check_row(r, study).map_err(|why| refused(path, format!("run {}: {why}", r.run_id)))?;
     }
     Ok(rows)
+}
+
+/// Fills in the solver options that rows of the study's results version do not store (before
+/// version 13, `h_max`, `max_steps` and `max_events` were kept only in the study).
+fn complete(r: &mut RunRow, study: &Study) {
+    let Some(stored) = study.solver.options() else { return };
+    for (name, _) in ADDED.iter().filter(|(_, since)| *since > study.results_version) {
+        if let Some(info) = wiper_core::option_info(name) {
+            info.set(&mut r.options, info.get(&stored)).expect("the option's own kind");
+        }
+    }
 }
 
 /// Whether row `r` is what its id says, of the study `study`.

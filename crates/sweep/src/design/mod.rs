@@ -40,6 +40,11 @@ impl Design {
         points::rows(self.method, self.n, self.params.len())
     }
 
+    /// Its rounds, when it samples in rounds (`target_ci`).
+    pub fn rounds(&self) -> Option<rounds::Rounds> {
+        self.target_ci.map(|target_ci| rounds::Rounds { n0: self.n0, n: self.n, target_ci })
+    }
+
     /// Sets the uncertain parameters of `p` (a grid point) to those of design row `j`.
     pub fn apply(&self, p: &mut Params, j: usize) {
         let dims = self.params.len();

@@ -6,8 +6,16 @@
 //! The runner ([`crate::execute`]), `sweep status` and `sweep summary` all read a point's progress
 //! from the same [`progress`].
 
-use super::Design;
 use crate::stats::{Z95, wilson};
+
+/// The rounds of a design: the first round's samples, the most samples, and the half-width of
+/// p_jump's 95% interval at which a point stops.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rounds {
+    pub n0: usize,
+    pub n: usize,
+    pub target_ci: f64,
+}
 
 /// What a finished run tells the rounds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -34,8 +42,8 @@ pub fn half_width(len: usize, seen: &impl Fn(usize) -> Option<SampleResult>) -> 
 }
 
 /// The progress of a grid point whose sample j has finished as `seen(j)` (None: not stored).
-pub fn progress(d: &Design, seen: impl Fn(usize) -> Option<SampleResult>) -> PointRounds {
-    let (target, mut size) = (d.target_ci.expect("a design in rounds"), d.n0);
+pub fn progress(d: Rounds, seen: impl Fn(usize) -> Option<SampleResult>) -> PointRounds {
+    let (target, mut size) = (d.target_ci, d.n0);
     let mut complete = 0;
     loop {
         if (complete..size).any(|j| seen(j).is_none()) {
@@ -61,17 +69,9 @@ pub fn default_n0(target: f64) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::design::{Dist, Method, dist::Centre};
 
-    fn design(n: usize, n0: usize, target: f64) -> Design {
-        Design {
-            n,
-            method: Method::Sobol,
-            seed: 0,
-            params: vec![("theta0_deg", Dist::Uniform { centre: Centre::Point, lo: -1.0, hi: 1.0 })],
-            target_ci: Some(target),
-            n0,
-        }
+    fn design(n: usize, n0: usize, target_ci: f64) -> Rounds {
+        Rounds { n0, n, target_ci }
     }
 
     #[test]
@@ -79,7 +79,7 @@ mod tests {
         assert_eq!(default_n0(0.02), 128);
         let d = design(4096, default_n0(0.02), 0.02);
         let never = |_| Some(SampleResult { failed: false, jumped: false });
-        assert_eq!(progress(&d, never), PointRounds { complete: 128, next: None });
+        assert_eq!(progress(d, never), PointRounds { complete: 128, next: None });
         assert!(half_width(128, &never) <= 0.02 && half_width(64, &never) > 0.02);
     }
 
@@ -88,12 +88,12 @@ mod tests {
         // p = 1/2: the half-width is about z/(2√n) ≤ 0.02 from n ≈ 2401, the round of 4096.
         let d = design(8192, 128, 0.02);
         let half = |j: usize| Some(SampleResult { failed: false, jumped: j.is_multiple_of(2) });
-        assert_eq!(progress(&d, half), PointRounds { complete: 4096, next: None });
+        assert_eq!(progress(d, half), PointRounds { complete: 4096, next: None });
         // Runs stored only up to 1000: the round of 1024 is still to finish.
         let partial = |j: usize| (j < 1000).then_some(SampleResult { failed: false, jumped: j.is_multiple_of(2) });
-        assert_eq!(progress(&d, partial), PointRounds { complete: 512, next: Some(1024) });
+        assert_eq!(progress(d, partial), PointRounds { complete: 512, next: Some(1024) });
         // Never beyond n.
         let d = design(1024, 128, 0.001);
-        assert_eq!(progress(&d, half), PointRounds { complete: 1024, next: None });
+        assert_eq!(progress(d, half), PointRounds { complete: 1024, next: None });
     }
 }

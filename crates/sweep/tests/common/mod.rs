@@ -49,7 +49,7 @@ pub fn rows(dir: &Path) -> Vec<RunRow> {
     for p in parts(dir).unwrap() {
         v.extend(read_rows(&dir.join(p), |_| true).unwrap());
     }
-    v.sort_by(|a, b| a.run_id.cmp(&b.run_id));
+    v.sort_by_key(|r| r.run_id);
     v
 }
 

@@ -1,7 +1,7 @@
 //! The run in the air: a step in free flight, the shoulder's contact, and the landing.
 
 use super::search::{EndObs, Found, Sampled, find};
-use super::{MAX_SWITCHES_AT_ONCE, REST_IMPACT, REST_STEP_FLOOR, SHRINK_FROM_REST, Sim, Stepped, angles};
+use super::sim::{MAX_SWITCHES_AT_ONCE, REST_IMPACT, REST_STEP_FLOOR, SHRINK_FROM_REST, Sim, Stepped, angles};
 use crate::detect::ON_SURFACE;
 use crate::error::SolveError;
 use crate::events::Guard;

@@ -2,7 +2,7 @@
 //! lift-off.
 
 use super::search::{EndObs, Found, Sampled, find};
-use super::{MAX_SWITCHES_AT_ONCE, REST_STEP_FLOOR, SHRINK_FROM_REST, Sim, Stepped};
+use super::sim::{MAX_SWITCHES_AT_ONCE, REST_STEP_FLOOR, SHRINK_FROM_REST, Sim, Stepped};
 use crate::detect::ON_SURFACE;
 use crate::error::SolveError;
 use crate::events::Guard;

@@ -18,6 +18,7 @@ the background. The engine runs with the GIL released.
 from __future__ import annotations
 
 import json
+import numbers
 import os
 import tempfile
 from pathlib import Path
@@ -68,22 +69,41 @@ def _profile(profile) -> Optional[str]:
     return json.dumps({"points": [list(map(float, p)) for p in profile]})
 
 
+def _solver(solver) -> list[str]:
+    """A `solver` dict ({"h_max": 1e-4, "max_steps": 100000}, None for an unset option) as
+    `--solver NAME=VALUE` texts."""
+    if solver is None:
+        return []
+    if not isinstance(solver, dict):
+        raise ValueError(f"solver must be a dict of solver options, got {solver!r}")
+    def text(k, v):
+        if v is None:
+            return "none"
+        if isinstance(v, str):
+            return v
+        if isinstance(v, numbers.Integral) and not isinstance(v, bool):
+            return str(int(v))
+        return repr(_number(f"solver.{k}", v))
+    return [f"{k}={text(k, v)}" for k, v in solver.items()]
+
+
 def simulate(*, t_end: Optional[float] = None, cycles: Optional[float] = None, after_jump: str = "stop",
              method: Optional[str] = None, rtol: Optional[float] = None, atol: Optional[float] = None,
-             profile=None, **values: float) -> dict[str, Any]:
+             profile=None, solver: Optional[dict[str, Any]] = None, **values: float) -> dict[str, Any]:
     """One run from the static equilibrium; its summary as `sweep simulate` prints it.
 
     `values` are parameters by name (theta0_deg=10, h_d=0.005, ...; the rest Table 1); the span
     is `t_end` seconds or `cycles` round trips (default one); `after_jump` is "stop" (the
-    paper's mode) or "continue"; `profile` an attack-angle table [[s, dtheta0_deg], ...]."""
+    paper's mode) or "continue"; `profile` an attack-angle table [[s, dtheta0_deg], ...];
+    `solver` any solver options by name ({"h_max": 1e-4}: docs/spec.md), over method, rtol, atol."""
     t_end, cycles = _span(t_end, cycles)
     return json.loads(_core.simulate_json(_sets(values), _profile(profile), t_end, cycles, after_jump,
-                                          method, rtol, atol, None, 1e-3))
+                                          method, rtol, atol, None, 1e-3, _solver(solver)))
 
 
 def trace(*, dt: float = 1e-3, t_end: Optional[float] = None, cycles: Optional[float] = None,
           after_jump: str = "stop", method: Optional[str] = None, rtol: Optional[float] = None,
-          atol: Optional[float] = None, profile=None, **values: float):
+          atol: Optional[float] = None, profile=None, solver: Optional[dict[str, Any]] = None, **values: float):
     """One run's trace (a point every `dt` seconds and at every event) as a `pyarrow.Table`,
     with the run's summary in `table.schema.metadata[b"wiper_jump.summary"]` and each column's
     unit in its field metadata. The record batches are handed over through the Arrow C stream
@@ -92,7 +112,7 @@ def trace(*, dt: float = 1e-3, t_end: Optional[float] = None, cycles: Optional[f
 
     t_end, cycles = _span(t_end, cycles)
     _, capsule = _core.trace_stream(_sets(values), _profile(profile), t_end, cycles, after_jump, method, rtol,
-                                    atol, dt)
+                                    atol, dt, _solver(solver))
     return pa.RecordBatchReader.from_stream(_ArrowStream(capsule)).read_all()
 
 

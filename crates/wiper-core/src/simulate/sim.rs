@@ -1,0 +1,270 @@
+//! The state of one run and the loop over its steps: start, step (on the glass or in the air),
+//! record, finish. The steps themselves are in `glass` and `air`.
+
+use super::search::Interior;
+
+use crate::equilibrium;
+use crate::error::SolveError;
+use crate::events::{GUARDS, Guard};
+use crate::flight::FlightState;
+use crate::flow::{FlightFlow, FlightObs, Flow, Obs};
+use crate::integrate::State;
+use crate::integrate::rk::Tableau;
+use crate::integrate::stepper::{Limits, Stepper};
+use crate::mode::{Contact, Mode, Tip};
+use crate::model::Model;
+use crate::observer::{self, Observer, Recorder, TraceSink};
+use crate::options::{AfterJump, SolverOptions, Span};
+use crate::params::Params;
+use crate::record::{Event, EventKind, Run};
+use crate::summary::Status;
+
+/// Most switches allowed at one instant before the run is declared chattering.
+pub const MAX_SWITCHES_AT_ONCE: u32 = 4;
+/// Events accumulate (Zeno) when this many fall within [`ZENO_SPAN`] time scales T.
+pub const ZENO_EVENTS: usize = 16;
+pub const ZENO_SPAN: f64 = 1e-3;
+/// An impact whose normal approach speed is below this fraction of aω is a landing at rest: no
+/// rebound, whatever the restitution, and the tip stays on the glass where contact is
+/// consistent, so bounces and hops that accumulate end in contact (30 times the accuracy of the
+/// tip's speed at the default tolerances, atol/T times the links' length).
+pub const REST_IMPACT: f64 = 1e-5;
+/// The first step, in time scales T.
+pub(super) const FIRST_STEP: f64 = 0.1;
+/// A step too long to show a guard leave its surface (a slip from rest begin, say), or to decide
+/// a grazing crossing, is retried this much smaller, down to [`REST_STEP_FLOOR`] time scales T;
+/// below that, the guard fires at the start, or the run fails as `event_not_located`.
+pub(super) const SHRINK_FROM_REST: f64 = 0.25;
+pub(super) const REST_STEP_FLOOR: f64 = 1e-6;
+
+/// The state at t = 0.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum Start {
+    /// In stick, in the static equilibrium of the blade pressed onto the glass (MODEL.md).
+    #[default]
+    Equilibrium,
+    /// In stick at these angles (rad), at rest, with the tip held where it is.
+    Stuck {
+        /// θ (rad).
+        theta: f64,
+        /// φ (rad).
+        phi: f64,
+    },
+    /// In flight, at rest, the links along the head's axis (θ = φ = −θ0) and the tip `gap` (m)
+    /// above the glass: the blade dropped onto it (a test of landings and bounces).
+    Dropped {
+        /// The height of the tip above the glass (m).
+        gap: f64,
+    },
+}
+
+/// Where one step of the loop left the run.
+pub(super) enum Stepped {
+    /// The run goes on (a step accepted or retried shorter, or an event switched).
+    On,
+    /// The blade jumped, and the run ends there (the paper's mode).
+    Jumped,
+}
+
+/// The angles and their rates of a flight state.
+pub(super) fn angles(z: &FlightState) -> State {
+    [z[0], z[1], z[2], z[3]]
+}
+
+/// The state of one run.
+pub(super) struct Sim<'a, 's, const S: usize> {
+    pub(super) flow: &'a Flow<'a>,
+    pub(super) flight: FlightFlow<'a>,
+    pub(super) opts: &'a SolverOptions,
+    pub(super) span: Span,
+    /// The integrator on the glass and in flight; `mode.tip` says which one is live.
+    pub(super) glass: Stepper<4, S>,
+    pub(super) air: Stepper<6, S>,
+    pub(super) mode: Mode,
+    /// The guards and the evaluation at the current point, on the glass and in flight.
+    pub(super) obs: Obs,
+    pub(super) air_obs: FlightObs,
+    pub(super) rec: Recorder<'s>,
+    /// Whether an observer sees every step's interpolant (which then is always prepared).
+    pub(super) observed: bool,
+    /// The slip→stick guard of a slip from rest, armed with its band until it has left its
+    /// surface (the tip moves its way) or another event happens.
+    pub(super) armed: Option<(Guard, f64)>,
+    /// The jump margin of a run that jumped, from its first lift-off.
+    pub(super) held: Option<f64>,
+    /// The buffer of the interior stages' guard samples.
+    pub(super) interior: Interior<S>,
+}
+
+impl<'a, 's, const S: usize> Sim<'a, 's, S> {
+    pub(super) fn new(
+        flow: &'a Flow<'a>,
+        method: &'static Tableau<S>,
+        opts: &'a SolverOptions,
+        span: Span,
+        (trace_dt, sink): (Option<f64>, Option<TraceSink<'s>>),
+        observed: bool,
+    ) -> Self {
+        let p = &flow.model.p;
+        let ts = p.time_scale();
+        let (a, l) = (opts.atol, p.l2);
+        fn limits<const N: usize>(opts: &SolverOptions, p: &Params, atol: [f64; N]) -> Limits<N> {
+            Limits {
+                rtol: opts.rtol,
+                atol,
+                h_max: opts.h_max.unwrap_or(p.period() / 200.0),
+                max_steps: opts.max_steps,
+                time_scale: p.time_scale(),
+                fail_on_stage_error: false,
+            }
+        }
+        // In flight the head's position is held to atol times the lip's length.
+        let air = limits(opts, p, [a, a / ts, a, a / ts, a * l, a * l / ts]);
+        Sim {
+            flow,
+            flight: FlightFlow { flow },
+            opts,
+            span,
+            glass: Stepper::new(method, limits(opts, p, [a, a / ts, a, a / ts]), 0.0, [0.0; 4], FIRST_STEP * ts),
+            air: Stepper::new(method, air, 0.0, [0.0; 6], FIRST_STEP * ts),
+            mode: Mode { tip: Tip::Stick { alpha: 0.0 }, contact: Contact::Free },
+            obs: Obs::default(),
+            air_obs: FlightObs::default(),
+            rec: Recorder::new(span.t_end, trace_dt, sink),
+            observed,
+            armed: None,
+            held: None,
+            interior: [(0.0, [0.0; GUARDS]); S],
+        }
+    }
+
+    pub(super) fn model(&self) -> &'a Model {
+        self.flow.model
+    }
+
+    /// The live integrator's time, and whether its state is finite.
+    pub(super) fn point(&self) -> (f64, bool) {
+        if self.mode.tip.is_flight() {
+            (self.air.t, self.air.x.iter().all(|v| v.is_finite()))
+        } else {
+            (self.glass.t, self.glass.x.iter().all(|v| v.is_finite()))
+        }
+    }
+
+    pub(super) fn run(&mut self, start: Start, observer: Observer<'_>) -> Result<(), SolveError> {
+        self.start(start)?;
+        loop {
+            let (t, finite) = self.point();
+            if !(t.is_finite() && finite) {
+                return Err(SolveError::NonFinite { t, mode: self.mode });
+            }
+            if t >= self.span.t_end {
+                return Ok(());
+            }
+            let stepped = if self.mode.tip.is_flight() { self.fly(observer)? } else { self.step(observer)? };
+            if let Stepped::Jumped = stepped {
+                return Ok(());
+            }
+        }
+    }
+
+    /// The initial state in stick (by default the static equilibrium), then whatever switches
+    /// it needs at t = 0.
+    pub(super) fn start(&mut self, start: Start) -> Result<(), SolveError> {
+        let model = self.model();
+        if let Start::Dropped { gap } = start {
+            let q = model.p.theta0();
+            let mut z = model.lift(0.0, &[-q, 0.0, -q, 0.0]);
+            z[4] -= gap / q.cos();
+            self.air.x = z;
+            self.mode = Mode { tip: Tip::Flight, contact: Contact::Free };
+            self.rec.summary.n_initial = 0.0;
+            self.settle_in_flight(0)?;
+            let ev = self.flight.eval(self.mode, 0.0, &z)?;
+            self.rec.start_trace(observer::flight_point(0.0, &z, self.mode, &ev, false));
+            return Ok(());
+        }
+        let (theta, phi, contact) = match start {
+            Start::Equilibrium => {
+                let eq = equilibrium::press(&model.p)?;
+                (eq.theta, eq.phi, eq.contact)
+            }
+            Start::Stuck { theta, phi } => (theta, phi, Contact::of(theta + model.p.theta0(), model.theta_c)),
+            Start::Dropped { .. } => unreachable!("started above"),
+        };
+        let x = [theta, 0.0, phi, 0.0];
+        self.glass.x = x;
+        let alpha = model.rows(contact, 0.0, &x).tip.v3;
+        self.mode = Mode { tip: Tip::Stick { alpha }, contact };
+        self.rec.summary.n_initial = self.flow.eval(self.mode, 0.0, &x)?.n;
+        if let Stepped::Jumped = self.settle(0, false)? {
+            return Err(SolveError::InitialState { reason: "the blade jumps at t = 0".into() });
+        }
+        if self.mode.tip.is_flight() || self.rec.summary.t_jump.is_some() {
+            return Err(SolveError::InitialState { reason: "the blade lifts off at t = 0".into() });
+        }
+        // The first trace point is the state after any switch at t = 0.
+        self.rec.start_trace(observer::glass_point(model, 0.0, &self.glass.x, self.mode, &self.obs.ev, false));
+        Ok(())
+    }
+
+    /// Records an event; too many events, or events accumulating in a short span, end the run.
+    pub(super) fn record(&mut self, e: Event) -> Result<(), SolveError> {
+        let located = e.slack_iterations > 0 || e.t_dense != e.t;
+        let (kind, t) = (e.kind, e.t);
+        self.rec.event(e, located);
+        if kind == EventKind::Jump && self.span.after_jump == AfterJump::Stop {
+            return Ok(());
+        }
+        let ev = &self.rec.events;
+        if ev.len() as u64 > self.opts.max_events {
+            return Err(SolveError::TooManyEvents { t, max: self.opts.max_events });
+        }
+        let span = ZENO_SPAN * self.model().p.time_scale();
+        if ev.len() >= ZENO_EVENTS && t - ev[ev.len() - ZENO_EVENTS].t < span {
+            return Err(SolveError::Zeno { t, count: ZENO_EVENTS, span, mode: self.mode });
+        }
+        Ok(())
+    }
+
+    pub(super) fn finish(mut self, outcome: Result<(), SolveError>) -> Run {
+        let (stick_time, dip_min) = (self.rec.stick_time(), self.rec.dip_min());
+        let counts = self.flow.counts();
+        let (t, live) = if self.mode.tip.is_flight() {
+            (self.air.t, (self.air.accepted(), self.air.rejected))
+        } else {
+            (self.glass.t, (self.glass.accepted(), self.glass.rejected))
+        };
+        let failed = outcome.is_err();
+        let flight = (self.span.after_jump == AfterJump::Continue).then(|| {
+            let on_glass = (!failed).then_some(!self.mode.tip.is_flight());
+            self.rec.flight_summary(t, on_glass, self.model().p.period())
+        });
+        let s = &mut self.rec.summary;
+        match outcome {
+            Ok(()) if s.t_jump.is_some() => s.status = Status::Jumped,
+            Ok(()) => s.status = Status::NoJump,
+            Err(e) => {
+                s.status = Status::Failed;
+                s.error_kind = Some(e.kind());
+                s.error = Some(e.to_string());
+            }
+        }
+        s.t_reached = t;
+        s.stick_fraction = if t > 0.0 { stick_time / t } else { 0.0 };
+        (s.rhs_evals, s.dual_evals) = counts;
+        (s.steps_accepted, s.steps_rejected) = live;
+        s.flight = flight;
+        let margin = s.n_min.min(dip_min);
+        s.jump_margin = match s.status {
+            Status::NoJump => Some(margin).filter(|m| m.is_finite()),
+            Status::Jumped => self.held,
+            Status::Failed => None,
+        };
+        if !s.n_min.is_finite() {
+            s.n_min = f64::NAN;
+            s.n_max = f64::NAN;
+        }
+        Run { events: self.rec.events, trace: self.rec.trace, summary: self.rec.summary }
+    }
+}
