@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The convergence of a sampled p_jump: θ0 ~ U[8°, 10°] at Table 1 and h_d = 5 mm, where the
 # exact p_jump is (10 − onset)/2 with the onset bisected from single runs (8.898003°, the test
-# tests/sampled.rs). For n = 64 … 4096 samples by `random` and by `sobol`, prints p_jump, its
+# tests/it/sampled.rs). For n = 64 … 4096 samples by `random` and by `sobol`, prints p_jump, its
 # error, and the half-width of its Wilson interval: the interval shrinks as 1/√n for both; the
 # Sobol error falls faster. The smaller designs are prefixes of the larger (the points depend
 # on the index only), so their runs are reused: 8192 runs in all, about 3 minutes on 2 cores.

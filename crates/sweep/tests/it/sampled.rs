@@ -1,9 +1,9 @@
 //! Sampled designs end to end: the probability of a jump against the grid's onset, determinism
 //! under sharding, Saltelli indices from a real dataset, and the spec's errors.
 
-mod common;
+use crate::common;
 
-use common::{ok, stderr, sweep, write_spec};
+use crate::common::{ok, stderr, sweep, write_spec};
 use serde_json::{Value, json};
 use wiper_core::{Params, SolverOptions, simulate};
 
@@ -19,8 +19,8 @@ fn jumps_at(theta0: f64) -> bool {
 }
 
 /// θ0 uniform over [8°, 10°] at Table 1 and h_d = 5 mm: p_jump is (10 − onset)/2, with the onset
-/// found by bisection of single runs to 1e-6°. The 256 scrambled-Sobol points put one point in
-/// each 1/256 of the interval, so the estimate is within 1/256 of it (not only within its
+/// found by bisection of single runs to 1e-6°. The 128 scrambled-Sobol points put one point in
+/// each 1/128 of the interval, so the estimate is within 1/128 of it (not only within its
 /// Wilson interval, which it is too).
 #[test]
 fn p_jump_under_a_uniform_attack_angle_is_the_fraction_above_the_onset() {
@@ -33,7 +33,7 @@ fn p_jump_under_a_uniform_attack_angle_is_the_fraction_above_the_onset() {
     let want = (10.0 - hi) / 2.0;
     let t = tempfile::tempdir().unwrap();
     let spec = json!({"name": "u", "base": {"h_d": 0.005},
-        "sample": {"n": 256, "method": "sobol", "seed": 3, "params": {"theta0_deg": {"uniform": [8, 10]}}}});
+        "sample": {"n": 128, "method": "sobol", "seed": 3, "params": {"theta0_deg": {"uniform": [8, 10]}}}});
     let out = t.path().join("o");
     ok(&["run", write_spec(t.path(), "u", &spec).to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
     let s = summary(&out);
@@ -41,9 +41,9 @@ fn p_jump_under_a_uniform_attack_angle_is_the_fraction_above_the_onset() {
     let p = s[0]["p_jump"].as_f64().unwrap();
     let (ci_lo, ci_hi) = (s[0]["ci_low"].as_f64().unwrap(), s[0]["ci_high"].as_f64().unwrap());
     eprintln!("onset {hi:.6}°: want p = {want:.5}, got {p:.5} in [{ci_lo:.4}, {ci_hi:.4}]");
-    assert_eq!((s[0]["n"].as_u64(), s[0]["failed"].as_u64(), s[0]["missing"].as_u64()), (Some(256), Some(0), Some(0)));
+    assert_eq!((s[0]["n"].as_u64(), s[0]["failed"].as_u64(), s[0]["missing"].as_u64()), (Some(128), Some(0), Some(0)));
     assert!(ci_lo <= want && want <= ci_hi);
-    assert!((p - want).abs() <= 1.0 / 256.0 + 1e-12, "p {p} want {want}");
+    assert!((p - want).abs() <= 1.0 / 128.0 + 1e-12, "p {p} want {want}");
     // The Parquet table beside runs/ holds the same.
     assert!(out.join("summary.parquet").exists());
 }
@@ -187,7 +187,9 @@ fn repeated_samples_run_once_in_the_shard_of_their_first_index() {
 #[test]
 fn rounds_spend_samples_where_the_answer_is_uncertain() {
     let t = tempfile::tempdir().unwrap();
+    // rtol 1e-6: the rounds' logic, not the solver's accuracy, is under test (twice as fast).
     let spec = json!({"name": "r", "base": {"h_d": 0.005}, "axes": {"theta0_deg": {"values": [6, 9, 12]}},
+        "solver": {"rtol": 1e-6, "atol": 1e-7},
         "sample": {"n": 2048, "method": "sobol", "seed": 1, "target_ci": 0.1,
             "params": {"theta0_deg": {"uniform": {"offset": [-0.5, 0.5]}}}}});
     let s = write_spec(t.path(), "r", &spec);

@@ -1,7 +1,7 @@
 //! The boundary search on the real model: its critical values lie inside the brackets of a
 //! dense grid, and a second invocation reuses every run and gives the same table.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -143,7 +143,9 @@ fn continuation_finds_the_scans_transitions_bit_for_bit_in_fewer_runs() {
         serde_json::json!({
             "name": "c",
             "axes": {"h_d": {"values": [0.0045, 0.005, 0.0055, 0.006, 0.0065, 0.007]}},
-            "boundary": {"axis": "theta0_deg", "min": 6.0, "max": 12.0, "coarse": 13, "tol": 0.01}
+            "boundary": {"axis": "theta0_deg", "min": 6.0, "max": 12.0, "coarse": 13, "tol": 0.01},
+            // The search's logic is under test, not the solver's accuracy: rtol 1e-6 halves the time.
+            "solver": {"rtol": 1e-6, "atol": 1e-7}
         })
         .to_string(),
     )
@@ -178,7 +180,9 @@ fn lines_beside_a_scanned_line_without_transitions_are_searched() {
         serde_json::json!({
             "name": "m",
             "axes": {"h_d": {"linspace": {"start": 0.002, "stop": 0.008, "num": 13}}, "theta0_deg": {"range": {"start": 0, "stop": 8, "step": 1}}},
-            "boundary": {"axis": "theta0_deg", "tol": 0.05}
+            "boundary": {"axis": "theta0_deg", "tol": 0.05},
+            // The search's logic is under test, not the solver's accuracy: rtol 1e-6 halves the time.
+            "solver": {"rtol": 1e-6, "atol": 1e-7}
         })
         .to_string(),
     )

@@ -1,5 +1,4 @@
 //! Helpers for the tests that drive the real `sweep` binary.
-#![allow(dead_code)] // each test binary uses a subset
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

@@ -1,11 +1,9 @@
 //! The real `sweep` binary on small specs, one process at a time: determinism across thread
 //! counts, kill and resume, Ctrl-C, shard union, failed runs, bad input, simulate and plan.
 
-mod common;
-
 use std::process::Stdio;
 
-use common::*;
+use crate::common::*;
 use wiper_core::{ErrorKind, Status};
 
 #[test]

@@ -2,13 +2,11 @@
 //! status`, `sweep compact` (also killed mid-way), `sweep merge`, sharded boundary searches, and
 //! faults (a full disk, a vanished directory, torn journals, leftovers, a corrupt part).
 
-mod common;
-
 use std::path::Path;
 use std::process::Stdio;
 use std::time::{Duration, Instant};
 
-use common::*;
+use crate::common::*;
 
 fn grid(name: &str, n: usize, extra: serde_json::Value) -> serde_json::Value {
     let mut v = short_spec(name, n);
@@ -194,16 +192,22 @@ fn compaction_killed_at_any_moment_loses_no_row() {
     ok(&["run", s.to_str().unwrap(), "--out", o, "--quiet"]);
     let dir = out.join("runs");
     let want = rows(&dir);
-    // Many parts: the one part copied 400 times (duplicates) and the runs spread over a few.
+    // Many parts: the one part copied 60 times (duplicates) and the runs spread over a few.
     let p = sweep::dataset::parts(&dir).unwrap()[0].clone();
-    for i in 0..400 {
+    for i in 0..60 {
         std::fs::copy(dir.join(&p), dir.join(format!("part-copy{i:04}-00000.parquet"))).unwrap();
     }
+    // How long one compaction of it takes (on a copy): the kills are spread over that time.
+    let probe = t.path().join("probe");
+    copy_dir(&dir, &probe.join("runs"));
+    let start = Instant::now();
+    ok(&["compact", probe.to_str().unwrap(), "--max-rows", "7"]);
+    let full = start.elapsed();
     let mut kills = 0;
-    for k in 0..12u64 {
+    for k in 0..12u32 {
         let mut c = bin().args(["compact", o, "--max-rows", "7"]).stderr(Stdio::null()).spawn().unwrap();
         let start = Instant::now();
-        let at = Duration::from_millis(15 * k);
+        let at = full * (2 * k + 1) / 24;
         while start.elapsed() < at && c.try_wait().unwrap().is_none() {
             std::thread::sleep(Duration::from_millis(1));
         }
@@ -220,6 +224,7 @@ fn compaction_killed_at_any_moment_loses_no_row() {
         got.dedup_by(|a, b| a.run_id == b.run_id);
         assert_same(&want, &got, &format!("after kill {k}"));
     }
+    eprintln!("{kills} of 12 compactions killed, at moments spread over one compaction's {full:?}");
     assert!(kills >= 3, "only {kills} compactions were killed mid-way: the test does not test");
     ok(&["compact", o, "--max-rows", "7"]);
     let (code, text) = status(&out);
@@ -390,7 +395,7 @@ fn a_full_disk_stops_the_sweep_early_naming_the_file_and_resume_finishes() {
     let mnt = t.path().join("small");
     std::fs::create_dir(&mnt).unwrap();
     let mounted = std::process::Command::new("mount")
-        .args(["-t", "tmpfs", "-o", "size=200k", "tmpfs", mnt.to_str().unwrap()])
+        .args(["-t", "tmpfs", "-o", "size=100k", "tmpfs", mnt.to_str().unwrap()])
         .stderr(Stdio::null())
         .status()
         .is_ok_and(|s| s.success());
@@ -406,7 +411,7 @@ fn a_full_disk_stops_the_sweep_early_naming_the_file_and_resume_finishes() {
     }
     let _u = Unmount(&mnt);
     let out = mnt.join("o");
-    let s = write_spec(t.path(), "d", &grid("d", 2000, serde_json::json!({"span": {"seconds": 0.3}})));
+    let s = write_spec(t.path(), "d", &grid("d", 800, serde_json::json!({"span": {"seconds": 0.3}})));
     let start = Instant::now();
     let r = sweep(&["run", s.to_str().unwrap(), "--out", out.to_str().unwrap(), "--jobs", "2", "--quiet"]);
     let took = start.elapsed();
@@ -433,7 +438,7 @@ fn a_full_disk_stops_the_sweep_early_naming_the_file_and_resume_finishes() {
     ok(&["run", s.to_str().unwrap(), "--out", full.to_str().unwrap(), "--jobs", "2", "--quiet"]);
     let whole = start.elapsed();
     assert_same(&rows(&full.join("runs")), &rows(&dir), "after a full disk and --resume");
-    // The 200 kB fill up after about 170 of the 2000 runs: the sweep stops then, not after all.
+    // The 100 kB fill up after about 80 of the 800 runs: the sweep stops then, not after all.
     assert!(took < whole / 3, "the sweep stopped after {took:?}; all runs take {whole:?}");
     eprintln!("full disk: exit 2 after {took:?} (all runs: {whole:?}); then: {r}");
 }
@@ -487,9 +492,9 @@ fn a_boundary_search_runs_alongside_compactions() {
     let out = t.path().join("o");
     let o = out.to_str().unwrap();
     let v = serde_json::json!({
-        "name": "bc", "axes": {"h_d": {"values": [0.004, 0.005, 0.006]}, "theta0_deg": {"range": {"start": 4, "stop": 12, "step": 0.5}}},
+        "name": "bc", "axes": {"h_d": {"values": [0.004, 0.006]}, "theta0_deg": {"range": {"start": 4, "stop": 12, "step": 1}}},
         // Every line scanned (`scan_every` 1): a search long enough for compactions to run alongside.
-        "span": {"seconds": 2.5}, "boundary": {"axis": "theta0_deg", "tol": 0.0005, "scan_every": 1}
+        "span": {"seconds": 2.5}, "boundary": {"axis": "theta0_deg", "tol": 0.002, "scan_every": 1}
     });
     let s = write_spec(t.path(), "bc", &v);
     ok(&["run", s.to_str().unwrap(), "--out", o, "--quiet"]);

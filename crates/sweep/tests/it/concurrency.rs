@@ -7,13 +7,11 @@
 //! `WIPER_CONCURRENCY_ROUNDS` sets the number of trials (default 6; the ignored test runs 60,
 //! with the seed `WIPER_CONCURRENCY_SEED` if set).
 
-mod common;
-
 use std::path::Path;
 use std::process::{Child, Stdio};
 use std::time::{Duration, Instant};
 
-use common::*;
+use crate::common::*;
 
 /// A small deterministic generator (xorshift64*), so that the kill times are the same every run.
 struct Rng(u64);
@@ -38,6 +36,8 @@ fn spec() -> serde_json::Value {
             "theta0_deg": {"range": {"start": 4, "stop": 14, "step": 0.5}}
         },
         "span": {"seconds": 1.9},
+        // What the writers store is under test, not the solver's accuracy: rtol 1e-6 is faster.
+        "solver": {"rtol": 1e-6, "atol": 1e-7},
         // Continuation (one line scanned, one continued), not the scan of the own grid.
         "boundary": {"axis": "theta0_deg", "tol": 0.05, "scan_every": 2}
     })
@@ -109,12 +109,13 @@ fn round(writers: &[&Vec<String>], fates: &[Fate]) -> Vec<bool> {
         .collect()
 }
 
-fn trial(t: &Path, spec: &str, rng: &mut Rng, reference: &[sweep::columns::RunRow], table: &[u8], n: usize) {
+/// One trial; returns how many writers were interrupted along it.
+fn trial(t: &Path, spec: &str, rng: &mut Rng, reference: &[sweep::columns::RunRow], table: &[u8], n: usize) -> usize {
     let out = t.join(format!("trial{n}"));
     let out_s = out.to_str().unwrap().to_string();
     let all = writer_args(spec, &out_s);
     let mut pending: Vec<&Vec<String>> = all.iter().collect();
-    let mut rounds = 0;
+    let (mut rounds, mut interrupted) = (0, 0);
     while !pending.is_empty() {
         rounds += 1;
         // Resume in a random order; later rounds kill less, and the last one not at all.
@@ -133,6 +134,7 @@ fn trial(t: &Path, spec: &str, rng: &mut Rng, reference: &[sweep::columns::RunRo
             })
             .collect();
         let again = round(&pending, &fates);
+        interrupted += again.iter().filter(|a| **a).count();
         pending = pending.into_iter().zip(again).filter(|(_, a)| *a).map(|(w, _)| w).collect();
     }
     let dir = out.join("runs");
@@ -164,6 +166,7 @@ fn trial(t: &Path, spec: &str, rng: &mut Rng, reference: &[sweep::columns::RunRo
         "trial {n}: temporary files left"
     );
     assert_eq!(boundary_data(&out.join("boundary.parquet")), table, "trial {n}: boundary table differs");
+    interrupted
 }
 
 /// The data (not the metadata) of a boundary table, as CSV-like text bytes.
@@ -192,11 +195,12 @@ fn trials(n: usize, seed: u64) {
     assert!(want.len() > 42, "the boundary search adds runs to the grid's 42");
     let table = boundary_data(&reference.join("boundary.parquet"));
     let mut rng = Rng(seed);
-    for i in 0..n {
-        trial(t, spec, &mut rng, &want, &table, i);
-    }
+    let interrupted: usize = (0..n).map(|i| trial(t, spec, &mut rng, &want, &table, i)).sum();
     let _ = std::fs::remove_dir_all(t);
-    eprintln!("{n} trials of 5 concurrent writers, each row-for-row equal to one uninterrupted process");
+    eprintln!(
+        "{n} trials of 5 concurrent writers ({interrupted} interrupted mid-way), each row-for-row equal to one uninterrupted process"
+    );
+    assert!(interrupted >= n, "only {interrupted} writers interrupted in {n} trials: the test does not test");
 }
 
 #[test]

@@ -1,0 +1,11 @@
+//! The sweep crate's integration tests, in one binary: one link of arrow and parquet instead of
+//! seven, and the test harness runs the long tests of every module beside each other.
+
+mod boundary_runs;
+mod common;
+mod concurrency;
+mod datasets;
+mod readme;
+mod sampled;
+mod spec_and_plan;
+mod sweep_runs;
