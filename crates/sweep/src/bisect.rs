@@ -25,6 +25,22 @@ pub enum BracketState {
     FloatResolution,
 }
 
+impl BracketState {
+    /// Every state, in the order of the manual.
+    pub const ALL: [BracketState; 4] =
+        [BracketState::Resolved, BracketState::Stopped, BracketState::FloatResolution, BracketState::Open];
+
+    /// Its name in the boundary table's `status` column.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            BracketState::Resolved => "resolved",
+            BracketState::Stopped => "stopped_by_failed_run",
+            BracketState::FloatResolution => "float_resolution",
+            BracketState::Open => "open",
+        }
+    }
+}
+
 /// One transition between two outcomes along the search axis.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Transition {

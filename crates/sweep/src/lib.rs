@@ -7,7 +7,6 @@ pub mod bisect;
 pub mod boundary;
 pub mod columns;
 pub mod commands;
-pub mod continuation;
 pub mod dataset;
 pub mod design;
 pub mod error;

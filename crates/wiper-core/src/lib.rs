@@ -12,6 +12,7 @@ mod error;
 mod flight;
 mod flow;
 mod guard;
+mod hermite;
 mod locate;
 mod margin;
 mod mode;

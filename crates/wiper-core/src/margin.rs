@@ -1,9 +1,9 @@
 //! The jump side of the jump margin (MODEL.md, "The jump margin"): from a located jump, the
 //! blade held on the glass without friction until N has passed its first minimum.
 
-use crate::detect;
 use crate::events::Guard;
 use crate::flow::{Flow, Obs};
+use crate::hermite;
 use crate::integrate::State;
 use crate::integrate::rk::Tableau;
 use crate::integrate::stepper::{Limits, Stages, Stepper};
@@ -65,7 +65,7 @@ pub fn held_min<const S: usize>(
         stepper.trial(&mut stages, t_end, mode).ok()?;
         let st = stepper.current();
         let n1 = normal(&flow.observe_with(mode, st.t1(), &st.y1, &st.f1).ok()?);
-        lowest = lowest.min(detect::interior_min(st.h, n, n1)).min(n1.0);
+        lowest = lowest.min(hermite::interior_min(st.h, n, n1)).min(n1.0);
         if n1.1 >= 0.0 {
             return Some(lowest);
         }

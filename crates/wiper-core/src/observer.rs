@@ -166,10 +166,10 @@ impl<'s> Recorder<'s> {
         let lowest = self.summary.n_min.min(self.dip_min).min(end.0);
         // Where the cubic's lower bound is not below the lowest N so far, no dip is, and its
         // extrema are not sought (the same outcome; the 5° round trip 35.3 → 34.9 ms).
-        if crate::detect::hermite_bounds(start.0, start.1 * h, end.0, end.1 * h).0 >= lowest {
+        if crate::hermite::hermite_bounds(start.0, start.1 * h, end.0, end.1 * h).0 >= lowest {
             return Ok(());
         }
-        if let Some((s, v)) = crate::detect::interior_min_at(h, start, end)
+        if let Some((s, v)) = crate::hermite::interior_min_at(h, start, end)
             && v < lowest
         {
             self.dip_min = self.dip_min.min(true_n(t0 + s * h)?);
@@ -189,10 +189,10 @@ impl<'s> Recorder<'s> {
         true_gap: impl FnOnce(f64) -> Result<f64, SolveError>,
     ) -> Result<(), SolveError> {
         let highest = self.max_gap.max(g1);
-        if crate::detect::hermite_bounds(g0, r0 * h, g1, r1 * h).1 <= highest {
+        if crate::hermite::hermite_bounds(g0, r0 * h, g1, r1 * h).1 <= highest {
             return Ok(());
         }
-        if let Some((s, v)) = crate::detect::interior_min_at(h, (-g0, -r0), (-g1, -r1))
+        if let Some((s, v)) = crate::hermite::interior_min_at(h, (-g0, -r0), (-g1, -r1))
             && -v > highest
         {
             self.max_gap = self.max_gap.max(true_gap(t0 + s * h)?);

@@ -15,9 +15,12 @@ pub enum Status {
 }
 
 impl Status {
+    /// Every status, in the order of the manual.
+    pub const ALL: [Status; 3] = [Status::NoJump, Status::Jumped, Status::Failed];
+
     /// The status named `s` (the inverse of [`Status::as_str`]).
     pub fn parse(s: &str) -> Option<Status> {
-        [Status::NoJump, Status::Jumped, Status::Failed].into_iter().find(|k| k.as_str() == s)
+        Status::ALL.into_iter().find(|k| k.as_str() == s)
     }
 
     /// Its name in specs, files and messages.

@@ -10,6 +10,7 @@
 //! Modules: `layout` (the outer points of a search and how they map to runs) and `table`
 //! (the boundary table: its parts, their assembly, its schema).
 
+mod continuation;
 mod layout;
 mod line;
 mod table;
@@ -90,7 +91,7 @@ fn start_ready(lines: &mut [Line], b: &crate::spec::BoundarySpec) {
             let (la, lc) = (&lines[a], &lines[c]);
             let ta = &la.search.as_ref().expect("done").transitions;
             let tc = &lc.search.as_ref().expect("done").transitions;
-            let preds = crate::continuation::predict(ta, la.u, tc, lc.u, lines[i].u);
+            let preds = continuation::predict(ta, la.u, tc, lc.u, lines[i].u);
             let (sa, sc) = (la.search.as_ref().expect("done"), lc.search.as_ref().expect("done"));
             let expect = sa.uniform.filter(|&o| sc.uniform == Some(o));
             lines[i].search = Some(Search::continued(b.coarse.clone(), b.tol, &preds, expect));
@@ -130,14 +131,14 @@ fn shard_lines(layout: &Layout<'_>, spec: &Spec, shard: Shard) -> (Vec<Line>, us
     let sd = layout.outer.iter().rposition(|d| d.len() > 1);
     let strand_len = sd.map_or(1, |k| layout.outer[k].len());
     let stride: usize = sd.map_or(1, |k| layout.outer[k + 1..].iter().map(Dim::len).product());
-    let blocks = crate::continuation::blocks(strand_len, b.scan_every);
+    let blocks = continuation::blocks(strand_len, b.scan_every);
     let mut lines: Vec<Line> = Vec::new();
     let n_blocks = layout.n_outer / strand_len * blocks.len();
     for unit in (k..n_blocks).step_by(n) {
         let (strand, block) = (unit / blocks.len(), blocks[unit % blocks.len()].clone());
         let (above, below) = (strand / stride, strand % stride);
         let first = lines.len();
-        for (pos, parents) in block.clone().zip(crate::continuation::parents(block.len())) {
+        for (pos, parents) in block.clone().zip(continuation::parents(block.len())) {
             let o = (above * strand_len + pos) * stride + below;
             let outer_idx = unflatten(&layout.outer, o);
             let u = sd.map_or(0.0, |k| layout.outer[k].values[0][pos]);

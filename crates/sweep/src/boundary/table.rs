@@ -10,7 +10,6 @@ use parquet::file::metadata::KeyValue;
 
 use super::layout::Layout;
 use super::line::{Line, TableRow};
-use crate::bisect::BracketState;
 use crate::dataset::list;
 use crate::dataset::lock::{DatasetLock, WriterCommand};
 use crate::dataset::study::Study;
@@ -160,17 +159,7 @@ pub(super) fn table_batch(layout: &Layout<'_>, lines: &[Line], rows: &[TableRow]
             .collect(),
     );
     strs("direction", rows.iter().map(|r| r.transition.direction()).collect());
-    strs(
-        "status",
-        rows.iter()
-            .map(|r| match r.transition.state {
-                BracketState::Resolved => "resolved",
-                BracketState::Stopped => "stopped_by_failed_run",
-                BracketState::FloatResolution => "float_resolution",
-                BracketState::Open => "open",
-            })
-            .collect(),
-    );
+    strs("status", rows.iter().map(|r| r.transition.state.as_str()).collect());
     let mut ints = |name: &str, nullable: bool, v: Vec<Option<i64>>| {
         fields.push(Field::new(name, DataType::Int64, nullable));
         arrays.push(Arc::new(Int64Array::from(v)) as ArrayRef);

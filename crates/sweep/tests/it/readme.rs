@@ -48,24 +48,32 @@ fn every_result_and_trace_column_is_in_the_manual() {
     }
 }
 
+/// The backticked names in `text`.
+fn ticked(text: &str) -> Vec<&str> {
+    text.split('`').skip(1).step_by(2).collect()
+}
+
 #[test]
-fn every_status_and_error_kind_is_in_the_manual() {
+fn the_manual_lists_exactly_the_statuses_and_error_kinds() {
     let r = doc("docs/output.md");
     let row = |name: &str| r.lines().find(|l| l.starts_with(&format!("| `{name}` |"))).unwrap().to_string();
-    for s in [wiper_core::Status::NoJump, wiper_core::Status::Jumped, wiper_core::Status::Failed] {
-        assert!(
-            row("status").contains(&format!("`{}`", s.as_str())),
-            "docs/output.md's status row lacks {}",
-            s.as_str()
-        );
-    }
-    for k in wiper_core::ErrorKind::ALL {
-        assert!(
-            row("error_kind").contains(&format!("`{}`", k.as_str())),
-            "docs/output.md's error_kind lacks {}",
-            k.as_str()
-        );
-    }
+    // The description cell (the last) of each row: its backticked names are the code's.
+    let cell = |name: &str| row(name).rsplit('|').nth(1).unwrap().to_string();
+    let statuses: Vec<&str> = wiper_core::Status::ALL.iter().map(|s| s.as_str()).collect();
+    assert_eq!(ticked(&cell("status")).to_vec(), statuses, "docs/output.md's status row");
+    // The error kinds in the manual's order (most common first), as a set.
+    let mut kinds: Vec<&str> = wiper_core::ErrorKind::ALL.iter().map(|k| k.as_str()).collect();
+    let kind_cell = cell("error_kind");
+    let mut listed = ticked(&kind_cell);
+    kinds.sort();
+    listed.sort();
+    assert_eq!(listed, kinds, "docs/output.md's error_kind row");
+    // The boundary table's status column: the names in the parentheses after `status`.
+    let b = &r[r.find("## Boundary (`boundary.parquet`)").unwrap()..];
+    let after = &b[b.find("`status` (").unwrap() + "`status` (".len()..];
+    let listed = ticked(&after[..after.find(");").unwrap()]);
+    let states: Vec<&str> = sweep::bisect::BracketState::ALL.iter().map(|s| s.as_str()).collect();
+    assert_eq!(listed, states, "docs/output.md's boundary status list");
 }
 
 #[test]

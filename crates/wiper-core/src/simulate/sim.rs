@@ -58,6 +58,15 @@ pub enum Start {
     },
 }
 
+/// Why a run stopped, when it did not fail.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Stop {
+    /// It reached the end of its span (on the glass or, flying on after a jump, in the air).
+    EndOfSpan,
+    /// The blade jumped, and the run ends there (the paper's mode).
+    Jumped,
+}
+
 /// Where one step of the loop left the run.
 pub(super) enum Stepped {
     /// The run goes on (a step accepted or retried shorter, or an event switched).
@@ -151,7 +160,7 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
         }
     }
 
-    pub(super) fn run(&mut self, start: Start, observer: Observer<'_>) -> Result<(), SolveError> {
+    pub(super) fn run(&mut self, start: Start, observer: Observer<'_>) -> Result<Stop, SolveError> {
         self.start(start)?;
         loop {
             let (t, finite) = self.point();
@@ -159,11 +168,11 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
                 return Err(SolveError::NonFinite { t, mode: self.mode });
             }
             if t >= self.span.t_end {
-                return Ok(());
+                return Ok(Stop::EndOfSpan);
             }
             let stepped = if self.mode.tip.is_flight() { self.fly(observer)? } else { self.step(observer)? };
             if let Stepped::Jumped = stepped {
-                return Ok(());
+                return Ok(Stop::Jumped);
             }
         }
     }
@@ -227,7 +236,7 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
         Ok(())
     }
 
-    pub(super) fn finish(mut self, outcome: Result<(), SolveError>) -> Run {
+    pub(super) fn finish(mut self, outcome: Result<Stop, SolveError>) -> Run {
         let (stick_time, dip_min) = (self.rec.stick_time(), self.rec.dip_min());
         let counts = self.flow.counts();
         let (t, live) = if self.mode.tip.is_flight() {
@@ -242,8 +251,10 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
         });
         let s = &mut self.rec.summary;
         match outcome {
-            Ok(()) if s.t_jump.is_some() => s.status = Status::Jumped,
-            Ok(()) => s.status = Status::NoJump,
+            Ok(Stop::Jumped) => s.status = Status::Jumped,
+            // Flown on after a jump to the end of the span: a run that jumped.
+            Ok(Stop::EndOfSpan) if s.t_jump.is_some() => s.status = Status::Jumped,
+            Ok(Stop::EndOfSpan) => s.status = Status::NoJump,
             Err(e) => {
                 s.status = Status::Failed;
                 s.error_kind = Some(e.kind());
