@@ -11,6 +11,7 @@ pub mod dataset;
 pub mod design;
 pub mod error;
 pub mod execute;
+pub mod exit;
 pub mod id;
 pub mod json;
 pub mod overrides;

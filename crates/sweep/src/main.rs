@@ -8,7 +8,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand};
-use sweep::{SweepError, commands, report};
+use sweep::{SweepError, commands, exit, report};
 use wiper_core::SolverOptions;
 
 #[derive(Parser)]
@@ -190,7 +190,7 @@ fn stop_on_signal(stop: Arc<AtomicBool>) -> Result<(), SweepError> {
         stop.store(true, Ordering::SeqCst);
         if sweep::signals::interrupt() {
             eprintln!("interrupted twice: exiting now; run again with --resume to recover the journalled runs");
-            sweep::signals::exit_after_critical(130);
+            sweep::signals::exit_after_critical(exit::CUT.into());
         }
         eprintln!("interrupted: finishing the runs in flight (interrupt again to exit at once)");
         std::thread::spawn(|| {
@@ -199,7 +199,7 @@ fn stop_on_signal(stop: Arc<AtomicBool>) -> Result<(), SweepError> {
                 "interrupted: still running after {} s, exiting now; run again with --resume to recover the journalled runs",
                 GRACE.as_secs()
             );
-            sweep::signals::exit_after_critical(130);
+            sweep::signals::exit_after_critical(exit::CUT.into());
         });
     })
     .map_err(|e| SweepError::Usage(format!("cannot install the signal handler: {e}")))
@@ -215,22 +215,22 @@ fn main() -> ExitCode {
         Ok(code) => code,
         Err(SweepError::Interrupted) => {
             eprintln!("interrupted before anything was written");
-            ExitCode::from(1)
+            ExitCode::from(exit::INTERRUPTED)
         }
         Err(e @ SweepError::LockWaitInterrupted { .. }) => {
             eprintln!("{e}");
-            ExitCode::from(1)
+            ExitCode::from(exit::INTERRUPTED)
         }
         Err(e) => {
             eprintln!("error: {e}");
-            ExitCode::from(2)
+            ExitCode::from(exit::ERROR)
         }
     }
 }
 
 fn run(cli: Cli) -> Result<ExitCode, SweepError> {
     let stop = Arc::new(AtomicBool::new(false));
-    let done = |interrupted: bool| if interrupted { ExitCode::from(1) } else { ExitCode::SUCCESS };
+    let done = |interrupted: bool| ExitCode::from(if interrupted { exit::INTERRUPTED } else { exit::SUCCESS });
     match cli.cmd {
         Cmd::Params => print_out(&report::params()),
         Cmd::Simulate { set, profile, t_end, cycles, after_jump, trace, dt, rtol, atol, method, solver } => {

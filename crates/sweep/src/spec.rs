@@ -200,20 +200,21 @@ pub struct Spec {
     pub source: Value,
 }
 
-type R<T> = Result<T, SweepError>;
+/// The result of reading a spec.
+type SpecResult<T> = Result<T, SweepError>;
 
-fn err<T>(path: &str, msg: impl Into<String>) -> R<T> {
+fn err<T>(path: &str, msg: impl Into<String>) -> SpecResult<T> {
     Err(SweepError::spec(path, msg))
 }
 
-fn num(v: &Value, path: &str) -> R<f64> {
+fn num(v: &Value, path: &str) -> SpecResult<f64> {
     match v.as_f64() {
         Some(x) if x.is_finite() => Ok(x),
         _ => err(path, format!("must be a finite number, got {v}")),
     }
 }
 
-fn count(v: &Value, path: &str) -> R<usize> {
+fn count(v: &Value, path: &str) -> SpecResult<usize> {
     let whole = v
         .as_u64()
         .or_else(|| v.as_f64().filter(|x| x.fract() == 0.0 && *x >= 0.0 && *x < 2f64.powi(53)).map(|x| x as u64));
@@ -226,7 +227,7 @@ fn count(v: &Value, path: &str) -> R<usize> {
 
 /// `{"points": [[s, Δθ0], ...]}`: the tabulated shape of the attack angle along the stroke
 /// (s = y/(2a) from 0 to 1, Δθ0 in degrees, the first point [0, 0]).
-pub fn parse_profile(v: &Value, path: &str) -> R<wiper_core::Profile> {
+pub fn parse_profile(v: &Value, path: &str) -> SpecResult<wiper_core::Profile> {
     let m = object(v, path)?;
     check_keys(m, path, &["points"])?;
     let at = format!("{path}.points");
@@ -243,11 +244,11 @@ pub fn parse_profile(v: &Value, path: &str) -> R<wiper_core::Profile> {
     wiper_core::Profile::new(&points).map_err(|e| SweepError::spec(&at, e.to_string()))
 }
 
-fn object<'a>(v: &'a Value, path: &str) -> R<&'a Map<String, Value>> {
+fn object<'a>(v: &'a Value, path: &str) -> SpecResult<&'a Map<String, Value>> {
     v.as_object().ok_or_else(|| SweepError::spec(path, format!("must be an object, got {v}")))
 }
 
-fn check_keys(m: &Map<String, Value>, path: &str, allowed: &[&str]) -> R<()> {
+fn check_keys(m: &Map<String, Value>, path: &str, allowed: &[&str]) -> SpecResult<()> {
     for k in m.keys() {
         if !allowed.contains(&k.as_str()) {
             // A key that starts like an allowed one (`tolerance` for `tol`), else the nearest.
@@ -270,7 +271,7 @@ fn check_keys(m: &Map<String, Value>, path: &str, allowed: &[&str]) -> R<()> {
     Ok(())
 }
 
-fn param_name(name: &str, path: &str) -> R<&'static str> {
+fn param_name(name: &str, path: &str) -> SpecResult<&'static str> {
     match param_info(name) {
         Some(i) => Ok(i.name),
         None => err(
@@ -283,7 +284,7 @@ fn param_name(name: &str, path: &str) -> R<&'static str> {
     }
 }
 
-fn check_value(name: &'static str, v: f64, path: &str) -> R<()> {
+fn check_value(name: &'static str, v: f64, path: &str) -> SpecResult<()> {
     let info = param_info(name).expect("checked name");
     if !info.range.contains(v) {
         return err(path, format!("= {v} is outside the allowed range {} {} of {name}", info.range, info.unit));
@@ -291,14 +292,14 @@ fn check_value(name: &'static str, v: f64, path: &str) -> R<()> {
     Ok(())
 }
 
-fn parse_axis(name: &'static str, v: &Value, path: &str) -> R<AxisValues> {
+fn parse_axis(name: &'static str, v: &Value, path: &str) -> SpecResult<AxisValues> {
     let m = object(v, path)?;
     if m.len() != 1 {
         return err(path, "must have exactly one of `values`, `linspace`, `logspace`, `range`");
     }
     let (kind, body) = m.iter().next().expect("one key");
     let p = format!("{path}.{kind}");
-    let field = |o: &Map<String, Value>, key: &str| -> R<Value> {
+    let field = |o: &Map<String, Value>, key: &str| -> SpecResult<Value> {
         o.get(key).cloned().ok_or_else(|| SweepError::spec(format!("{p}.{key}"), "is required"))
     };
     let values = match kind.as_str() {
@@ -307,7 +308,8 @@ fn parse_axis(name: &'static str, v: &Value, path: &str) -> R<AxisValues> {
             if arr.is_empty() {
                 return err(&p, "must not be empty");
             }
-            let v = arr.iter().enumerate().map(|(i, x)| num(x, &format!("{p}[{i}]"))).collect::<R<Vec<_>>>()?;
+            let v =
+                arr.iter().enumerate().map(|(i, x)| num(x, &format!("{p}[{i}]"))).collect::<SpecResult<Vec<_>>>()?;
             AxisValues::Values(v)
         }
         "linspace" | "logspace" => {
@@ -369,7 +371,7 @@ fn first_repeat(tuples: Vec<Vec<f64>>) -> Option<(usize, usize)> {
     idx.windows(2).filter(|w| key(&tuples[w[0]]) == key(&tuples[w[1]])).map(|w| (w[0], w[1])).min_by_key(|p| p.1)
 }
 
-fn parse_solver(v: &Value, path: &str) -> R<SolverOptions> {
+fn parse_solver(v: &Value, path: &str) -> SpecResult<SolverOptions> {
     let m = object(v, path)?;
     let names: Vec<&str> = OPTIONS.iter().map(|o| o.name).collect();
     check_keys(m, path, &names)?;
@@ -397,7 +399,7 @@ fn parse_solver(v: &Value, path: &str) -> R<SolverOptions> {
     Ok(o)
 }
 
-fn parse_span(v: &Value, path: &str) -> R<SpanSpec> {
+fn parse_span(v: &Value, path: &str) -> SpecResult<SpanSpec> {
     let m = object(v, path)?;
     check_keys(m, path, &["cycles", "seconds", "after_jump"])?;
     let length = match (m.get("cycles"), m.get("seconds")) {
@@ -428,7 +430,12 @@ fn parse_span(v: &Value, path: &str) -> R<SpanSpec> {
 
 /// `restitution` acts only after a lift-off, so a spec that sets or sweeps it must continue
 /// after the jump (in the paper's mode it would only split identical runs).
-fn check_restitution(base: &Params, axes: &[Axis], sample: Option<&crate::design::Design>, span: &SpanSpec) -> R<()> {
+fn check_restitution(
+    base: &Params,
+    axes: &[Axis],
+    sample: Option<&crate::design::Design>,
+    span: &SpanSpec,
+) -> SpecResult<()> {
     if span.after_jump == AfterJump::Continue {
         return Ok(());
     }
@@ -447,7 +454,13 @@ fn check_restitution(base: &Params, axes: &[Axis], sample: Option<&crate::design
     Ok(())
 }
 
-fn parse_boundary(v: &Value, path: &str, axes: &[Axis], zip: &[Vec<&'static str>], exact: bool) -> R<BoundarySpec> {
+fn parse_boundary(
+    v: &Value,
+    path: &str,
+    axes: &[Axis],
+    zip: &[Vec<&'static str>],
+    exact: bool,
+) -> SpecResult<BoundarySpec> {
     let m = object(v, path)?;
     check_keys(m, path, &["axis", "min", "max", "coarse", "tol", "scan_every"])?;
     let axis = match m.get("axis") {
@@ -528,7 +541,7 @@ impl Spec {
     }
 
     /// Reads and validates a spec file.
-    pub fn load(path: &std::path::Path) -> R<Spec> {
+    pub fn load(path: &std::path::Path) -> SpecResult<Spec> {
         let text =
             std::fs::read_to_string(path).map_err(|e| SweepError::Read { path: path.to_path_buf(), source: e })?;
         let v: Value = crate::json::parse(&text)
@@ -541,13 +554,13 @@ impl Spec {
     }
 
     /// Validates a spec given as JSON.
-    pub fn from_value(v: Value) -> R<Spec> {
+    pub fn from_value(v: Value) -> SpecResult<Spec> {
         Spec::from_value_as(v, true)
     }
 
     /// [`Spec::from_value`], with computed axis values rounded to decimals or not (`exact`:
     /// see [`Spec::exact_grid`]).
-    pub fn from_value_as(v: Value, exact: bool) -> R<Spec> {
+    pub fn from_value_as(v: Value, exact: bool) -> SpecResult<Spec> {
         let m = object(&v, "spec")?;
         check_keys(
             m,

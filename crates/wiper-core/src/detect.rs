@@ -26,7 +26,7 @@
 //! * A NaN sample is an error (`non_finite`), never a crossing.
 
 use crate::error::SolveError;
-use crate::events::Guard;
+use crate::events::{Armed, Guard};
 use crate::hermite::{hermite, hermite_bounds, hermite_extrema};
 use crate::mode::Mode;
 
@@ -81,7 +81,7 @@ pub struct Ends<'a> {
     pub interior: &'a [(f64, [f64; crate::events::GUARDS])],
     /// A guard armed at the start of the step with a wider band (absolute) than [`ON_SURFACE`]:
     /// the slip→stick guard of a slip from rest (see `switching::armed_from_rest`).
-    pub armed: Option<(Guard, f64)>,
+    pub armed: Option<Armed>,
 }
 
 /// Whether a guard's samples in a step stay below `threshold` (≤ 0), and so can neither cross
@@ -171,7 +171,7 @@ pub fn crossings(
         let i = guard.index();
         let (g0, d0, g1, d1) = (ends.g0[i], ends.d0[i] * h, ends.g1[i], ends.d1[i] * h);
         let band = match ends.armed {
-            Some((g, band)) if g == guard => band,
+            Some(a) if a.guard == guard => a.band,
             _ => ON_SURFACE * scale(guard),
         };
         if g0.is_nan() || g1.is_nan() {

@@ -4,7 +4,7 @@
 //! (θ+θ0 = ±θ_c, Eq. 60 corrected to agree with Eq. 1), the jump (N = 0), and in flight the
 //! landing (the gap between tip and glass closes).
 
-pub use crate::guard::{GUARDS, Guard};
+pub use crate::guard::{Armed, GUARDS, Guard};
 use crate::mode::{Contact, Mode, Tip};
 use crate::model::Model;
 use crate::real::Real;

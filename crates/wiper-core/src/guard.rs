@@ -73,3 +73,13 @@ mod tests {
         }
     }
 }
+
+/// A guard armed with a band wider than the on-surface tolerance: the slip→stick guard of a
+/// slip from rest, which counts as on its surface while |g| stays within `band`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Armed {
+    /// The guard.
+    pub guard: Guard,
+    /// Its band (absolute, in the guard's units).
+    pub band: f64,
+}

@@ -2,7 +2,7 @@
 //! trace (a point every `dt` and at every event), and what an observer of each step sees.
 
 use crate::error::SolveError;
-use crate::events::Guard;
+use crate::events::{Armed, Guard};
 use crate::flight::{FlightEval, FlightState};
 use crate::integrate::State;
 use crate::mode::{Mode, Tip};
@@ -31,7 +31,7 @@ pub struct StepView<'a> {
     /// Where dense output of the step is asked for, if anywhere (s).
     pub t_dense: Option<f64>,
     /// The guard armed from rest during the step, with its band (absolute), if any.
-    pub armed: Option<(Guard, f64)>,
+    pub armed: Option<Armed>,
     /// h ρ of the step, ρ the estimated spectral radius of the Jacobian (`Step::stiffness`).
     pub stiffness: f64,
 }

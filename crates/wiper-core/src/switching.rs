@@ -27,7 +27,7 @@
 
 use crate::detect::ON_SURFACE;
 use crate::error::SolveError;
-use crate::events::Guard;
+use crate::events::{Armed, Guard};
 use crate::flow::{Flow, Obs};
 use crate::integrate::State;
 use crate::mode::{Contact, Mode, Tip};
@@ -149,11 +149,12 @@ pub fn slip_from_rest(
 
 /// The guard armed at a slip from rest in `mode`, with its band (the |v̇3| the slip starts
 /// from), if the tip is at rest within [`REST_LIMIT`].
-pub fn armed_from_rest(flow: &Flow<'_>, mode: Mode, obs: &Obs) -> Option<(Guard, f64)> {
+pub fn armed_from_rest(flow: &Flow<'_>, mode: Mode, obs: &Obs) -> Option<Armed> {
     let g = Guard::SlipToStick;
     let sc = g.scale(flow.model);
     let v = obs.of(g).0.abs();
-    (matches!(mode.tip, Tip::Slip { .. }) && v <= REST_LIMIT * sc).then_some((g, v.max(ON_SURFACE * sc)))
+    (matches!(mode.tip, Tip::Slip { .. }) && v <= REST_LIMIT * sc)
+        .then_some(Armed { guard: g, band: v.max(ON_SURFACE * sc) })
 }
 
 /// The first guard of `mode` (among those `which` selects) that must fire at once at the point
@@ -163,7 +164,7 @@ pub fn violated<E>(
     model: &Model,
     mode: Mode,
     obs: &Obs<E>,
-    armed: Option<(Guard, f64)>,
+    armed: Option<Armed>,
     which: impl Fn(Guard) -> bool,
 ) -> Option<Guard> {
     let ts = model.p.time_scale();
@@ -171,7 +172,7 @@ pub fn violated<E>(
         let (v, d) = obs.of(g);
         let sc = g.scale(model);
         let d_tol = ON_SURFACE * sc / ts;
-        if armed.is_some_and(|(a, band)| a == g && v.abs() <= band) {
+        if armed.is_some_and(|a| a.guard == g && v.abs() <= a.band) {
             return false;
         }
         v > ON_SURFACE * sc || (v > -ON_SURFACE * sc && d > d_tol)

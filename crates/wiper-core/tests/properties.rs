@@ -150,7 +150,7 @@ fn check(m: &Model, p: &Params, v: &StepView<'_>, t: f64, x: &[f64; 4]) -> (Vec<
     let guards = Guard::active(v.mode);
     for &g in guards.as_slice() {
         let sc = g.scale(m);
-        let band = v.armed.filter(|a| a.0 == g).map_or(0.0, |a| a.1 / sc);
+        let band = v.armed.filter(|a| a.guard == g).map_or(0.0, |a| a.band / sc);
         let r = g.value(m, v.mode, &inputs) / sc;
         top = top.max(r - band);
         if r > PAST + band {
@@ -159,7 +159,7 @@ fn check(m: &Model, p: &Params, v: &StepView<'_>, t: f64, x: &[f64; 4]) -> (Vec<
                 v.mode,
                 v.t0,
                 v.t1,
-                v.armed.map(|a| a.1 / sc),
+                v.armed.map(|a| a.band / sc),
                 v.event
             ));
         }

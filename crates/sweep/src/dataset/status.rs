@@ -13,6 +13,7 @@ use super::lock::{self, Liveness, WriterCommand, WriterInfo};
 use super::study::Study;
 use super::{journal, names};
 use crate::error::SweepError;
+use crate::exit;
 use crate::id::RunId;
 use crate::plan::Plan;
 use crate::spec::Spec;
@@ -99,13 +100,13 @@ impl DatasetStatus {
     /// stray file), 3 a run stored twice.
     pub fn exit_code(&self) -> u8 {
         if !self.unverified.is_empty() {
-            2
+            exit::ERROR
         } else if self.duplicated_runs > 0 {
-            3
+            exit::DUPLICATED
         } else if self.complete() {
-            0
+            exit::SUCCESS
         } else {
-            1
+            exit::INCOMPLETE
         }
     }
 }

@@ -181,9 +181,10 @@ impl Dist {
     }
 }
 
-type R<T> = Result<T, String>;
+/// A parse result, its error a message.
+type Parsed<T> = Result<T, String>;
 
-fn number(m: &Map<String, Value>, k: &str) -> R<Option<f64>> {
+fn number(m: &Map<String, Value>, k: &str) -> Parsed<Option<f64>> {
     match m.get(k) {
         None => Ok(None),
         Some(v) => match v.as_f64() {
@@ -193,7 +194,7 @@ fn number(m: &Map<String, Value>, k: &str) -> R<Option<f64>> {
     }
 }
 
-fn pair(v: &Value, what: &str) -> R<(f64, f64)> {
+fn pair(v: &Value, what: &str) -> Parsed<(f64, f64)> {
     let p = v.as_array().filter(|a| a.len() == 2).and_then(|a| Some((a[0].as_f64()?, a[1].as_f64()?)));
     match p {
         Some((a, b)) if a.is_finite() && b.is_finite() && a < b => Ok((a, b)),
@@ -202,14 +203,14 @@ fn pair(v: &Value, what: &str) -> R<(f64, f64)> {
     }
 }
 
-fn keys(m: &Map<String, Value>, allowed: &[&str]) -> R<()> {
+fn keys(m: &Map<String, Value>, allowed: &[&str]) -> Parsed<()> {
     match m.keys().find(|k| !allowed.contains(&k.as_str())) {
         Some(k) => Err(format!(".{k}: is not a known key (allowed: {})", allowed.join(", "))),
         None => Ok(()),
     }
 }
 
-fn positive(m: &Map<String, Value>, k: &str) -> R<f64> {
+fn positive(m: &Map<String, Value>, k: &str) -> Parsed<f64> {
     match number(m, k)? {
         Some(x) if x > 0.0 => Ok(x),
         Some(x) => Err(format!(".{k}: must be > 0, got {x}")),
@@ -218,7 +219,7 @@ fn positive(m: &Map<String, Value>, k: &str) -> R<f64> {
 }
 
 /// Parses `{"KIND": BODY}`; an error is the path below the distribution and its message.
-pub fn parse(v: &Value) -> R<Dist> {
+pub fn parse(v: &Value) -> Parsed<Dist> {
     const KINDS: &str = "uniform, normal, truncnormal, lognormal, triangular, choice";
     let m = v
         .as_object()
@@ -312,7 +313,7 @@ pub fn parse(v: &Value) -> R<Dist> {
         "choice" => {
             let o = obj(body)?;
             keys(&o, &["values", "weights"]).map_err(at)?;
-            let list = |k: &str| -> R<Option<Vec<f64>>> {
+            let list = |k: &str| -> Parsed<Option<Vec<f64>>> {
                 match o.get(k) {
                     None => Ok(None),
                     Some(Value::Array(a)) if !a.is_empty() => a

@@ -77,6 +77,19 @@ fn the_manual_lists_exactly_the_statuses_and_error_kinds() {
 }
 
 #[test]
+fn the_manual_lists_exactly_the_exit_statuses() {
+    let cli = doc("docs/cli.md");
+    let table = &cli[cli.find("| exit status | meaning |").unwrap()..];
+    let codes: Vec<u8> = table
+        .lines()
+        .skip(2)
+        .take_while(|l| l.starts_with('|'))
+        .map(|l| l.split('|').nth(1).unwrap().trim().parse().unwrap())
+        .collect();
+    assert_eq!(codes, sweep::exit::ALL, "docs/cli.md's exit status table");
+}
+
+#[test]
 fn every_subcommand_is_in_the_manual() {
     let (r, cli) = (readme(), doc("docs/cli.md"));
     // The subcommands as the binary lists them.

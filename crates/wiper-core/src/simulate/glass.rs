@@ -103,7 +103,7 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
                 self.glass.accept();
                 self.obs = obs1;
                 // The armed guard stays armed until it has left its surface.
-                self.armed = armed.filter(|&(g, band)| obs1.of(g).0 >= -band);
+                self.armed = armed.filter(|a| obs1.of(a.guard).0 >= -a.band);
                 Ok(Stepped::On)
             }
             Found::Event(c, at) => {

@@ -3,7 +3,7 @@
 
 use crate::detect::{self, Crossing, Ends};
 use crate::error::SolveError;
-use crate::events::{GUARDS, Guard};
+use crate::events::{Armed, GUARDS, Guard};
 use crate::integrate::lazy::LazyStep;
 use crate::integrate::rk::{MAX_STAGES, Step, Tableau};
 use crate::integrate::stepper::Stages;
@@ -91,7 +91,7 @@ pub(super) fn find<R, F, const N: usize, const M: usize, const S: usize>(
     lazy: &LazyStep<'_, '_, N, S, F>,
     interior: &[(f64, [f64; GUARDS])],
     ends: EndObs<'_>,
-    armed: Option<(Guard, f64)>,
+    armed: Option<Armed>,
     guards: &[Guard],
     floor: f64,
 ) -> (bool, Result<Found<N>, SolveError>)

@@ -5,7 +5,7 @@ use super::search::Interior;
 
 use crate::equilibrium;
 use crate::error::SolveError;
-use crate::events::{GUARDS, Guard};
+use crate::events::{Armed, GUARDS};
 use crate::flight::FlightState;
 use crate::flow::{FlightFlow, FlightObs, Flow, Obs};
 use crate::integrate::State;
@@ -98,7 +98,7 @@ pub(super) struct Sim<'a, 's, const S: usize> {
     pub(super) observed: bool,
     /// The slip→stick guard of a slip from rest, armed with its band until it has left its
     /// surface (the tip moves its way) or another event happens.
-    pub(super) armed: Option<(Guard, f64)>,
+    pub(super) armed: Option<Armed>,
     /// The jump margin of a run that jumped, from its first lift-off.
     pub(super) held: Option<f64>,
     /// The buffer of the interior stages' guard samples.
