@@ -78,10 +78,19 @@ pub struct Ends<'a> {
     pub d0: &'a [f64],
     pub g1: &'a [f64],
     pub d1: &'a [f64],
-    pub interior: &'a [(f64, [f64; crate::events::GUARDS])],
+    pub interior: &'a [StageSample],
     /// A guard armed at the start of the step with a wider band (absolute) than [`ON_SURFACE`]:
     /// the slip→stick guard of a slip from rest (see `switching::armed_from_rest`).
     pub armed: Option<Armed>,
+}
+
+/// The guards sampled at one interior stage of a step.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StageSample {
+    /// Where in the step, as a fraction in (0, 1).
+    pub s: f64,
+    /// Every guard's value there (those not sampled are 0).
+    pub g: [f64; crate::events::GUARDS],
 }
 
 /// Whether a guard's samples in a step stay below `threshold` (≤ 0), and so can neither cross
@@ -191,14 +200,14 @@ pub fn crossings(
         let g0 = within(g0);
         let g1 = within(g1);
         let range = g0.abs().max(g1.abs());
-        if clearly_below(g0, d0, g1, d1, -NEAR * range, ends.interior.iter().map(|(_, g)| within(g[i]))) {
+        if clearly_below(g0, d0, g1, d1, -NEAR * range, ends.interior.iter().map(|x| within(x.g[i]))) {
             continue;
         }
         // (s, value, whether the value is the true guard's), in time order.
         let mut pts = Points::default();
         pts.push((0.0, g0, true));
-        for &(s, ref g) in ends.interior {
-            pts.push((s, within(g[i]), false));
+        for x in ends.interior {
+            pts.push((x.s, within(x.g[i]), false));
         }
         let (ext, n_ext) = hermite_extrema(g0, d0, g1, d1);
         for &s in &ext[..n_ext] {
@@ -315,7 +324,7 @@ mod tests {
         let (a, b, c, d) = ([g0], [d0], [g1], [d1]);
         let mut m = [0.0; crate::events::GUARDS];
         m[0] = g(0.3) - 0.001; // a stage's approximate value
-        let interior = [(0.3, m)];
+        let interior = [StageSample { s: 0.3, g: m }];
         let ends = Ends { t0: 0.0, h: 1.0, g0: &a, d0: &b, g1: &c, d1: &d, interior: &interior, armed: None };
         let x = crossings(&[Guard::SlipToStick], &ends, MODE, |_| 1.0, |_, t| Ok(g(t))).unwrap();
         assert_eq!(x.len(), 1, "cubic max {cubic_max}");

@@ -1,7 +1,7 @@
 //! One trial step's events: the stages sample the guards, detection finds the crossings, and
 //! the first one is located (the slack-variable method).
 
-use crate::detect::{self, Crossing, Ends};
+use crate::detect::{self, Crossing, Ends, StageSample};
 use crate::error::SolveError;
 use crate::events::{Armed, GUARDS, Guard};
 use crate::integrate::lazy::LazyStep;
@@ -26,7 +26,7 @@ pub(super) struct Sampled<'f, R, const S: usize> {
 }
 
 /// The interior stages' guard samples of one trial step.
-pub(super) type Interior<const S: usize> = [(f64, [f64; GUARDS]); S];
+pub(super) type Interior<const S: usize> = [StageSample; S];
 
 impl<'f, R, const S: usize> Sampled<'f, R, S> {
     pub(super) fn new(regime: &'f R, mode: Mode, guards: &'f [Guard], interior: &'f mut Interior<S>) -> Self {
@@ -35,9 +35,9 @@ impl<'f, R, const S: usize> Sampled<'f, R, S> {
     }
 
     /// The samples of the last trial, in time order.
-    pub(super) fn sorted(&mut self) -> &[(f64, [f64; GUARDS])] {
+    pub(super) fn sorted(&mut self) -> &[StageSample] {
         let interior = &mut self.interior[..self.n];
-        interior.sort_by(|a, b| a.0.total_cmp(&b.0));
+        interior.sort_by(|a, b| a.s.total_cmp(&b.s));
         interior
     }
 }
@@ -51,9 +51,9 @@ impl<R: Regime<N>, const N: usize, const S: usize> Stages<N> for Sampled<'_, R, 
         if !(s > 0.0 && s < 1.0) {
             return self.regime.rhs(self.mode, t, x);
         }
-        let (at, values) = &mut self.interior[self.n];
-        let xdot = self.regime.rhs_sampled(self.mode, t, x, self.guards, values)?;
-        *at = s;
+        let sample = &mut self.interior[self.n];
+        let xdot = self.regime.rhs_sampled(self.mode, t, x, self.guards, &mut sample.g)?;
+        sample.s = s;
         self.n += 1;
         Ok(xdot)
     }
@@ -89,7 +89,7 @@ pub(super) fn find<R, F, const N: usize, const M: usize, const S: usize>(
     method: &'static Tableau<S>,
     k1: &[f64; N],
     lazy: &LazyStep<'_, '_, N, S, F>,
-    interior: &[(f64, [f64; GUARDS])],
+    interior: &[StageSample],
     ends: EndObs<'_>,
     armed: Option<Armed>,
     guards: &[Guard],

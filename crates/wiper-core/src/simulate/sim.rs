@@ -2,10 +2,11 @@
 //! record, finish. The steps themselves are in `glass` and `air`.
 
 use super::search::Interior;
+use crate::detect::StageSample;
 
 use crate::equilibrium;
 use crate::error::SolveError;
-use crate::events::{Armed, GUARDS};
+use crate::events::Armed;
 use crate::flight::FlightState;
 use crate::flow::{FlightFlow, FlightObs, Flow, Obs};
 use crate::integrate::State;
@@ -143,7 +144,7 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
             observed,
             armed: None,
             held: None,
-            interior: [(0.0, [0.0; GUARDS]); S],
+            interior: [StageSample::default(); S],
         }
     }
 
