@@ -210,7 +210,7 @@ fn concurrent_writers_killed_and_resumed_store_every_run_once() {
 }
 
 #[test]
-#[ignore = "long: 60 trials (about 5 minutes); run with --ignored"]
+#[ignore = "long: 60 trials (about 2 minutes on 2 cores); run with --ignored"]
 fn concurrent_writers_many_trials() {
     let seed = std::env::var("WIPER_CONCURRENCY_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(0x5eed_0002);
     trials(60, seed);
