@@ -779,21 +779,22 @@ fn read_along(
     })
 }
 
+/// A dataset `dir/o` of `n` short runs, each in a part of its own (run into `dir/src`, then
+/// merged with one row per part).
+fn one_run_per_part(dir: &Path, n: usize) -> std::path::PathBuf {
+    let src = dir.join("src");
+    let spec = write_spec(dir, "r", &short_spec("r", n));
+    ok(&["run", spec.to_str().unwrap(), "--out", src.to_str().unwrap(), "--quiet"]);
+    let out = dir.join("o");
+    ok(&["merge", out.to_str().unwrap(), src.to_str().unwrap(), "--max-rows", "1"]);
+    out
+}
+
 #[test]
 fn readers_never_miss_a_run_while_compactions_are_killed_and_never_see_one_twice_from_a_merge() {
     let t = tempfile::tempdir().unwrap();
-    let src = t.path().join("src");
-    ok(&[
-        "run",
-        write_spec(t.path(), "r", &short_spec("r", 24)).to_str().unwrap(),
-        "--out",
-        src.to_str().unwrap(),
-        "--quiet",
-    ]);
-    // The 24 runs in 24 parts.
-    let out = t.path().join("o");
+    let out = one_run_per_part(t.path(), 24);
     let o = out.to_str().unwrap();
-    ok(&["merge", o, src.to_str().unwrap(), "--max-rows", "1"]);
     let dir = out.join("runs");
     assert_eq!(sweep::dataset::parts(&dir).unwrap().len(), 24);
     let mut want = glob_read(&dir).unwrap();
@@ -888,16 +889,7 @@ fn readers_never_miss_a_run_while_compactions_are_killed_and_never_see_one_twice
 #[test]
 fn a_compaction_cut_in_its_swap_is_reported_and_completed_by_status() {
     let t = tempfile::tempdir().unwrap();
-    let src = t.path().join("src");
-    ok(&[
-        "run",
-        write_spec(t.path(), "r", &short_spec("r", 12)).to_str().unwrap(),
-        "--out",
-        src.to_str().unwrap(),
-        "--quiet",
-    ]);
-    let out = t.path().join("o");
-    ok(&["merge", out.to_str().unwrap(), src.to_str().unwrap(), "--max-rows", "1"]);
+    let out = one_run_per_part(t.path(), 12);
     let dir = out.join("runs");
     let values = rows(&dir);
     // The state a SIGKILL in the middle of a swap leaves: the old parts all visible, two of the
