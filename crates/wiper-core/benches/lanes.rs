@@ -10,8 +10,8 @@
 //! 0.85×, unified 1.23×; MODEL.md ("Lanes across runs") has why that does not pay.
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
-use wiper_core::model::Model;
-use wiper_core::real::Real;
+use wiper_core::model::blade::Model;
+use wiper_core::numeric::real::Real;
 use wiper_core::{Contact, Mode, Params, Tip};
 
 /// Four lanes of f64.
@@ -136,8 +136,8 @@ fn lanes_x4_mixed(b: divan::Bencher) {
 /// 4-lane solve (the stick system always pivots on b41 here, enough for a cost measure).
 #[divan::bench]
 fn lanes_x4_unified(b: divan::Bencher) {
-    use wiper_core::friction::mu_dynamic;
-    use wiper_core::linalg::solve3;
+    use wiper_core::model::friction::mu_dynamic;
+    use wiper_core::numeric::linalg::solve3;
     let m = Model::new(&Params::table1());
     let in_stick = [true, false, true, false];
     let alpha = X4([0.0; 4]);
@@ -147,7 +147,7 @@ fn lanes_x4_unified(b: divan::Bencher) {
     let pick = |s: X4, l: X4| X4(std::array::from_fn(|k| if in_stick[k] { s.0[k] } else { l.0[k] }));
     b.bench(|| {
         let (x, t) = (divan::black_box(x), divan::black_box(t));
-        let wiper_core::model::Terms { rows: rw, b4: [b41, b42], tip } = m.rows(Contact::Free, t, &x);
+        let wiper_core::model::glass::Terms { rows: rw, b4: [b41, b42], tip } = m.rows(Contact::Free, t, &x);
         let (v3, v3d, rest) = (tip.v3, tip.v3d, tip.v3dd_rest);
         // Slip: unknowns θ̈, φ̈, N with f = −μ_d N.
         let mu = mu_dynamic(&m.p, 1, v3d);

@@ -4,7 +4,7 @@
 //! step, y + h Σ a_ij k_j over Tsitouras' 7 stages, on `[f64; 4]` arrays (as `integrate::rk`
 //! does) against nalgebra's `SVector<f64, 4>`. `cargo bench -p wiper-core --bench linalg`.
 use nalgebra::{Matrix3, SVector, Vector3};
-use wiper_core::linalg::solve3;
+use wiper_core::numeric::linalg::solve3;
 
 fn systems() -> Vec<([[f64; 3]; 3], [f64; 3])> {
     (0..64)

@@ -38,7 +38,7 @@ fn main() {
     // The initial state: the equilibrium angles perturbed by δ (rad), still stuck at rest.
     let mut p = Params::table1();
     p.theta0_deg = 10.0;
-    let eq = wiper_core::equilibrium::press(&p).unwrap();
+    let eq = wiper_core::model::equilibrium::press(&p).unwrap();
     for d in [0.0, 1e-9, 1e-6, 1e-3, 1e-2] {
         let start = Start::Stuck { theta: eq.theta + d, phi: eq.phi + d };
         let s = simulate_from(&p, &o, p.period(), None, start).unwrap().summary;

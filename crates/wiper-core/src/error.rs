@@ -1,7 +1,7 @@
 //! Errors of the model crate: bad input ([`ParamError`]) and numerical failure of a run
 //! ([`SolveError`]), each carrying where it happened.
 
-use crate::mode::Mode;
+use crate::model::mode::Mode;
 use thiserror::Error;
 
 /// Invalid parameters or solver options; the message names the field and its allowed range.
@@ -62,7 +62,7 @@ pub enum SolveError {
     InitialState { reason: String },
     /// An event the slack-variable method could not locate to 1e-9 of its scale.
     #[error("the event {guard:?} at t = {t} s could not be located: |R|/scale = {residual:e} after the landing")]
-    EventNotLocated { t: f64, guard: crate::guard::Guard, residual: f64 },
+    EventNotLocated { t: f64, guard: crate::events::guard::Guard, residual: f64 },
     /// Events accumulate in time.
     #[error("{count} events within {span:e} s before t = {t} s (Zeno: events accumulate; last state {mode})")]
     Zeno { t: f64, count: usize, span: f64, mode: Mode },

@@ -3,55 +3,46 @@
 //! adaptive Runge-Kutta pair (Tsitouras 5(4) by default) and exact (slack-variable) location of every state
 //! transition. Pure and deterministic: no I/O, no threads. See `MODEL.md` for the equations as
 //! implemented and every deviation from the print.
+//!
+//! The crate is in folders by concern, each depending only on those before it: `numeric`
+//! (scalars, solves, the cubic Hermite), `model` (parameters and the equations), `contact` (what
+//! happens where tip meets glass), `integrate` (the Runge-Kutta pairs and their step loop),
+//! `events` (event functions, detection, location), `output` (what a run records) and
+//! `simulate` (the run itself). `scripts/check_imports.py` checks that no import goes the other
+//! way or in a circle.
 
 #![warn(missing_docs)]
 
 // The front door: the re-exports below and [`params`]. The modules behind it are private.
-mod detect;
 mod error;
-mod flight;
-mod flow;
-mod guard;
-mod hermite;
-mod locate;
-mod margin;
-mod mode;
-mod observer;
-mod options;
-pub mod params;
-mod profile;
-mod record;
-mod regime;
+mod output;
 mod simulate;
-mod summary;
-mod switching;
 
 // Machinery that the benches, examples and tests measure directly: public, but not part of the
 // documented API.
 #[doc(hidden)]
-pub mod equilibrium;
+pub mod contact;
 #[doc(hidden)]
 pub mod events;
 #[doc(hidden)]
-pub mod friction;
-#[doc(hidden)]
 pub mod integrate;
-#[doc(hidden)]
-pub mod linalg;
 #[doc(hidden)]
 pub mod model;
 #[doc(hidden)]
-pub mod real;
+pub mod numeric;
 
 pub use error::{ErrorKind, ParamError, SolveError};
-pub use mode::{Contact, Mode, Tip};
-pub use observer::{Observer, StepView, TraceSink};
-pub use options::{AfterJump, MethodName, OPTIONS, OptionInfo, OptionValue, SolverOptions, Span, option_info};
-pub use params::{PARAMS, ParamInfo, Params, RELATED, Range, closest_name, param_info};
-pub use profile::Profile;
-pub use record::{Event, EventKind, Run, TracePoint};
+pub use model::mode::{Contact, Mode, Tip};
+pub use model::params;
+pub use model::params::{PARAMS, ParamInfo, Params, RELATED, Range, closest_name, param_info};
+pub use model::profile::Profile;
+pub use output::record::{Event, EventKind, Run, TracePoint};
+pub use output::recorder::{Observer, StepView, TraceSink};
+pub use output::summary::{FlightSummary, Status, Summary};
+pub use simulate::options::{
+    AfterJump, MethodName, OPTIONS, OptionInfo, OptionValue, SolverOptions, Span, option_info,
+};
 pub use simulate::{Start, simulate, simulate_from, simulate_observed, simulate_streamed};
-pub use summary::{FlightSummary, Status, Summary};
 
 /// The version of the results: bumped whenever a change alters any value a run produces, bit
 /// for bit (`tests/results_version.rs` fails until it is), or the types of the stored row (so

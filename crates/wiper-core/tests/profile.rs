@@ -4,7 +4,7 @@
 //! profile is the fixed-angle model bit for bit: `constant_profile.rs`; that the equations
 //! balance with a turning head axis: `residual.rs`.)
 
-use wiper_core::model::Model;
+use wiper_core::model::blade::Model;
 use wiper_core::{EventKind, Params, SolverOptions, Status, simulate};
 
 fn params(theta0: f64, swing: f64) -> Params {

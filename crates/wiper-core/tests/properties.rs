@@ -29,9 +29,9 @@
 //! behind MODEL.md, "Choosing the integrator". `WIPER_PROPERTIES_DUMP=FILE` writes every
 //! finding to FILE; `WIPER_PROPERTIES_ONLY=K,…` runs only those draws (measuring only).
 
-use wiper_core::events::{Guard, Inputs};
+use wiper_core::events::{functions::Inputs, guard::Guard};
 use wiper_core::integrate::dop853::DOP853;
-use wiper_core::model::Model;
+use wiper_core::model::blade::Model;
 use wiper_core::{
     AfterJump, EventKind, MethodName, PARAMS, Params, Run, SolveError, SolverOptions, Span, Start, Status, StepView,
     Tip, simulate_observed,

@@ -2,7 +2,7 @@
 //! Appendix A (A1-A6, A8, A9 with k2(φ−θ)) with the kinematics of A14-A20 differentiated here
 //! independently, and check that every equation balances to round-off, in slip and in stick.
 
-use wiper_core::model::Model;
+use wiper_core::model::blade::Model;
 use wiper_core::{Contact, Mode, Params, Tip};
 
 mod common;

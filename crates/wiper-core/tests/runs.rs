@@ -1,7 +1,7 @@
 //! Whole runs: the paper's Section 4.3 result, event accuracy, stick drift, convergence under
 //! tightened tolerances, determinism and the initial state.
 
-use wiper_core::model::Model;
+use wiper_core::model::blade::Model;
 use wiper_core::{EventKind, Params, SolverOptions, Status, simulate};
 
 /// A round trip with rtol and atol = rtol/100, which must not fail.
@@ -149,7 +149,7 @@ fn runs_are_bitwise_deterministic() {
 #[test]
 fn initial_state_is_the_symmetric_equilibrium_at_zero_attack_angle() {
     let p = Params::table1();
-    let eq = wiper_core::equilibrium::press(&p).unwrap();
+    let eq = wiper_core::model::equilibrium::press(&p).unwrap();
     assert!(eq.theta.abs() < 1e-12 && eq.phi.abs() < 1e-12 && eq.f.abs() < 1e-12, "{eq:?}");
     assert!((eq.n - p.k0 * p.h_d).abs() < 1e-12);
 }
@@ -161,7 +161,7 @@ fn jump_time_is_insensitive_to_the_initial_state() {
     let mut p = Params::table1();
     p.theta0_deg = 10.0;
     let o = SolverOptions::default();
-    let eq = wiper_core::equilibrium::press(&p).unwrap();
+    let eq = wiper_core::model::equilibrium::press(&p).unwrap();
     let base = simulate(&p, &o, p.period(), None).unwrap().summary;
     let same =
         wiper_core::simulate_from(&p, &o, p.period(), None, wiper_core::Start::Stuck { theta: eq.theta, phi: eq.phi });

@@ -11,6 +11,3 @@ pub mod slack;
 pub mod stepper;
 pub mod tsit5;
 pub mod vern6;
-
-/// The model's state `[θ, θ̇, φ, φ̇]`.
-pub type State = [f64; 4];

@@ -7,7 +7,7 @@
 use super::controller::{Controller, step_error_norm};
 use super::rk::{Step, Tableau};
 use crate::error::SolveError;
-use crate::mode::Mode;
+use crate::model::mode::Mode;
 
 /// A step that fails in a stage (a singular or non-finite system) is retried this much smaller.
 const SHRINK_ON_FAILURE: f64 = 0.25;

@@ -2,17 +2,19 @@
 
 use super::search::{EndObs, Found, Sampled, find};
 use super::sim::{MAX_SWITCHES_AT_ONCE, REST_IMPACT, REST_STEP_FLOOR, SHRINK_FROM_REST, Sim, Stepped, angles};
-use crate::detect::ON_SURFACE;
+use crate::contact::compliance;
+use crate::contact::impact;
 use crate::error::SolveError;
-use crate::events::Guard;
-use crate::flight::{self, FlightState};
-use crate::flow::FlightObs;
+use crate::events::detect::ON_SURFACE;
+use crate::events::guard::Guard;
+use crate::events::regime::Regime;
 use crate::integrate::lazy::LazyStep;
 use crate::integrate::stepper::Stepper;
-use crate::observer::{self, Observer, StepView};
-use crate::record::{Event, EventKind};
-use crate::regime::Regime;
-use crate::switching::{self};
+use crate::model::flight::FlightState;
+use crate::output::record::{Event, EventKind};
+use crate::output::recorder::{self, Observer, StepView};
+use crate::simulate::flow::FlightObs;
+use crate::simulate::switching;
 
 impl<'a, 's, const S: usize> Sim<'a, 's, S> {
     /// One step in flight, as [`Sim::step`] on the glass: the landing and the shoulder's
@@ -47,7 +49,7 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
         let (t0, t1) = (st.t0, st.t1());
         let point_at = |dense: &dyn Fn(f64) -> FlightState, t: f64| {
             let z = dense(t);
-            Ok(observer::flight_point(t, &z, mode, &ff.eval(mode, t, &z)?, false))
+            Ok(recorder::flight_point(t, &z, mode, &ff.eval(mode, t, &z)?, false))
         };
         let gap = |o: &FlightObs| (o.ev.gap, o.ev.gap_dot);
         let true_gap = |t: f64, z: &FlightState| Ok(model.flight_rows(mode.contact, model.holder(t), z).gap);
@@ -163,7 +165,7 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
         let speed = -obs.ev.gap_dot;
         let at_rest = speed <= REST_IMPACT * p.amplitude * p.omega;
         let e = if at_rest { 0.0 } else { p.restitution };
-        let impact = flight::impact(model, before, t, &z, e, model.mu_max)?;
+        let impact = impact::impact(model, before, t, &z, e, model.mu_max)?;
         self.rec.impact(speed.max(0.0));
         let leaves = if at_rest {
             false
@@ -182,7 +184,7 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
         let x = angles(&impact.after);
         let (after, from_rest) = switching::landed(self.flow, before.contact, t, &x)?;
         if !after.tip.is_stick() {
-            switching::check_exclusive(self.flow, after, t, &x, "landing")?;
+            compliance::check_exclusive(self.model(), after, t, &x, "landing")?;
         }
         self.glass = Stepper::carry_on(&self.air, self.glass.limits, x);
         self.mode = after;

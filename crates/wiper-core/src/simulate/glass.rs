@@ -3,20 +3,21 @@
 
 use super::search::{EndObs, Found, Sampled, find};
 use super::sim::{MAX_SWITCHES_AT_ONCE, REST_STEP_FLOOR, SHRINK_FROM_REST, Sim, Stepped};
-use crate::detect::ON_SURFACE;
+use crate::contact::compliance;
 use crate::error::SolveError;
-use crate::events::Guard;
-use crate::flow::{Flow, Obs};
-use crate::integrate::State;
+use crate::events::detect::ON_SURFACE;
+use crate::events::guard::Guard;
 use crate::integrate::lazy::LazyStep;
 use crate::integrate::stepper::Stepper;
-use crate::margin::{self, normal};
-use crate::mode::{Mode, Tip};
-use crate::observer::{self, Observer, StepView};
-use crate::options::AfterJump;
-use crate::record::{Event, EventKind};
-use crate::summary::Status;
-use crate::switching::{self, Fired};
+use crate::model::glass::State;
+use crate::model::mode::{Mode, Tip};
+use crate::output::record::{Event, EventKind};
+use crate::output::recorder::{self, Observer, StepView};
+use crate::output::summary::Status;
+use crate::simulate::flow::{Flow, Obs};
+use crate::simulate::margin::{self, normal};
+use crate::simulate::options::AfterJump;
+use crate::simulate::switching::{self, Fired};
 
 /// N (N) of the model at one point.
 fn true_n(flow: &Flow<'_>, mode: Mode, t: f64, x: &State) -> Result<f64, SolveError> {
@@ -71,7 +72,7 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
         let (t0, t1) = (st.t0, st.t1());
         let point_at = |dense: &dyn Fn(f64) -> State, t: f64| {
             let x = dense(t);
-            Ok(observer::glass_point(model, t, &x, mode, &flow.eval(mode, t, &x)?, false))
+            Ok(recorder::glass_point(model, t, &x, mode, &flow.eval(mode, t, &x)?, false))
         };
         match found {
             Found::TooLong => {
@@ -237,13 +238,13 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
 
     /// The blade leaves the glass at the current point (N = 0, `after_jump: continue`): the
     /// flight starts with the head where the tip on the glass put it, where flight and contact
-    /// are exclusive there (`switching::check_exclusive`; a `release` from a state with no
+    /// are exclusive there (`contact::compliance::check_exclusive`; a `release` from a state with no
     /// consistent friction is checked by `leaves_glass`); `count` switches so far at this
     /// instant.
     fn lift_off(&mut self, count: u32, release: bool) -> Result<Stepped, SolveError> {
         let (t, x) = (self.glass.t, self.glass.x);
         if !release {
-            switching::check_exclusive(self.flow, self.mode, t, &x, "lift-off")?;
+            compliance::check_exclusive(self.model(), self.mode, t, &x, "lift-off")?;
         }
         self.air = Stepper::carry_on(&self.glass, self.air.limits, self.model().lift(t, &x));
         self.mode = Mode { tip: Tip::Flight, contact: self.mode.contact };

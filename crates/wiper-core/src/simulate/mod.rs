@@ -1,36 +1,39 @@
-//! The hybrid simulation loop: step → detect → locate → switch → record, until t_end, a jump
-//! (in the paper's mode), or a failure. On the glass the state is the two angles and their rates
-//! (`Flow`); with `after_jump: continue` a lift-off hands the run to free flight, which adds the
-//! head's axial position and rate (`FlightFlow`), until a landing hands it back. Each part
-//! lives in its own module: the adaptive step (`integrate::stepper`), crossing detection
-//! (`detect`), location (`locate`), the switching rules of Section 4.2 and of the landing
-//! (`switching`, `flight::impact`), the recorder (`observer`) and the jump margin's held flow
-//! (`margin`). What the loop guarantees is stated in MODEL.md ("Guarantees of the event
-//! machinery"); every loop below has a named bound. This module checks the input and picks the
-//! method; the loop is in four parts: the run's state with its start, loop and record (`sim`),
-//! a step on the glass with its switching and the lift-off (`glass`), a step in the air with
-//! the landing (`air`), and the first event of a trial step (`search`).
+//! The run: the hybrid simulation loop, step → detect → locate → switch → record, until t_end, a
+//! jump (in the paper's mode), or a failure, with the options that set it. On the glass the state
+//! is the two angles and their rates (`flow::Flow`); with `after_jump: continue` a lift-off hands
+//! the run to free flight, which adds the head's axial position and rate (`flow::FlightFlow`),
+//! until a landing hands it back. Its parts: the solver options and the span (`options`), the
+//! model with its evaluation counters as the loop sees it (`flow`), the switching rules of
+//! Section 4.2 and of the landing (`switching`), the jump margin's held flow (`margin`), the run's
+//! state with its start, loop and record (`sim`), a step on the glass with its switching and the
+//! lift-off (`glass`), a step in the air with the landing (`air`), and the first event of a trial
+//! step (`search`). What the loop guarantees is stated in MODEL.md ("Guarantees of the event
+//! machinery"); every loop has a named bound. Uses every other part of the crate; none uses it.
 
 mod air;
+pub mod flow;
 mod glass;
+pub mod margin;
+pub mod options;
 mod search;
 mod sim;
+pub mod switching;
 
 use sim::Sim;
 pub use sim::Start;
 
 use crate::error::ParamError;
-use crate::flow::Flow;
 use crate::integrate::dop853::DOP853;
 use crate::integrate::dp5::DP5;
 use crate::integrate::rk::Tableau;
 use crate::integrate::tsit5::TSIT5;
 use crate::integrate::vern6::VERN6;
-use crate::model::Model;
-use crate::observer::{Observer, StepView, TraceSink};
-use crate::options::{MethodName, SolverOptions, Span};
-use crate::params::Params;
-use crate::record::Run;
+use crate::model::blade::Model;
+use crate::model::params::Params;
+use crate::output::record::Run;
+use crate::output::recorder::{Observer, StepView, TraceSink};
+use crate::simulate::flow::Flow;
+use crate::simulate::options::{MethodName, SolverOptions, Span};
 
 /// Runs one simulation over the span (an end time, in the paper's mode, or a [`Span`]) from
 /// the static equilibrium. Invalid input is an error; a numerical failure is a run with

@@ -1,15 +1,15 @@
 //! One trial step's events: the stages sample the guards, detection finds the crossings, and
 //! the first one is located (the slack-variable method).
 
-use crate::detect::{self, Crossing, Ends, StageSample};
 use crate::error::SolveError;
-use crate::events::{Armed, GUARDS, Guard};
+use crate::events::detect::{self, Crossing, Ends, StageSample};
+use crate::events::guard::{Armed, GUARDS, Guard};
+use crate::events::locate::{self, Located};
+use crate::events::regime::Regime;
 use crate::integrate::lazy::LazyStep;
 use crate::integrate::rk::{MAX_STAGES, Step, Tableau};
 use crate::integrate::stepper::Stages;
-use crate::locate::{self, Located};
-use crate::mode::Mode;
-use crate::regime::Regime;
+use crate::model::mode::Mode;
 
 /// The stages of a trial step in one mode of a regime, each also sampling the mode's guards at
 /// its point: free samples for detection (only the guards of the mode, as detection reads no

@@ -2,23 +2,23 @@
 //! record, finish. The steps themselves are in `glass` and `air`.
 
 use super::search::Interior;
-use crate::detect::StageSample;
+use crate::events::detect::StageSample;
 
-use crate::equilibrium;
 use crate::error::SolveError;
-use crate::events::Armed;
-use crate::flight::FlightState;
-use crate::flow::{FlightFlow, FlightObs, Flow, Obs};
-use crate::integrate::State;
+use crate::events::guard::Armed;
 use crate::integrate::rk::Tableau;
 use crate::integrate::stepper::{Limits, Stepper};
-use crate::mode::{Contact, Mode, Tip};
-use crate::model::Model;
-use crate::observer::{self, Observer, Recorder, TraceSink};
-use crate::options::{AfterJump, SolverOptions, Span};
-use crate::params::Params;
-use crate::record::{Event, EventKind, Run};
-use crate::summary::Status;
+use crate::model::blade::Model;
+use crate::model::equilibrium;
+use crate::model::flight::FlightState;
+use crate::model::glass::State;
+use crate::model::mode::{Contact, Mode, Tip};
+use crate::model::params::Params;
+use crate::output::record::{Event, EventKind, Run};
+use crate::output::recorder::{self, Observer, Recorder, TraceSink};
+use crate::output::summary::Status;
+use crate::simulate::flow::{FlightFlow, FlightObs, Flow, Obs};
+use crate::simulate::options::{AfterJump, SolverOptions, Span};
 
 /// Most switches allowed at one instant before the run is declared chattering.
 pub const MAX_SWITCHES_AT_ONCE: u32 = 4;
@@ -191,7 +191,7 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
             self.rec.summary.n_initial = 0.0;
             self.settle_in_flight(0)?;
             let ev = self.flight.eval(self.mode, 0.0, &z)?;
-            self.rec.start_trace(observer::flight_point(0.0, &z, self.mode, &ev, false));
+            self.rec.start_trace(recorder::flight_point(0.0, &z, self.mode, &ev, false));
             return Ok(());
         }
         let (theta, phi, contact) = match start {
@@ -214,7 +214,7 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
             return Err(SolveError::InitialState { reason: "the blade lifts off at t = 0".into() });
         }
         // The first trace point is the state after any switch at t = 0.
-        self.rec.start_trace(observer::glass_point(model, 0.0, &self.glass.x, self.mode, &self.obs.ev, false));
+        self.rec.start_trace(recorder::glass_point(model, 0.0, &self.glass.x, self.mode, &self.obs.ev, false));
         Ok(())
     }
 

@@ -1,15 +1,15 @@
 //! The jump side of the jump margin (MODEL.md, "The jump margin"): from a located jump, the
 //! blade held on the glass without friction until N has passed its first minimum.
 
-use crate::events::Guard;
-use crate::flow::{Flow, Obs};
-use crate::hermite;
-use crate::integrate::State;
+use crate::events::guard::Guard;
 use crate::integrate::rk::Tableau;
 use crate::integrate::stepper::{Limits, Stages, Stepper};
-use crate::mode::{Contact, Mode, Tip};
-use crate::model::Model;
-use crate::params::Params;
+use crate::model::blade::Model;
+use crate::model::glass::State;
+use crate::model::mode::{Contact, Mode, Tip};
+use crate::model::params::Params;
+use crate::numeric::hermite;
+use crate::simulate::flow::{Flow, Obs};
 
 /// Steps (accepted and rejected) of the held flow before its margin is given up.
 pub const HELD_STEPS: u64 = 20_000;

@@ -1,9 +1,9 @@
 //! What a run records: its events, its trace and its summary.
 
-use crate::events::Guard;
-use crate::integrate::State;
-use crate::mode::Mode;
-use crate::summary::Summary;
+use crate::events::guard::Guard;
+use crate::model::glass::State;
+use crate::model::mode::Mode;
+use crate::output::summary::Summary;
 
 /// What happened at an event.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

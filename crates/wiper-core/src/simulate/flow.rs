@@ -6,13 +6,15 @@
 use std::cell::Cell;
 
 use crate::error::SolveError;
-use crate::events::{GUARDS, Guard, Inputs};
-use crate::flight::{FlightEval, FlightState};
-use crate::integrate::State;
-use crate::mode::Mode;
-use crate::model::{Eval, Model};
-use crate::real::{Dual, Real};
-use crate::regime::Regime;
+use crate::events::functions::Inputs;
+use crate::events::guard::{GUARDS, Guard};
+use crate::events::regime::Regime;
+use crate::model::blade::Model;
+use crate::model::flight::{FlightEval, FlightState};
+use crate::model::glass::Eval;
+use crate::model::glass::State;
+use crate::model::mode::Mode;
+use crate::numeric::real::{Dual, Real};
 
 /// Values and time derivatives of every guard at one point, with the evaluation there (on the
 /// glass by default; [`FlightObs`] in flight).

@@ -88,13 +88,13 @@ macro_rules! params {
             $( $(#[doc = $doc])* pub $field: f64, )*
             /// A tabulated shape Δθ0(y/(2a)) added to the attack angle along the stroke (none
             /// by default; not in the paper, MODEL.md "An attack angle along the stroke").
-            pub profile: crate::profile::Profile,
+            pub profile: crate::model::profile::Profile,
         }
 
         impl Params {
             /// The values of Table 1, with θ₀ = 0° and θ_c = 20° (the paper gives no θ_c; see MODEL.md).
             pub fn table1() -> Self {
-                Params { $( $field: $default, )* profile: crate::profile::Profile::none() }
+                Params { $( $field: $default, )* profile: crate::model::profile::Profile::none() }
             }
         }
 

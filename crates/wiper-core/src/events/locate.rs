@@ -7,12 +7,12 @@
 //! the re-integrated trajectory. A landed point is kept only inside the step and finite. An event
 //! whose residual stays above [`LOCATED`] is an error: no event is reported that was not located.
 
-use crate::detect::Crossing;
 use crate::error::SolveError;
+use crate::events::detect::Crossing;
+use crate::events::regime::Regime;
 use crate::integrate::rk::{Step, Tableau};
 use crate::integrate::slack;
-use crate::mode::Mode;
-use crate::regime::Regime;
+use crate::model::mode::Mode;
 
 /// Iterations of the Illinois root finder on the dense output.
 pub const ROOT_ITER: usize = 80;
@@ -91,7 +91,8 @@ pub fn first_root<const N: usize, const S: usize>(
         if best.is_some_and(|(_, tb)| c.t_lo >= tb) {
             continue;
         }
-        let root = if c.kind == crate::detect::Kind::Bracket { root_on_dense(flow, mode, step, c)? } else { c.t_lo };
+        let root =
+            if c.kind == crate::events::detect::Kind::Bracket { root_on_dense(flow, mode, step, c)? } else { c.t_lo };
         if best.is_none_or(|(_, tb)| root < tb) {
             best = Some((*c, root));
         }

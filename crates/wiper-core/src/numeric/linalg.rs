@@ -1,7 +1,7 @@
 //! Solves of the small linear systems of the slip (3×3) and stick (4×4) states: a direct 3×3
 //! solve for the hot path, and Gaussian elimination with pivoting for the general case.
 
-use crate::real::Real;
+use crate::numeric::real::Real;
 
 /// Solves `a x = b` by Gaussian elimination with row equilibration and partial pivoting.
 /// Returns `None` when a pivot is below `1e-13` of its row scale (numerically singular).

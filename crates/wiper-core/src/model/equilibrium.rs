@@ -6,10 +6,10 @@
 use nalgebra::{Matrix4, Vector4};
 
 use crate::error::SolveError;
-use crate::mode::Contact;
-use crate::model::Model;
-use crate::params::Params;
-use crate::real::{Dual, Real};
+use crate::model::blade::Model;
+use crate::model::mode::Contact;
+use crate::model::params::Params;
+use crate::numeric::real::{Dual, Real};
 
 /// The static state reached at full compression.
 #[derive(Clone, Copy, Debug)]
@@ -35,7 +35,8 @@ fn residual<T: Real>(m: &Model, z: &[T; 4], alpha: f64, slide: Option<f64>) -> [
     let [th, ph, n, f] = *z;
     let contact = Contact::of(th.re() + m.p.theta0(), m.theta_c);
     let zero = T::c(0.0);
-    let crate::model::Terms { rows: rw, tip, .. } = m.rows_with_holder(contact, [zero; 3], &[th, zero, ph, zero]);
+    let crate::model::glass::Terms { rows: rw, tip, .. } =
+        m.rows_with_holder(contact, [zero; 3], &[th, zero, ph, zero]);
     let v3 = tip.v3;
     let fs = m.p.k0 * m.p.l0;
     let ms = fs * m.p.l1;

@@ -1,7 +1,7 @@
 //! Friction law: dynamic friction coefficient (Eqs. 8-11) and the static bound (Eqs. 9, 12-13).
 
-use crate::params::Params;
-use crate::real::Real;
+use crate::model::params::Params;
+use crate::numeric::real::Real;
 
 /// μ_d = sign(v̇3) (A exp(−B|v̇3|) + E) of Eq. 8, written for slip in direction `dir` (±1) as
 /// `dir (A exp(−B dir v̇3) + E)`, smooth on the whole slip branch (|v̇3| = dir v̇3 there).

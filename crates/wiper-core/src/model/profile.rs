@@ -4,7 +4,7 @@
 //! profile θ0 + swing s.
 
 use crate::error::ParamError;
-use crate::real::Real;
+use crate::numeric::real::Real;
 
 /// The points (s, Δθ0 in degrees) and the spline's second derivatives at them (deg).
 #[derive(Clone, Debug, PartialEq, Default)]

@@ -4,8 +4,8 @@
 //! position and rate besides).
 
 use crate::error::SolveError;
-use crate::events::{GUARDS, Guard};
-use crate::mode::Mode;
+use crate::events::guard::{GUARDS, Guard};
+use crate::model::mode::Mode;
 
 /// A smooth regime: its right-hand side and guards in each of its discrete modes.
 pub trait Regime<const N: usize> {

@@ -2,13 +2,14 @@
 //! trace (a point every `dt` and at every event), and what an observer of each step sees.
 
 use crate::error::SolveError;
-use crate::events::{Armed, Guard};
-use crate::flight::{FlightEval, FlightState};
-use crate::integrate::State;
-use crate::mode::{Mode, Tip};
-use crate::model::{Eval, Model};
-use crate::record::{Event, EventKind, TracePoint};
-use crate::summary::{FlightSummary, Summary};
+use crate::events::guard::{Armed, Guard};
+use crate::model::blade::Model;
+use crate::model::flight::{FlightEval, FlightState};
+use crate::model::glass::Eval;
+use crate::model::glass::State;
+use crate::model::mode::{Mode, Tip};
+use crate::output::record::{Event, EventKind, TracePoint};
+use crate::output::summary::{FlightSummary, Summary};
 
 /// Lift-offs less than this many holder periods apart belong to one chatter episode.
 pub const CHATTER_WINDOW: f64 = 0.05;
@@ -166,10 +167,10 @@ impl<'s> Recorder<'s> {
         let lowest = self.summary.n_min.min(self.dip_min).min(end.0);
         // Where the cubic's lower bound is not below the lowest N so far, no dip is, and its
         // extrema are not sought (the same outcome; the 5° round trip 35.3 → 34.9 ms).
-        if crate::hermite::hermite_bounds(start.0, start.1 * h, end.0, end.1 * h).0 >= lowest {
+        if crate::numeric::hermite::hermite_bounds(start.0, start.1 * h, end.0, end.1 * h).0 >= lowest {
             return Ok(());
         }
-        if let Some((s, v)) = crate::hermite::interior_min_at(h, start, end)
+        if let Some((s, v)) = crate::numeric::hermite::interior_min_at(h, start, end)
             && v < lowest
         {
             self.dip_min = self.dip_min.min(true_n(t0 + s * h)?);
@@ -189,10 +190,10 @@ impl<'s> Recorder<'s> {
         true_gap: impl FnOnce(f64) -> Result<f64, SolveError>,
     ) -> Result<(), SolveError> {
         let highest = self.max_gap.max(g1);
-        if crate::hermite::hermite_bounds(g0, r0 * h, g1, r1 * h).1 <= highest {
+        if crate::numeric::hermite::hermite_bounds(g0, r0 * h, g1, r1 * h).1 <= highest {
             return Ok(());
         }
-        if let Some((s, v)) = crate::hermite::interior_min_at(h, (-g0, -r0), (-g1, -r1))
+        if let Some((s, v)) = crate::numeric::hermite::interior_min_at(h, (-g0, -r0), (-g1, -r1))
             && -v > highest
         {
             self.max_gap = self.max_gap.max(true_gap(t0 + s * h)?);

@@ -4,10 +4,10 @@
 //! (θ+θ0 = ±θ_c, Eq. 60 corrected to agree with Eq. 1), the jump (N = 0), and in flight the
 //! landing (the gap between tip and glass closes).
 
-pub use crate::guard::{Armed, GUARDS, Guard};
-use crate::mode::{Contact, Mode, Tip};
-use crate::model::Model;
-use crate::real::Real;
+use crate::events::guard::Guard;
+use crate::model::blade::Model;
+use crate::model::mode::{Contact, Mode, Tip};
+use crate::numeric::real::Real;
 
 /// The guards of one state, in a fixed order (at most five: the jump or the landing, the
 /// friction state's, the shoulder's).

@@ -26,9 +26,9 @@
 //! * A NaN sample is an error (`non_finite`), never a crossing.
 
 use crate::error::SolveError;
-use crate::events::{Armed, Guard};
-use crate::hermite::{hermite, hermite_bounds, hermite_extrema};
-use crate::mode::Mode;
+use crate::events::guard::{Armed, Guard};
+use crate::model::mode::Mode;
+use crate::numeric::hermite::{hermite, hermite_bounds, hermite_extrema};
 
 /// A guard within this fraction of its scale of zero is on its surface.
 pub const ON_SURFACE: f64 = 1e-10;
@@ -90,7 +90,7 @@ pub struct StageSample {
     /// Where in the step, as a fraction in (0, 1).
     pub s: f64,
     /// Every guard's value there (those not sampled are 0).
-    pub g: [f64; crate::events::GUARDS],
+    pub g: [f64; crate::events::guard::GUARDS],
 }
 
 /// Whether a guard's samples in a step stay below `threshold` (≤ 0), and so can neither cross
@@ -251,7 +251,7 @@ pub fn crossings(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mode::{Contact, Tip};
+    use crate::model::mode::{Contact, Tip};
 
     const MODE: Mode = Mode { tip: Tip::Slip { dir: 1 }, contact: Contact::Free };
 
@@ -322,7 +322,7 @@ mod tests {
         let cubic_max = (1..100).map(|k| hermite(g0, d0, g1, d1, k as f64 / 100.0)).fold(f64::NEG_INFINITY, f64::max);
         assert!(g0 < 0.0 && g1 < 0.0 && g(0.5) > 0.0, "{g0} {} {g1}", g(0.5));
         let (a, b, c, d) = ([g0], [d0], [g1], [d1]);
-        let mut m = [0.0; crate::events::GUARDS];
+        let mut m = [0.0; crate::events::guard::GUARDS];
         m[0] = g(0.3) - 0.001; // a stage's approximate value
         let interior = [StageSample { s: 0.3, g: m }];
         let ends = Ends { t0: 0.0, h: 1.0, g0: &a, d0: &b, g1: &c, d1: &d, interior: &interior, armed: None };
