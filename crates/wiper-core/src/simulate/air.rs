@@ -1,108 +1,33 @@
 //! The run in the air: a step in free flight, the shoulder's contact, and the landing.
 
-use super::search::{EndObs, Found, Sampled, find};
-use super::sim::{MAX_SWITCHES_AT_ONCE, REST_IMPACT, REST_STEP_FLOOR, SHRINK_FROM_REST, Sim, Stepped, angles};
+use super::sim::{MAX_SWITCHES_AT_ONCE, REST_IMPACT, Sim, Stepped, angles};
+use super::step::{Advanced, Parts, advance};
 use crate::contact::compliance;
 use crate::contact::impact;
 use crate::error::SolveError;
 use crate::events::detect::ON_SURFACE;
 use crate::events::guard::Guard;
-use crate::events::regime::Regime;
-use crate::integrate::lazy::LazyStep;
 use crate::integrate::stepper::Stepper;
-use crate::model::flight::FlightState;
 use crate::output::record::{Event, EventKind};
-use crate::output::recorder::{self, Observer, StepView};
+use crate::output::recorder::Observer;
 use crate::simulate::flow::FlightObs;
 use crate::simulate::switching;
 
 impl<'a, 's, const S: usize> Sim<'a, 's, S> {
-    /// One step in flight, as [`Sim::step`] on the glass: the landing and the shoulder's
-    /// guards, the time in the air and the gap's peaks.
+    /// One step in flight (`step::advance`): the landing and the shoulder's guards, the time in
+    /// the air and the gap's peaks; an event in it switches by the rules below.
     pub(super) fn fly(&mut self, observer: Observer<'_>) -> Result<Stepped, SolveError> {
-        let (ff, mode, model) = (&self.flight, self.mode, self.model());
-        let guards = Guard::active(mode);
-        let mut stages = Sampled::<_, S>::new(ff, mode, guards.as_slice(), &mut self.interior);
-        self.air.trial(&mut stages, self.span.t_end, mode)?;
-        let st = self.air.current();
-        let obs1 = ff.observe_with(mode, st.t1(), &st.y1, model.flight_eval_with(mode, st.t1(), &st.y1, &st.f1));
-        let rhs = |t: f64, z: &FlightState| ff.rhs(mode, t, z);
-        let lazy = LazyStep::new(st, self.observed, &rhs)?;
-        let ends = EndObs { g0: &self.air_obs.g, d0: &self.air_obs.gd, g1: &obs1.g, d1: &obs1.gd };
-        let floor = REST_STEP_FLOOR * model.p.time_scale();
-        let (counted, found) = find::<_, _, 6, 7, S>(
-            ff,
-            mode,
-            self.air.method,
-            &self.air.k1,
-            &lazy,
-            stages.sorted(),
-            ends,
-            None,
-            guards.as_slice(),
-            floor,
-        );
-        if counted {
-            self.air.count_accepted();
-        }
-        let found = found?;
-        let (t0, t1) = (st.t0, st.t1());
-        let point_at = |dense: &dyn Fn(f64) -> FlightState, t: f64| {
-            let z = dense(t);
-            Ok(recorder::flight_point(t, &z, mode, &ff.eval(mode, t, &z)?, false))
+        let parts = Parts {
+            stepper: &mut self.air,
+            obs: &mut self.air_obs,
+            rec: &mut self.rec,
+            interior: &mut self.interior,
+            armed: &mut self.armed,
         };
-        let gap = |o: &FlightObs| (o.ev.gap, o.ev.gap_dot);
-        let true_gap = |t: f64, z: &FlightState| Ok(model.flight_rows(mode.contact, model.holder(t), z).gap);
-        match found {
-            Found::TooLong => {
-                self.air.retry_shorter(SHRINK_FROM_REST);
-                Ok(Stepped::On)
-            }
-            Found::None => {
-                if self.rec.traces() || self.observed {
-                    let st = lazy.prepared()?;
-                    let dense = |t: f64| st.dense(t);
-                    self.rec.segment(mode, t0, t1, |t| point_at(&dense, t))?;
-                    observer(&StepView {
-                        t0,
-                        t1,
-                        mode,
-                        dense: &|t| angles(&dense(t)),
-                        flight: Some(&dense),
-                        event: None,
-                        t_dense: None,
-                        armed: None,
-                        stiffness: st.stiffness(),
-                    });
-                } else {
-                    self.rec.segment_time(mode, t0, t1);
-                }
-                self.rec.flight_point(t1, &st.y1, mode, &obs1.ev, false);
-                let dense = |t: f64| lazy.dense(t);
-                self.rec.gap_peaks(t0, st.h, gap(&self.air_obs), gap(&obs1), |t| true_gap(t, &dense(t)?))?;
-                self.air.accept();
-                self.air_obs = obs1;
-                Ok(Stepped::On)
-            }
-            Found::Event(c, at) => {
-                let st = lazy.prepared()?;
-                let dense = |t: f64| st.dense(t);
-                self.rec.segment(mode, t0, at.t.min(t1), |t| point_at(&dense, t))?;
-                observer(&StepView {
-                    t0,
-                    t1: at.t,
-                    mode,
-                    dense: &|t| angles(&dense(t)),
-                    flight: Some(&dense),
-                    event: Some(c.guard),
-                    t_dense: Some(at.t_dense),
-                    armed: None,
-                    stiffness: st.stiffness(),
-                });
-                let obs = ff.observe(mode, at.t, &at.x)?;
-                self.rec.gap_peaks(t0, at.t - t0, gap(&self.air_obs), gap(&obs), |t| true_gap(t, &dense(t)))?;
-                self.air.accept_to(at.t, at.x);
-                self.apply_in_flight(c.guard, &obs, at.t_dense, at.iterations, 1)
+        match advance::<_, 6, 7, S>(&self.flight, self.mode, self.span.t_end, self.observed, parts, observer)? {
+            Advanced::On => Ok(Stepped::On),
+            Advanced::Event { guard, obs, t_dense, iterations } => {
+                self.apply_in_flight(guard, &obs, t_dense, iterations, 1)
             }
         }
     }

@@ -1,28 +1,22 @@
 //! The run on the glass: a step, the switching rules of Section 4.2 at an event, and the
 //! lift-off.
 
-use super::search::{EndObs, Found, Sampled, find};
-use super::sim::{MAX_SWITCHES_AT_ONCE, REST_STEP_FLOOR, SHRINK_FROM_REST, Sim, Stepped};
+use super::sim::{MAX_SWITCHES_AT_ONCE, Sim, Stepped};
+use super::step::{Advanced, Parts, advance};
 use crate::contact::compliance;
 use crate::error::SolveError;
 use crate::events::detect::ON_SURFACE;
 use crate::events::guard::Guard;
-use crate::integrate::lazy::LazyStep;
 use crate::integrate::stepper::Stepper;
 use crate::model::glass::State;
 use crate::model::mode::{Mode, Tip};
 use crate::output::record::{Event, EventKind};
-use crate::output::recorder::{self, Observer, StepView};
+use crate::output::recorder::Observer;
 use crate::output::summary::Status;
-use crate::simulate::flow::{Flow, Obs};
-use crate::simulate::margin::{self, normal};
+use crate::simulate::flow::Obs;
+use crate::simulate::margin::{self};
 use crate::simulate::options::AfterJump;
 use crate::simulate::switching::{self, Fired};
-
-/// N (N) of the model at one point.
-fn true_n(flow: &Flow<'_>, mode: Mode, t: f64, x: &State) -> Result<f64, SolveError> {
-    Ok(-flow.guard(Guard::Jump, mode, t, x)?)
-}
 
 /// What applying a rule on the glass did.
 enum Applied {
@@ -37,96 +31,19 @@ enum Applied {
 }
 
 impl<'a, 's, const S: usize> Sim<'a, 's, S> {
-    /// One step on the glass: a trial that passes the error test, then accepted to its end, up
-    /// to an event in it (which switches), or retried shorter where it is too long for its
-    /// events.
+    /// One step on the glass (`step::advance`); an event in it switches by the rules below.
     pub(super) fn step(&mut self, observer: Observer<'_>) -> Result<Stepped, SolveError> {
-        let (flow, mode, model) = (self.flow, self.mode, self.model());
-        let guards = Guard::active(mode);
-        let mut stages = Sampled::<_, S>::new(flow, mode, guards.as_slice(), &mut self.interior);
-        self.glass.trial(&mut stages, self.span.t_end, mode)?;
-        let st = self.glass.current();
-        let obs1 = flow.observe_with(mode, st.t1(), &st.y1, &st.f1)?;
-        // The interpolant, its extra stages computed when first used (or always, if observed).
-        let rhs = |t: f64, x: &State| flow.eval(mode, t, x).map(|e| e.xdot);
-        let lazy = LazyStep::new(st, self.observed, &rhs)?;
-        let ends = EndObs { g0: &self.obs.g, d0: &self.obs.gd, g1: &obs1.g, d1: &obs1.gd };
-        let floor = REST_STEP_FLOOR * model.p.time_scale();
-        let (method, k1, armed) = (self.glass.method, &self.glass.k1, self.armed);
-        let (counted, found) = find::<_, _, 4, 5, S>(
-            flow,
-            mode,
-            method,
-            k1,
-            &lazy,
-            stages.sorted(),
-            ends,
-            armed,
-            guards.as_slice(),
-            floor,
-        );
-        if counted {
-            self.glass.count_accepted();
-        }
-        let found = found?;
-        let (t0, t1) = (st.t0, st.t1());
-        let point_at = |dense: &dyn Fn(f64) -> State, t: f64| {
-            let x = dense(t);
-            Ok(recorder::glass_point(model, t, &x, mode, &flow.eval(mode, t, &x)?, false))
+        let parts = Parts {
+            stepper: &mut self.glass,
+            obs: &mut self.obs,
+            rec: &mut self.rec,
+            interior: &mut self.interior,
+            armed: &mut self.armed,
         };
-        match found {
-            Found::TooLong => {
-                self.glass.retry_shorter(SHRINK_FROM_REST);
-                Ok(Stepped::On)
-            }
-            Found::None => {
-                if self.rec.traces() || self.observed {
-                    let st = lazy.prepared()?;
-                    let dense = |t: f64| st.dense(t);
-                    self.rec.segment(mode, t0, t1, |t| point_at(&dense, t))?;
-                    observer(&StepView {
-                        t0,
-                        t1,
-                        mode,
-                        dense: &dense,
-                        flight: None,
-                        event: None,
-                        t_dense: None,
-                        armed,
-                        stiffness: st.stiffness(),
-                    });
-                } else {
-                    self.rec.segment_time(mode, t0, t1);
-                }
-                self.rec.point(model, t1, &st.y1, mode, &obs1.ev, false);
-                let dense = |t: f64| lazy.dense(t);
-                self.rec.dips(t0, st.h, normal(&self.obs), normal(&obs1), |t| true_n(flow, mode, t, &dense(t)?))?;
-                self.glass.accept();
-                self.obs = obs1;
-                // The armed guard stays armed until it has left its surface.
-                self.armed = armed.filter(|a| obs1.of(a.guard).0 >= -a.band);
-                Ok(Stepped::On)
-            }
-            Found::Event(c, at) => {
-                let st = lazy.prepared()?;
-                let dense = |t: f64| st.dense(t);
-                self.rec.segment(mode, t0, at.t.min(t1), |t| point_at(&dense, t))?;
-                observer(&StepView {
-                    t0,
-                    t1: at.t,
-                    mode,
-                    dense: &dense,
-                    flight: None,
-                    event: Some(c.guard),
-                    t_dense: Some(at.t_dense),
-                    armed,
-                    stiffness: st.stiffness(),
-                });
-                // The event point's guards, and N's dips in the segment up to it.
-                let obs = flow.observe(mode, at.t, &at.x)?;
-                self.rec.dips(t0, at.t - t0, normal(&self.obs), normal(&obs), |t| true_n(flow, mode, t, &dense(t)))?;
-                self.glass.accept_to(at.t, at.x);
-                match self.apply(c.guard, &obs, at.t_dense, at.iterations)? {
+        match advance::<_, 4, 5, S>(self.flow, self.mode, self.span.t_end, self.observed, parts, observer)? {
+            Advanced::On => Ok(Stepped::On),
+            Advanced::Event { guard, obs, t_dense, iterations } => {
+                match self.apply(guard, &obs, t_dense, iterations)? {
                     Applied::Jumped => Ok(Stepped::Jumped),
                     Applied::LiftOff { release } => self.lift_off(1, release),
                     Applied::Switched(from_rest) => self.settle(1, from_rest),

@@ -15,8 +15,10 @@ pub mod flow;
 mod glass;
 pub mod margin;
 pub mod options;
+mod phase;
 mod search;
 mod sim;
+mod step;
 pub mod switching;
 
 use sim::Sim;
