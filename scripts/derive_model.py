@@ -342,6 +342,59 @@ power = Td * compact[0] + Pd * compact[1] + Rd * compact[2]
 check("free flight: with the holder at rest and no damping, rates x equations = d(T + V)/dt",
       sp.expand_trig(sp.expand((Edot - power).subs(fixed))))
 
+
+# Beyond the paper: a compliant lip (MODEL.md, "A compliant lip"). The tip is no longer held on the
+# glass: the flight coordinates (theta, phi, r) stay the coordinates through the whole run, and the
+# glass pushes back on the tip's penetration delta = -gap with a force law N(delta, delta'):
+# Kelvin-Voigt N = max(0, k delta + c delta'), Hunt-Crossley N = max(0, k delta^n (1 + d delta')).
+# The equations are the flight ones above, M q'' = R + G N + T f, with that N; friction acts on it by
+# the paper's rules (slip: f = -mu_d N, Eq. 11; stick: the tip held along the glass, f its reaction
+# up to mu_max N, Eqs. 12-13). What contact/compliant.rs and model/flight.rs compute from them:
+qdot = sp.Matrix([Td, Pd, Rd])
+gap_rate = sp.expand(plain_f(D(gapf, t)))
+check("compliant lip: the gap's rate is G q' - (L - r) q' sin q (flight.rs gap_dot)",
+      sp.expand_trig(gap_rate - ((Gvec.T * qdot)[0] - (Lf - Rr) * Qd * sq)))
+gap_acc = sp.expand(plain_f(D(gapf, t, 2)))
+gap_acc_rest = l1 * Td**2 * ct_ + l2 * Pd**2 * cp2 + 2 * Rd * Qd * sq - (Lf - Rr) * (Qdd * sq + Qd**2 * cq)
+check("compliant lip: g'' = G q'' + the rest of flight.rs (gap_acc_rest)",
+      sp.expand_trig(gap_acc - ((Gvec.T * acc)[0] + gap_acc_rest)))
+v3_acc = sp.expand(plain_f(D(vf + l1 * sp.sin(th) + l2 * sp.sin(ph), t, 2)))
+Yd = sp.symbols("yd", real=True)
+v3_acc_rest = Ydd - 2 * Rd * Qd * cq - Rr * (Qdd * cq - Qd**2 * sq) - l1 * Td**2 * st_ - l2 * Pd**2 * sp2
+check("compliant lip: v3'' = T q'' + the rest of flight.rs (v3_acc_rest)",
+      sp.expand_trig(v3_acc - ((Tvec.T * acc)[0] + v3_acc_rest)))
+# Energy: with the holder at rest, no damping in the blade and the lip's damping off, the lip's
+# spring stores V_c = k delta^(n+1)/(n+1), and T + V + V_c changes only by the work of friction,
+# f v3' (never positive in slip, f = -mu_d N against v3'); each law's damping takes away its
+# dissipation (Kelvin-Voigt c delta'^2, Hunt-Crossley k d delta^n delta'^2).
+kc, cc, dc, nc = sp.symbols("k_c c_c d_c n_c", positive=True)
+delta = -gap_p
+delta_dot = -(Gvec.T * qdot)[0]  # the holder at rest: q' = 0
+Vk = sp.Rational(1, 2) * kc * delta**2
+fixed_c = {k: v for k, v in fixed.items() if k not in (N, f)}  # N is the law's, f is kept
+Vh = kc * delta**(nc + 1) / (nc + 1)
+for label, law, Vc, loss in [
+    ("Kelvin-Voigt", kc * delta + cc * delta_dot, Vk, cc * delta_dot**2),
+    ("Hunt-Crossley", kc * delta**nc * (1 + dc * delta_dot), Vh, kc * dc * delta**nc * delta_dot**2),
+]:
+    total = Tk + V + Vc
+    Edot_c = sum(sp.diff(total, v) * dv for v, dv in [(T, Td), (P, Pd), (Rr, Rd), (Td, Tdd), (Pd, Pdd), (Rd, Rdd)])
+    # On a solution M q'' - R - G N - T f = 0, so the rates times it vanish: subtract them.
+    residual = (qdot.T * compact)[0].subs(N, law)
+    v3_rate = (Tvec.T * qdot)[0]
+    check(f"compliant lip ({label}): d(T + V + V_c)/dt = -(the law's dissipation) + f v3' on a solution",
+          sp.simplify(sp.expand_trig(sp.expand((Edot_c - residual + loss - f * v3_rate).subs(fixed_c)))))
+# In stick the tip is held along the glass by the Baumgarte row (Eq. 47 on Phi = v3 - alpha):
+# T q'' = b with b = -v3_acc_rest - beta1 v3' - beta2 Phi, f its unknown reaction. With
+# q'' = M^-1 (R + G N + T f) that gives f = (b - T M^-1 (R + G N)) / (T M^-1 T^T) (contact/compliant.rs).
+Mi = sp.MatrixSymbol("Minv", 3, 3)
+Rs, Gs, Ts = sp.MatrixSymbol("Rv", 3, 1), sp.MatrixSymbol("Gv", 3, 1), sp.MatrixSymbol("Tv", 3, 1)
+bsym = sp.symbols("b", real=True)
+f_stick = (bsym - (Ts.T * Mi * (Rs + Gs * N))[0, 0]) / (Ts.T * Mi * Ts)[0, 0]
+qdd_stick = Mi * (Rs + Gs * N + Ts * f_stick)
+check("compliant lip: the stick reaction f holds T q'' = b",
+      sp.simplify((Ts.T * qdd_stick)[0, 0].expand() - bsym))
+
 if __name__ == "__main__":
     argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter).parse_args()
     print(f"\n{len(failures)} failed check(s)" + (": " + ", ".join(failures) if failures else ""))
