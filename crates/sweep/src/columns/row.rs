@@ -1,0 +1,33 @@
+//! One finished run as a typed row: what every column reads and writes.
+
+use wiper_core::{AfterJump, Params, SolverOptions, Summary};
+
+use crate::id::RunId;
+
+/// One finished run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunRow {
+    /// Stable id: a hash of the run's parameters, solver options, span and results version.
+    pub run_id: RunId,
+    /// Position of the run in its plan.
+    pub index: u64,
+    pub params: Params,
+    pub options: SolverOptions,
+    /// What the run did after a lift-off (part of its span).
+    pub after_jump: AfterJump,
+    pub summary: Summary,
+}
+
+impl RunRow {
+    /// A row with defaults everywhere, to be filled column by column.
+    pub fn blank() -> RunRow {
+        RunRow {
+            run_id: RunId::default(),
+            index: 0,
+            params: Params::table1(),
+            options: SolverOptions::default(),
+            after_jump: AfterJump::Stop,
+            summary: Summary::new(0.0),
+        }
+    }
+}
