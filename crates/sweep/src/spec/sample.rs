@@ -1,0 +1,160 @@
+//! The `sample` section: a sampled design at every grid point, its method, size and seed, the
+//! uncertain parameters with their distributions ([`super::dist`]), and sampling in rounds.
+
+use serde_json::{Map, Value};
+use wiper_core::param_info;
+
+use super::dist;
+use crate::design::{Design, Dist, MAX_SAMPLES, Method, points, rounds};
+use crate::error::SweepError;
+
+fn spec_err<T>(path: &str, msg: impl Into<String>) -> Result<T, SweepError> {
+    Err(SweepError::spec(path, msg))
+}
+
+/// The section's path in the spec.
+const PATH: &str = "sample";
+
+/// Parses the `sample` section; `swept` names the spec's axes, on which only distributions
+/// centred on the grid point are allowed.
+pub fn parse(v: &Value, swept: &[&str]) -> Result<Design, SweepError> {
+    let path = PATH;
+    let m = v.as_object().ok_or_else(|| SweepError::spec(path, format!("must be an object, got {v}")))?;
+    for k in m.keys() {
+        if !["n", "method", "seed", "params", "target_ci", "n0"].contains(&k.as_str()) {
+            return spec_err(
+                &format!("{path}.{k}"),
+                "is not a known key (allowed: n, method, seed, params, target_ci, n0)",
+            );
+        }
+    }
+    let method = match m.get("method") {
+        None => Method::Sobol,
+        Some(x) => x.as_str().and_then(Method::parse).ok_or_else(|| {
+            let names: Vec<&str> = Method::ALL.iter().map(|m| m.as_str()).collect();
+            SweepError::spec(format!("{path}.method"), format!("must be one of {}, got {x}", names.join(", ")))
+        })?,
+    };
+    let n = samples(m, method)?;
+    let seed = match m.get("seed") {
+        None => 0,
+        Some(x) => x.as_u64().filter(|s| *s <= u32::MAX as u64).ok_or_else(|| {
+            SweepError::spec(format!("{path}.seed"), format!("must be a whole number in [0, {}], got {x}", u32::MAX))
+        })?,
+    };
+    let params = uncertain(m, swept, method)?;
+    let (target_ci, n0) = in_rounds(m, n, method)?;
+    Ok(Design { n, method, seed, params, target_ci, n0 })
+}
+
+/// `n`, the samples per grid point, within what `method` can draw.
+fn samples(m: &Map<String, Value>, method: Method) -> Result<usize, SweepError> {
+    let path = PATH;
+    let n = m.get("n").ok_or_else(|| SweepError::spec(format!("{path}.n"), "is required (samples per grid point)"))?;
+    let n = n
+        .as_u64()
+        .filter(|n| *n >= 1)
+        .ok_or_else(|| SweepError::spec(format!("{path}.n"), format!("must be a whole number ≥ 1, got {n}")))?
+        as usize;
+    let (cap, why) = match method {
+        Method::Sobol | Method::Saltelli => (points::MAX_SOBOL, "the length of the scrambled Sobol sequence"),
+        _ => (MAX_SAMPLES, "the samples per grid point allowed"),
+    };
+    if n > cap {
+        return spec_err(&format!("{path}.n"), format!("must be ≤ {cap} ({why}), got {n}"));
+    }
+    if matches!(method, Method::Sobol | Method::Saltelli) && !n.is_power_of_two() {
+        return spec_err(
+            &format!("{path}.n"),
+            format!(
+                "must be a power of two for {} (its points are balanced only then), got {n}; use {}",
+                method.as_str(),
+                n.next_power_of_two()
+            ),
+        );
+    }
+    Ok(n)
+}
+
+/// `params`: the uncertain parameters with their distributions, in the spec's order.
+fn uncertain(m: &Map<String, Value>, swept: &[&str], method: Method) -> Result<Vec<(&'static str, Dist)>, SweepError> {
+    let path = PATH;
+    let ps =
+        m.get("params").and_then(Value::as_object).filter(|p| !p.is_empty()).ok_or_else(|| {
+            SweepError::spec(format!("{path}.params"), "must be an object naming at least one parameter")
+        })?;
+    let mut params = Vec::new();
+    for (k, d) in ps {
+        let at = format!("{path}.params.{k}");
+        let name = param_info(k).map(|i| i.name).ok_or_else(|| {
+            SweepError::spec(&at, format!("names an unknown parameter `{k}`; `sweep params` lists them"))
+        })?;
+        let dist = dist::parse(d).map_err(|e| {
+            let (below, msg) = e.split_once(": ").unwrap_or(("", &e));
+            SweepError::spec(format!("{at}{below}"), msg)
+        })?;
+        if swept.contains(&name) && dist.absolute() {
+            return spec_err(
+                &at,
+                format!(
+                    "`{name}` is an axis: give its distribution relative to the grid point (normal without mean, uniform or triangular as offset, truncnormal with offset), or drop the axis"
+                ),
+            );
+        }
+        params.push((name, dist));
+    }
+    let dims = params.len();
+    let need = if method == Method::Saltelli { 2 * dims } else { dims };
+    if matches!(method, Method::Sobol | Method::Saltelli) && need > points::MAX_SOBOL_DIMS {
+        return spec_err(
+            &format!("{path}.params"),
+            format!("need {need} Sobol dimensions, at most {}", points::MAX_SOBOL_DIMS),
+        );
+    }
+    if params.iter().all(|(_, d)| matches!(d, Dist::Choice { .. })) {
+        return spec_err(
+            &format!("{path}.params"),
+            "are all discrete choices, whose samples repeat the same runs: make them an axis instead",
+        );
+    }
+    Ok(params)
+}
+
+/// `target_ci` and `n0`: sampling in rounds until p_jump's interval is narrow enough, and the
+/// first round's samples (`n` without rounds).
+fn in_rounds(m: &Map<String, Value>, n: usize, method: Method) -> Result<(Option<f64>, usize), SweepError> {
+    let path = PATH;
+    let target_ci = match m.get("target_ci") {
+        None => None,
+        Some(x) => match x.as_f64() {
+            Some(t) if t > 0.0 && t < 0.5 => Some(t),
+            _ => return spec_err(&format!("{path}.target_ci"), format!("must be a number in (0, 0.5), got {x}")),
+        },
+    };
+    let n0 = match (target_ci, m.get("n0")) {
+        (None, None) => n,
+        (None, Some(_)) => {
+            return spec_err(&format!("{path}.n0"), "is the first round of target_ci: give target_ci too");
+        }
+        (Some(t), None) => rounds::default_n0(t).min(n),
+        (Some(_), Some(x)) => match x.as_u64() {
+            Some(k) if k >= 1 && k as usize <= n && (method != Method::Sobol || k.is_power_of_two()) => k as usize,
+            _ => {
+                return spec_err(
+                    &format!("{path}.n0"),
+                    format!("must be a whole number in [1, n = {n}] (a power of two for sobol), got {x}"),
+                );
+            }
+        },
+    };
+    if target_ci.is_some() && matches!(method, Method::Lhs | Method::Saltelli) {
+        return spec_err(
+            &format!("{path}.target_ci"),
+            format!(
+                "needs samples whose every prefix is a sample (random or sobol); {} is balanced only as a whole",
+                method.as_str()
+            ),
+        );
+    }
+    Ok((target_ci, n0))
+}
