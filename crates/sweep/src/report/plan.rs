@@ -1,0 +1,95 @@
+//! The text of `sweep plan`: run count, axes, first runs and the time estimate.
+
+use std::fmt::Write as _;
+
+use crate::plan::{Plan, describe};
+
+/// A duration for people: seconds, minutes, hours or days.
+fn duration(secs: f64) -> String {
+    match secs {
+        s if s < 120.0 => format!("{s:.1} s"),
+        s if s < 7200.0 => format!("{:.1} min", s / 60.0),
+        s if s < 172_800.0 => format!("{:.1} h", s / 3600.0),
+        s => format!("{:.1} days", s / 86_400.0),
+    }
+}
+
+/// A plan's time estimate: seconds per run, timed on `samples` runs, on `threads` threads.
+pub struct Estimate {
+    pub per_run: f64,
+    pub threads: usize,
+    pub samples: usize,
+}
+
+/// The report of `sweep plan`: run count, axes, first runs and the time estimate.
+pub fn plan(plan: &Plan, e: &Estimate) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "sweep `{}`: {} run{}", plan.spec.name, plan.len, if plan.len == 1 { "" } else { "s" });
+    if plan.spec.sample.is_some() && plan.distinct() < plan.len {
+        let _ =
+            writeln!(s, "  {} distinct: the samples draw some runs more than once (each runs once)", plan.distinct());
+    }
+    if !plan.spec.description.is_empty() {
+        let _ = writeln!(s, "  {}", plan.spec.description);
+    }
+    for d in &plan.dims {
+        for (n, v) in d.names.iter().zip(&d.values) {
+            let shown: Vec<String> = v.iter().take(8).map(|x| format!("{x}")).collect();
+            let more = if v.len() > 8 { format!(", … ({} values)", v.len()) } else { String::new() };
+            let zipped =
+                if d.names.len() > 1 { format!(" (zipped with {})", d.names.join(", ")) } else { String::new() };
+            let _ = writeln!(s, "  axis {n}: [{}{more}]{zipped}", shown.join(", "));
+        }
+    }
+    if let Some(d) = &plan.spec.sample {
+        let per = if d.method == crate::design::Method::Saltelli {
+            format!("{} base points × {} rows (A, AB_1..AB_{}, B)", d.n, d.params.len() + 2, d.params.len())
+        } else {
+            format!("{} points", d.n)
+        };
+        let names: Vec<&str> = d.params.iter().map(|p| p.0).collect();
+        let _ = writeln!(
+            s,
+            "  sample: {per} of `{}` (seed {}) at each of {} grid point(s), over {}",
+            d.method.as_str(),
+            d.seed,
+            plan.len / plan.per_point,
+            names.join(", ")
+        );
+        if let Some(t) = d.target_ci {
+            let _ = writeln!(
+                s,
+                "  in rounds: {} samples per grid point, doubled while p_jump's 95% interval is wider than ±{t} (the {} runs above are the most)",
+                d.n0, plan.len
+            );
+        }
+    }
+    for r in (0..plan.len.min(5)).map(|i| plan.run(i)) {
+        let what = match &plan.spec.sample {
+            None => describe(&r.params, &plan.dims),
+            Some(d) => {
+                let vals: Vec<String> =
+                    d.params.iter().map(|(n, _)| format!("{n}={:.6}", r.params.get(n).expect("a parameter"))).collect();
+                format!(
+                    "grid point {} sample {}: {}",
+                    r.index as usize / plan.per_point,
+                    r.index as usize % plan.per_point,
+                    vals.join(", ")
+                )
+            }
+        };
+        let _ = writeln!(s, "  run {:>5} {}  t_end = {:.4} s  id {}", r.index, what, r.span.t_end, r.run_id);
+    }
+    if plan.len > 5 {
+        let _ = writeln!(s, "  …");
+    }
+    let (per_run, threads, n) = (e.per_run, e.threads, plan.len);
+    let _ = writeln!(
+        s,
+        "estimate: {} on {threads} thread(s) ({:.1} ms per run, timed on {} sample run(s))",
+        duration(per_run * n as f64 / threads as f64),
+        per_run * 1e3,
+        e.samples
+    );
+    s
+}

@@ -1,0 +1,69 @@
+//! The text of `sweep summary`.
+
+use std::fmt::Write as _;
+
+use crate::summary::PointSummary;
+
+fn fmt_opt(x: Option<f64>) -> String {
+    x.map_or("-".into(), |v| format!("{v:.4}"))
+}
+
+/// The summary as text: one line per grid point, then the indices of Saltelli designs.
+pub fn summary(points: &[PointSummary]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{:<16} {:<28} {:>6} {:>6} {:>6} {:>7}  {:<17} {:>10}",
+        "plan", "grid point", "n", "jumps", "failed", "p_jump", "95% interval", "t_jump q50"
+    );
+    // Plans of one name (a spec changed and run again) are told apart by their spec's hash.
+    let label = |p: &PointSummary| {
+        let shared = points.iter().any(|q| q.plan == p.plan && q.spec_hash != p.spec_hash);
+        if shared { format!("{}@{}", p.plan, p.spec_hash) } else { p.plan.clone() }
+    };
+    for p in points {
+        let at = if p.point.is_empty() {
+            "base".to_string()
+        } else {
+            p.point.iter().map(|(n, v)| format!("{n}={v}")).collect::<Vec<_>>().join(" ")
+        };
+        let _ = writeln!(
+            s,
+            "{:<16} {:<28} {:>6} {:>6} {:>6} {:>7}  [{:.4}, {:.4}]  {:>10}{}",
+            label(p),
+            at,
+            p.n,
+            p.jumps,
+            p.failed,
+            fmt_opt(p.p_jump),
+            p.ci_low,
+            p.ci_high,
+            fmt_opt(p.t_jump[1]),
+            if p.missing > 0 { format!("  ({} not run yet)", p.missing) } else { String::new() }
+        );
+    }
+    for p in points.iter().filter(|p| !p.sobol.is_empty()) {
+        let _ = writeln!(
+            s,
+            "\nSobol indices, {} grid point {} ({} base points, ± 95% bootstrap):",
+            label(p),
+            p.grid_point,
+            p.sobol_n
+        );
+        for (out, ps) in &p.sobol {
+            let _ = writeln!(s, "  {out}:");
+            for (n, i) in ps {
+                if i.first.is_nan() {
+                    let _ = writeln!(s, "    {n:<14} (the output does not vary: no indices)");
+                    continue;
+                }
+                let _ = writeln!(
+                    s,
+                    "    {n:<14} S1 {:>7.4} ± {:.4}   ST {:>7.4} ± {:.4}",
+                    i.first, i.first_conf, i.total, i.total_conf
+                );
+            }
+        }
+    }
+    s
+}
