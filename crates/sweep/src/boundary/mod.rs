@@ -7,49 +7,46 @@
 //!
 //! Each shard writes its rows of the boundary table as `OUT/boundary/part-bKKKofNNN.parquet`;
 //! whichever shard finishes last assembles them into `OUT/boundary.parquet`.
-//! Modules: `layout` (the outer points of a search and how they map to runs) and `table`
-//! (the boundary table: its parts, their assembly, its schema).
+//! Modules: `layout` (the outer points of a search and how they map to runs), `line` (one line
+//! of the search), `rounds` (the searches of a shard, round after round), `continuation` (lines
+//! searched from their neighbours) and `table` (the boundary table: its parts, their assembly,
+//! its schema).
 
 mod continuation;
 mod layout;
 mod line;
+mod rounds;
 mod table;
 
 pub use layout::Layout;
 use layout::unflatten;
 use line::{Line, SearchRun, TableRow};
+use rounds::{Searched, search};
 use table::{assemble, part_name, remove_table_leftovers, table_batch};
 pub use table::{assemble_for, merge_tables, table_status};
 
 use std::collections::{HashMap, HashSet};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 use parquet::file::metadata::KeyValue;
-use rayon::prelude::*;
 
 use crate::bisect::{BracketState, Outcome, Search};
-use crate::columns::RunRow;
 use crate::dataset::lock::{WriterCommand, WriterInfo};
 use crate::dataset::recover::Recovery;
 use crate::dataset::study::{Study, spec_hash};
-use crate::dataset::{Dataset, Open, parts};
+use crate::dataset::{Dataset, Open};
 use crate::error::SweepError;
 use crate::execute::{RunArgs, metadata, runs_dir};
 use crate::id::{RunId, run_id};
-use crate::parquet_io::{read_ids, read_rows, write_file};
-use crate::plan::{Dim, MAX_RUNS, PlannedRun, over_cap, point};
+use crate::parquet_io::write_file;
+use crate::plan::{Dim, MAX_RUNS, over_cap, point};
 use crate::progress::Progress;
-use crate::runner::{Done, Workers, run_many};
+use crate::runner::Workers;
 use crate::shard::Shard;
 use crate::spec::Spec;
 use crate::writer::{DatasetWriter, Halt, Skip};
-
-/// Index offset of runs that are not grid points of the spec (bisection runs).
-const EXTRA_INDEX: u64 = crate::columns::SEARCH_INDEX;
-/// Index stride per outer point among the extra runs.
-const EXTRA_STRIDE: u64 = 1 << 20;
 
 /// What a boundary search did.
 #[derive(Clone, Debug, Default)]
@@ -74,52 +71,6 @@ pub struct BoundaryReport {
     pub assembled: bool,
     pub waiting_for: Vec<usize>,
     pub interrupted: bool,
-}
-
-/// Starts the search of every waiting line whose parents are done, predicted from them.
-fn start_ready(lines: &mut [Line], b: &crate::spec::BoundarySpec) {
-    loop {
-        let ready: Vec<usize> = (0..lines.len())
-            .filter(|&i| lines[i].search.is_none())
-            .filter(|&i| lines[i].parents.is_some_and(|(a, c)| lines[a].done() && lines[c].done()))
-            .collect();
-        if ready.is_empty() {
-            return;
-        }
-        for i in ready {
-            let (a, c) = lines[i].parents.expect("filtered");
-            let (la, lc) = (&lines[a], &lines[c]);
-            let ta = &la.search.as_ref().expect("done").transitions;
-            let tc = &lc.search.as_ref().expect("done").transitions;
-            let preds = continuation::predict(ta, la.u, tc, lc.u, lines[i].u);
-            let (sa, sc) = (la.search.as_ref().expect("done"), lc.search.as_ref().expect("done"));
-            let expect = sa.uniform.filter(|&o| sc.uniform == Some(o));
-            lines[i].search = Some(Search::continued(b.coarse.clone(), b.tol, &preds, expect));
-        }
-    }
-}
-
-/// The runs among `wanted` stored in the parts of `dir`, read holding the dataset lock shared
-/// (so that no compaction replaces the parts meanwhile).
-fn scan(
-    dir: &Path,
-    ds: &crate::dataset::Dataset,
-    wanted: &HashSet<RunId>,
-) -> Result<HashMap<RunId, SearchRun>, SweepError> {
-    let mut found = HashMap::new();
-    if wanted.is_empty() {
-        return Ok(found);
-    }
-    let _held = ds.lock.shared()?;
-    for p in parts(dir)? {
-        let path = dir.join(p);
-        if read_ids(&path, &ds.study_key)?.iter().any(|id| wanted.contains(id)) {
-            for r in read_rows(&path, |id| wanted.contains(&id))? {
-                found.insert(r.run_id, SearchRun::of(&r));
-            }
-        }
-    }
-    Ok(found)
 }
 
 /// The lines (outer points) of shard `shard`: strands along the last outer axis with more than
@@ -148,44 +99,6 @@ fn shard_lines(layout: &Layout<'_>, spec: &Spec, shard: Shard) -> (Vec<Line>, us
         }
     }
     (lines, n_blocks)
-}
-
-/// The runs every started search asks for this round, each with the line that asks: a grid
-/// point keeps its plan index, any other point gets the next extra index of its line.
-fn asks(lines: &mut [Line], layout: &Layout<'_>, spec: &Spec) -> Vec<(usize, PlannedRun)> {
-    let b = spec.boundary.as_ref().expect("checked by Layout");
-    let mut asks = Vec::new();
-    for (li, line) in lines.iter_mut().enumerate() {
-        let Some(search) = &line.search else { continue };
-        for x in search.pending() {
-            let mut p = line.base.clone();
-            p.set(b.axis, x).expect("checked axis");
-            let span = spec.span.of(&p);
-            let id = run_id(&p, &spec.solver, span);
-            let index = match layout.grid_index(line, x) {
-                Some(i) => i,
-                None => {
-                    line.extra += 1;
-                    EXTRA_INDEX + line.o as u64 * EXTRA_STRIDE + line.extra - 1
-                }
-            };
-            asks.push((li, PlannedRun { index, params: p, span, run_id: id }));
-        }
-    }
-    asks
-}
-
-/// Feeds each search the outcomes of the runs it asked for (in the order it asked).
-fn feed(lines: &mut [Line], asks: &[(usize, PlannedRun)], cache: &HashMap<RunId, SearchRun>) {
-    let id = |r: &PlannedRun| r.run_id;
-    let mut i = 0;
-    while i < asks.len() {
-        let li = asks[i].0;
-        let m = asks[i..].iter().take_while(|a| a.0 == li).count();
-        let outs: Vec<Outcome> = asks[i..i + m].iter().map(|a| cache[&id(&a.1)].outcome).collect();
-        lines[li].search.as_mut().expect("asked").feed(&outs);
-        i += m;
-    }
 }
 
 /// This shard's rows of the boundary table, in the order of the outer points (lines are in
@@ -245,78 +158,15 @@ pub fn run_boundary(
     let skip = Arc::new(Skip::default());
     let writer = DatasetWriter::start(ds.clone(), opened.parts_seen, skip.clone(), halt.clone());
     let progress = Progress::new(0, &format!("{} boundary", spec.name), true);
-    let mut cache: HashMap<RunId, SearchRun> = HashMap::new();
-    // Distinct runs the searches used, and how many of those this process ran.
-    let (mut used, mut ran, mut counted) = (0usize, 0usize, HashSet::new());
-    let mut interrupted = false;
-    let mut round = 0;
-    let outcome = loop {
-        // The points every search asks for this round.
-        start_ready(&mut lines, b);
-        let asks = asks(&mut lines, &layout, spec);
-        if asks.is_empty() {
-            break Ok(());
-        }
-        let id = |r: &PlannedRun| r.run_id;
-        let unknown: HashSet<RunId> = asks.iter().map(|a| id(&a.1)).filter(|i| !cache.contains_key(i)).collect();
-        // Wanted before the look, so that a part committed after it is noted by the writer.
-        skip.want(unknown.iter().copied());
-        match scan(&dir, &ds, &unknown) {
-            Ok(found) => cache.extend(found),
-            Err(e) => break Err(e),
-        }
-        // Each new point once, however many searches (or predictions of one search) ask for it.
-        let mut first = HashSet::new();
-        let todo: Vec<PlannedRun> =
-            asks.iter().map(|a| a.1.clone()).filter(|r| !cache.contains_key(&id(r)) && first.insert(id(r))).collect();
-        // Each distinct run once: a point asked again in a later round is not counted again.
-        used += asks.iter().filter(|a| counted.insert(id(&a.1))).count();
-        if !args.quiet {
-            eprintln!("{} boundary: round {round}: {} points ({} new)", spec.name, asks.len(), todo.len());
-        }
-        // Invalid parameter combinations (e.g. h_d ≥ l0) become failed rows, like any failure.
-        let keep = |r: &RunRow| (r.run_id, SearchRun::of(r));
-        let workers = Workers {
-            solver: &spec.solver,
-            jobs: args.jobs,
-            tx: &writer.sender(),
-            progress: &progress,
-            halt: &halt,
-            skip: &skip,
-        };
-        let done = match run_many(todo.into_par_iter(), &workers, keep) {
-            Ok(d) => d,
-            Err(e) => break Err(e),
-        };
-        let mut elsewhere = HashSet::new();
-        for d in done {
-            match d {
-                Done::Ran((id, seen)) => {
-                    ran += 1;
-                    cache.insert(id, seen);
-                }
-                Done::StoredElsewhere(id) => {
-                    elsewhere.insert(id);
-                }
-                Done::Halted => interrupted = true,
-            }
-        }
-        if interrupted || halt.halted() {
-            interrupted = true;
-            break Ok(());
-        }
-        // Runs another writer stored while this round ran: read back.
-        match scan(&dir, &ds, &elsewhere) {
-            Ok(found) if found.len() == elsewhere.len() => cache.extend(found),
-            Ok(_) => break Err(SweepError::dataset(&dir, "a run stored by another writer vanished from the dataset")),
-            Err(e) => break Err(e),
-        }
-        feed(&mut lines, &asks, &cache);
-        round += 1;
+    let searched = {
+        let tx = writer.sender();
+        let workers =
+            Workers { solver: &spec.solver, jobs: args.jobs, tx: &tx, progress: &progress, halt: &halt, skip: &skip };
+        search(&mut lines, &layout, spec, (&dir, &ds), &workers, args.quiet)
     };
     let stats = writer.finish();
     progress.finish(true);
-    outcome?;
+    let Searched { cache, used, ran, interrupted } = searched?;
     stats?;
 
     let rows = table_rows(&lines, &cache, spec);
@@ -339,17 +189,30 @@ pub fn run_boundary(
         ..BoundaryReport::default()
     };
     if !interrupted {
-        let key = layout.key();
-        let batch = table_batch(&layout, &lines, &rows)?;
-        let mut meta = meta;
-        meta.push(KeyValue::new("wiper_jump.boundary_key".to_string(), key.clone()));
-        meta.push(KeyValue::new("wiper_jump.boundary_tol".to_string(), b.tol.to_string()));
-        let _held = ds.lock.exclusive()?;
-        let bdir = args.out.join("boundary");
-        std::fs::create_dir_all(&bdir).map_err(SweepError::io(&bdir))?;
-        write_file(&bdir, &part_name(args.shard), &batch, meta.clone())?;
-        report.waiting_for = assemble(&args.out, &key, n, meta)?;
+        report.waiting_for = write_table(&layout, &lines, &rows, (args, n), meta, &ds)?;
         report.assembled = report.waiting_for.is_empty();
     }
     Ok(report)
+}
+
+/// Writes this shard's part of the boundary table (shard `args.shard` of `n`) and assembles the
+/// table if it was the last; returns the shards (1-based) the table still waits for.
+fn write_table(
+    layout: &Layout<'_>,
+    lines: &[Line],
+    rows: &[TableRow],
+    (args, n): (&RunArgs, usize),
+    mut meta: Vec<KeyValue>,
+    ds: &Dataset,
+) -> Result<Vec<usize>, SweepError> {
+    let b = layout.spec.boundary.as_ref().expect("checked by Layout");
+    let key = layout.key();
+    let batch = table_batch(layout, lines, rows)?;
+    meta.push(KeyValue::new("wiper_jump.boundary_key".to_string(), key.clone()));
+    meta.push(KeyValue::new("wiper_jump.boundary_tol".to_string(), b.tol.to_string()));
+    let _held = ds.lock.exclusive()?;
+    let bdir = args.out.join("boundary");
+    std::fs::create_dir_all(&bdir).map_err(SweepError::io(&bdir))?;
+    write_file(&bdir, &part_name(args.shard), &batch, meta.clone())?;
+    assemble(&args.out, &key, n, meta)
 }
