@@ -108,3 +108,35 @@ pub fn snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
     out.sort();
     out
 }
+
+/// A short spec of `n` runs along θ0 ([`short_spec`]) with the keys of `extra` set.
+pub fn grid(name: &str, n: usize, extra: serde_json::Value) -> serde_json::Value {
+    let mut v = short_spec(name, n);
+    for (k, x) in extra.as_object().unwrap() {
+        v[k] = x.clone();
+    }
+    v
+}
+
+/// `sweep status OUT`: its exit code and stdout.
+pub fn status(out: &Path) -> (Option<i32>, String) {
+    let o = sweep(&["status", out.to_str().unwrap()]);
+    (o.status.code(), String::from_utf8_lossy(&o.stdout).into_owned())
+}
+
+/// Copies the runs directory `from` (and its state directory) to `to`.
+pub fn copy_dir(from: &Path, to: &Path) {
+    copy_files(from, to);
+    copy_files(&sweep::dataset::names::state_dir(from), &sweep::dataset::names::state_dir(to));
+}
+
+/// Copies the files of directory `from` into `to` (flat).
+pub fn copy_files(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        if e.file_type().unwrap().is_file() {
+            std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+        }
+    }
+}

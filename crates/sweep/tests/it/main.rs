@@ -3,9 +3,12 @@
 
 mod boundary_runs;
 mod common;
+mod compaction;
 mod concurrency;
-mod datasets;
+mod faults;
+mod maintenance;
 mod readme;
 mod sampled;
 mod spec_and_plan;
+mod studies;
 mod sweep_runs;
