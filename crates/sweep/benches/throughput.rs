@@ -5,11 +5,12 @@ use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use rayon::prelude::*;
+use sweep::halt::Halt;
 use sweep::plan::{Plan, PlannedRun};
 use sweep::progress::Progress;
 use sweep::runner::{Workers, run_many};
+use sweep::skip::Skip;
 use sweep::spec::Spec;
-use sweep::writer::{Halt, Skip};
 
 fn plan() -> Plan {
     let v = serde_json::json!({"name": "bench", "axes": {"theta0_deg": {"linspace": {"start": 0, "stop": 20, "num": 200}}}});

@@ -14,9 +14,9 @@ use crate::dataset::status::{self, DatasetStatus};
 use crate::dataset::study::Study;
 use crate::dataset::{Dataset, Open};
 use crate::error::SweepError;
-use crate::execute::{RunArgs, RunReport, run_sweep};
+use crate::execute::{RunReport, run_sweep};
 use crate::plan::Plan;
-use crate::runner::execute;
+use crate::runner::{RunArgs, execute};
 use crate::shard::Shard;
 use crate::spec::Spec;
 
@@ -242,18 +242,7 @@ pub fn status(p: &Path) -> Result<DatasetStatus, SweepError> {
 /// Opens the existing dataset `dir` for a maintenance command, recovering dead writers. Its
 /// parts carry the study's specs (one, or a list), solver options and the command.
 fn open_existing(dir: &Path, command: WriterCommand, study: &Study) -> Result<crate::dataset::Opened, SweepError> {
-    use parquet::file::metadata::KeyValue;
-    // Parts of the dataset's own results version (values, ids and schema).
-    let mut meta = crate::parquet_io::base_metadata_of(study.results_version);
-    let specs: Vec<&serde_json::Value> = study.plans.iter().map(|p| &p.spec).collect();
-    let spec = if specs.len() == 1 { specs[0].to_string() } else { serde_json::json!(specs).to_string() };
-    meta.push(KeyValue::new("wiper_jump.spec".to_string(), spec));
-    meta.push(KeyValue::new(
-        "wiper_jump.solver".to_string(),
-        serde_json::to_string(&study.solver).expect("plain values"),
-    ));
-    meta.push(KeyValue::new("wiper_jump.command".to_string(), command.to_string()));
-    meta.push(KeyValue::new("wiper_jump.shard".to_string(), "all".to_string()));
+    let meta = crate::dataset::meta::of_study(study, command);
     Dataset::open(
         dir,
         Open {

@@ -1,38 +1,26 @@
 //! `sweep run`: one shard of a plan into a runs dataset, resumable, alongside any other writers.
 
 use std::collections::HashSet;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-use parquet::file::metadata::KeyValue;
 use rayon::prelude::*;
 
 use crate::dataset::lock::{WriterCommand, WriterInfo};
+use crate::dataset::names::runs_dir;
 use crate::dataset::recover::Recovery;
 use crate::dataset::study::{Study, spec_hash};
-use crate::dataset::{Dataset, Open};
+use crate::dataset::{Dataset, Open, meta};
 use crate::error::SweepError;
+use crate::halt::Halt;
 use crate::id::RunId;
-use crate::parquet_io::base_metadata;
 use crate::plan::Plan;
 use crate::progress::Progress;
-use crate::runner::{Done, Workers, run_many};
+use crate::runner::{Done, RunArgs, Workers, run_many};
 use crate::shard::Shard;
-use crate::spec::Spec;
-use crate::writer::{DatasetWriter, Halt, Skip};
-
-/// How to run a plan.
-#[derive(Clone, Debug)]
-pub struct RunArgs {
-    /// Output directory; the runs dataset is `out/runs/`.
-    pub out: PathBuf,
-    pub jobs: Option<usize>,
-    pub resume: bool,
-    /// Shard (k, n), 0-based k.
-    pub shard: Shard,
-    pub quiet: bool,
-}
+use crate::skip::Skip;
+use crate::writer::DatasetWriter;
 
 /// What a sweep did.
 #[derive(Clone, Debug, Default)]
@@ -55,25 +43,6 @@ pub struct RunReport {
     pub interrupted: bool,
     /// Rounds run (a sampled plan with `target_ci`; 0 otherwise).
     pub rounds: usize,
-}
-
-/// The directory of the runs dataset for output directory `out`.
-pub fn runs_dir(out: &Path) -> PathBuf {
-    out.join("runs")
-}
-
-/// Metadata for the part files of a spec: the spec itself, solver options, command, shard, tool.
-pub fn metadata(spec: &Spec, command: WriterCommand, shard: Shard) -> Vec<KeyValue> {
-    let o = &spec.solver;
-    let mut m = base_metadata();
-    m.push(KeyValue::new("wiper_jump.spec".to_string(), spec.source.to_string()));
-    m.push(KeyValue::new(
-        "wiper_jump.solver".to_string(),
-        serde_json::to_string(&crate::dataset::study::SolverRecord::from(o)).expect("plain values"),
-    ));
-    m.push(KeyValue::new("wiper_jump.command".to_string(), command.to_string()));
-    m.push(KeyValue::new("wiper_jump.shard".to_string(), shard.to_string()));
-    m
 }
 
 /// Runs shard `args.shard` of `plan` into `args.out/runs/`.
@@ -164,7 +133,7 @@ fn run_some<I: Iterator<Item = usize>>(
             study: &study,
             info: WriterInfo::new(WriterCommand::Run, &plan.spec.name, &spec_hash(&plan.spec), args.shard),
             resume: args.resume,
-            meta: metadata(&plan.spec, WriterCommand::Run, args.shard),
+            meta: meta::of_spec(&plan.spec, WriterCommand::Run, args.shard),
             wanted: &wanted,
         },
     )?;

@@ -1,7 +1,9 @@
 //! Runs many simulations in parallel (rayon) and streams each finished run to the dataset
 //! writer, so memory stays flat. A run that fails numerically, or panics, becomes a failed row.
+//! [`RunArgs`] say how `sweep run` and `sweep boundary` run: where, on how many threads, which shard.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::PathBuf;
 use std::sync::mpsc::Sender;
 
 use rayon::prelude::*;
@@ -9,10 +11,24 @@ use wiper_core::{ErrorKind, SolverOptions, Status, Summary, simulate};
 
 use crate::columns::RunRow;
 use crate::error::SweepError;
+use crate::halt::Halt;
 use crate::id::RunId;
 use crate::plan::PlannedRun;
 use crate::progress::Progress;
-use crate::writer::{Halt, Skip};
+use crate::shard::Shard;
+use crate::skip::Skip;
+
+/// How to run a plan (or a boundary search): the output directory, threads, resuming, shard.
+#[derive(Clone, Debug)]
+pub struct RunArgs {
+    /// Output directory; the runs dataset is `out/runs/`.
+    pub out: PathBuf,
+    pub jobs: Option<usize>,
+    pub resume: bool,
+    /// Shard (k, n), 0-based k.
+    pub shard: Shard,
+    pub quiet: bool,
+}
 
 /// Runs one planned simulation; never panics.
 pub fn execute(run: &PlannedRun, opts: &SolverOptions) -> RunRow {

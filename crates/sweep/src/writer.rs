@@ -3,13 +3,13 @@
 //! the parts that other writers committed since the last look, drops the runs they already
 //! stored, and writes the rest; so however many writers share the dataset, no run is stored
 //! twice. Any I/O error (a full disk, a vanished directory) ends the thread and raises
-//! [`Halt::writer_failed`], so that the workers stop within a run.
+//! [`Halt::writer_failed`](crate::halt::Halt::writer_failed), so that the workers stop within a run.
 
 use std::collections::HashSet;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::sync::atomic::Ordering;
 use std::sync::mpsc::{Receiver, RecvTimeoutError, Sender, channel};
-use std::sync::{Arc, RwLock};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
@@ -17,8 +17,10 @@ use crate::columns::RunRow;
 use crate::dataset::journal::Journal;
 use crate::dataset::{Dataset, names, parts};
 use crate::error::SweepError;
+use crate::halt::Halt;
 use crate::id::RunId;
 use crate::parquet_io::{read_ids, runs_batch_of, version_in, write_file_via};
+use crate::skip::Skip;
 
 /// Runs per part file.
 pub const PART_ROWS: usize = 256;
@@ -27,62 +29,6 @@ pub const PART_EVERY: Duration = Duration::from_secs(30);
 /// How often the writer checks that its journal still exists and looks for runs stored by others.
 const TICK: Duration = Duration::from_millis(250);
 const LOOK_EVERY: Duration = Duration::from_secs(5);
-
-/// Why workers stop starting runs: a signal, or the writer failed.
-#[derive(Debug, Default)]
-pub struct Halt {
-    pub signal: Arc<AtomicBool>,
-    pub writer_failed: AtomicBool,
-}
-
-impl Halt {
-    pub fn new(signal: Arc<AtomicBool>) -> Halt {
-        Halt { signal, writer_failed: AtomicBool::new(false) }
-    }
-    pub fn halted(&self) -> bool {
-        self.signal.load(Ordering::Relaxed) || self.writer_failed.load(Ordering::Relaxed)
-    }
-}
-
-/// The runs this process may compute (`wanted`), and those of them that other writers have
-/// stored (`found`). Every part the writer reads notes the wanted runs it holds; a run is made
-/// wanted before the caller looks for it in the dataset, so whatever part another writer commits
-/// afterwards is noted, and a commit drops every buffered run that is noted.
-#[derive(Debug, Default)]
-pub struct Skip {
-    wanted: RwLock<HashSet<RunId>>,
-    found: RwLock<HashSet<RunId>>,
-}
-
-impl Skip {
-    /// Tracks the runs `wanted`.
-    pub fn new(wanted: HashSet<RunId>) -> Skip {
-        Skip { wanted: RwLock::new(wanted), found: RwLock::new(HashSet::new()) }
-    }
-    /// Adds runs to those tracked; call it before looking for them in the dataset.
-    pub fn want(&self, ids: impl IntoIterator<Item = RunId>) {
-        self.wanted.write().expect("not poisoned").extend(ids);
-    }
-    /// Whether another writer has stored run `id`.
-    pub fn contains(&self, id: RunId) -> bool {
-        self.found.read().expect("not poisoned").contains(&id)
-    }
-    /// How many runs other writers stored meanwhile.
-    pub fn len(&self) -> usize {
-        self.found.read().expect("not poisoned").len()
-    }
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-    fn note(&self, ids: &[RunId]) {
-        let wanted = self.wanted.read().expect("not poisoned");
-        let hits: Vec<RunId> = ids.iter().copied().filter(|id| wanted.contains(id)).collect();
-        drop(wanted);
-        if !hits.is_empty() {
-            self.found.write().expect("not poisoned").extend(hits);
-        }
-    }
-}
 
 /// What the writer did.
 #[derive(Clone, Debug, Default)]

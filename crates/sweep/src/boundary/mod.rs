@@ -34,19 +34,21 @@ use parquet::file::metadata::KeyValue;
 
 use crate::bisect::{BracketState, Outcome, Search};
 use crate::dataset::lock::{WriterCommand, WriterInfo};
+use crate::dataset::names::runs_dir;
 use crate::dataset::recover::Recovery;
 use crate::dataset::study::{Study, spec_hash};
-use crate::dataset::{Dataset, Open};
+use crate::dataset::{Dataset, Open, meta};
 use crate::error::SweepError;
-use crate::execute::{RunArgs, metadata, runs_dir};
+use crate::halt::Halt;
 use crate::id::{RunId, run_id};
 use crate::parquet_io::write_file;
 use crate::plan::{Dim, MAX_RUNS, over_cap, point};
 use crate::progress::Progress;
-use crate::runner::Workers;
+use crate::runner::{RunArgs, Workers};
 use crate::shard::Shard;
+use crate::skip::Skip;
 use crate::spec::Spec;
-use crate::writer::{DatasetWriter, Halt, Skip};
+use crate::writer::DatasetWriter;
 
 /// What a boundary search did.
 #[derive(Clone, Debug, Default)]
@@ -141,7 +143,7 @@ pub fn run_boundary(
 
     let dir = runs_dir(&args.out);
     let study = Study::of(spec, WriterCommand::Boundary, n, Some(b.axis));
-    let meta = metadata(spec, WriterCommand::Boundary, args.shard);
+    let meta = meta::of_spec(spec, WriterCommand::Boundary, args.shard);
     let opened = Dataset::open(
         &dir,
         Open {

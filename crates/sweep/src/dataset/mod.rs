@@ -12,6 +12,7 @@ pub mod compact;
 pub mod files;
 pub mod journal;
 pub mod lock;
+pub mod meta;
 pub mod names;
 pub mod recover;
 pub mod status;

@@ -27,6 +27,11 @@ pub const OLD_STUDY: &str = "_study.json";
 /// The dataset lock of the earlier layout, inside the runs directory.
 pub const OLD_LOCK: &str = ".lock";
 
+/// The runs directory of the output directory `out`: `out/runs/`.
+pub fn runs_dir(out: &Path) -> PathBuf {
+    out.join("runs")
+}
+
 /// The state directory of the runs directory `runs`: its sibling `{name}.state`.
 pub fn state_dir(runs: &Path) -> PathBuf {
     let named = match runs.file_name() {
