@@ -49,4 +49,15 @@ impl SweepError {
     pub fn dataset(dir: &std::path::Path, msg: impl Into<String>) -> Self {
         SweepError::Dataset { dir: dir.to_path_buf(), msg: msg.into() }
     }
+
+    /// Whether the input was bad (a spec, a parameter, an option), not the work impossible.
+    pub fn bad_input(&self) -> bool {
+        matches!(self, SweepError::Param(_) | SweepError::Spec { .. } | SweepError::Usage(_))
+    }
+
+    /// Whether a signal interrupted the command (before anything was written, or while it waited
+    /// for a dataset lock): the command line exits 1, the Python package raises KeyboardInterrupt.
+    pub fn interrupted(&self) -> bool {
+        matches!(self, SweepError::Interrupted | SweepError::LockWaitInterrupted { .. })
+    }
 }

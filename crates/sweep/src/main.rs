@@ -8,8 +8,8 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand};
-use sweep::{SweepError, commands, exit, report};
-use wiper_core::SolverOptions;
+use sweep::commands::{self, Output, Told};
+use sweep::{SweepError, exit};
 
 #[derive(Parser)]
 #[command(
@@ -26,42 +26,8 @@ struct Cli {
 enum Cmd {
     /// Run one simulation and print its summary as one JSON object.
     Simulate {
-        /// Override a parameter (see `sweep params`), e.g. --set theta0_deg=10. Repeatable.
-        #[arg(long = "set", value_name = "NAME=VALUE")]
-        set: Vec<String>,
-        /// A tabulated shape of the attack angle along the stroke, as a spec's `profile`, e.g.
-        /// '{"points": [[0, 0], [0.5, 3], [1, 0]]}' (s = y/(2a), Δθ0 in degrees).
-        #[arg(long, value_name = "JSON")]
-        profile: Option<String>,
-        /// End of the span in seconds (default: one round trip, 2π/ω).
-        #[arg(long, conflicts_with = "cycles")]
-        t_end: Option<f64>,
-        /// Span in holder round trips.
-        #[arg(long)]
-        cycles: Option<f64>,
-        /// What happens when the blade lifts off: stop (the paper's mode) or continue (free
-        /// flight, landing and chatter, with the parameter `restitution`).
-        #[arg(long, default_value = "stop", value_parser = parse_after_jump)]
-        after_jump: wiper_core::AfterJump,
-        /// Write the trace (every --dt and every event) to this Parquet file.
-        #[arg(long, value_name = "FILE.parquet")]
-        trace: Option<PathBuf>,
-        /// Sampling interval of the trace in seconds.
-        #[arg(long, default_value_t = 1e-3)]
-        dt: f64,
-        /// Relative tolerance of the integrator.
-        #[arg(long, default_value = "1e-8")]
-        rtol: f64,
-        /// Absolute tolerance on the angles (rad); the rates use atol/T.
-        #[arg(long, default_value = "1e-9")]
-        atol: f64,
-        /// The Runge-Kutta pair: dp5, tsit5, vern6 or dop853.
-        #[arg(long, default_value = SolverOptions::default().method.as_str(), value_parser = parse_method)]
-        method: wiper_core::MethodName,
-        /// Any solver option of a spec's `solver` section, e.g. --solver h_max=1e-4 (`none`: the
-        /// default period/200), --solver max_steps=100000; over --method, --rtol, --atol. Repeatable.
-        #[arg(long = "solver", value_name = "NAME=VALUE")]
-        solver: Vec<String>,
+        #[command(flatten)]
+        args: commands::Simulate,
     },
     /// List every parameter with its unit, default and allowed range.
     Params,
@@ -81,7 +47,7 @@ enum Cmd {
         /// Sweep spec (JSON), e.g. sweeps/default.json.
         spec: PathBuf,
         #[command(flatten)]
-        data: DatasetArgs,
+        data: commands::Request,
     },
     /// Find the jump boundary along the spec's `boundary.axis` for every point of its other axes
     /// (OUT/boundary.parquet; the runs go to OUT/runs/).
@@ -89,7 +55,7 @@ enum Cmd {
         /// Sweep spec (JSON), e.g. sweeps/default.json.
         spec: PathBuf,
         #[command(flatten)]
-        data: DatasetArgs,
+        data: commands::Request,
     },
     /// Check a dataset against its own study: expected, stored, missing, duplicated and failed
     /// runs, per shard and in total. Exit status 0 when complete, 1 when not, 3 when a run is
@@ -136,52 +102,6 @@ enum Cmd {
     },
 }
 
-fn parse_after_jump(s: &str) -> Result<wiper_core::AfterJump, String> {
-    wiper_core::AfterJump::parse(s).ok_or_else(|| "not a choice; one of stop, continue".to_string())
-}
-
-fn parse_method(s: &str) -> Result<wiper_core::MethodName, String> {
-    let names: Vec<&str> = wiper_core::MethodName::ALL.iter().map(|m| m.as_str()).collect();
-    wiper_core::MethodName::parse(s).ok_or_else(|| format!("not a method; one of {}", names.join(", ")))
-}
-
-/// Options of the commands that write a runs dataset.
-#[derive(clap::Args)]
-struct DatasetArgs {
-    /// Output directory (default: results/<name>).
-    #[arg(long)]
-    out: Option<PathBuf>,
-    /// Worker threads (default: all cores).
-    #[arg(long)]
-    jobs: Option<usize>,
-    /// Finish an interrupted sweep, or work alongside other writers: skip the runs already stored
-    /// and recover the journals of interrupted writers.
-    #[arg(long)]
-    resume: bool,
-    /// Run shard K of N (1 ≤ K ≤ N): every N-th run (for boundary, block of lines) from the K-th.
-    #[arg(long, value_name = "K/N")]
-    shard: Option<String>,
-    /// No progress output.
-    #[arg(long)]
-    quiet: bool,
-    /// Allow plans above the run cap.
-    #[arg(long)]
-    force: bool,
-}
-
-impl DatasetArgs {
-    fn request(self) -> commands::Request {
-        commands::Request {
-            out: self.out,
-            jobs: self.jobs,
-            resume: self.resume,
-            shard: self.shard,
-            quiet: self.quiet,
-            force: self.force,
-        }
-    }
-}
-
 /// Ctrl-C or SIGTERM: finish the runs in flight, write the last part, exit 1; whatever is still
 /// running a second later is cut (exit 130), as by a second signal: the journals keep the runs,
 /// `--resume` recovers them. Neither cuts a compaction's swap of its parts.
@@ -217,7 +137,7 @@ fn main() -> ExitCode {
             eprintln!("interrupted before anything was written");
             ExitCode::from(exit::INTERRUPTED)
         }
-        Err(e @ SweepError::LockWaitInterrupted { .. }) => {
+        Err(e) if e.interrupted() => {
             eprintln!("{e}");
             ExitCode::from(exit::INTERRUPTED)
         }
@@ -230,74 +150,42 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<ExitCode, SweepError> {
     let stop = Arc::new(AtomicBool::new(false));
-    let done = |interrupted: bool| ExitCode::from(if interrupted { exit::INTERRUPTED } else { exit::SUCCESS });
     match cli.cmd {
-        Cmd::Params => print_out(&report::params()),
-        Cmd::Simulate { set, profile, t_end, cycles, after_jump, trace, dt, rtol, atol, method, solver } => {
-            let opts =
-                commands::solver_options(SolverOptions { method, rtol, atol, ..SolverOptions::default() }, &solver)?;
-            print_out(&commands::simulate(commands::SimulateArgs {
-                sets: &set,
-                profile: profile.as_deref(),
-                t_end,
-                cycles,
-                after_jump,
-                trace: trace.as_deref(),
-                dt,
-                opts,
-            })?)
-        }
+        Cmd::Params => print_out(&commands::params(Output::Text)),
+        Cmd::Simulate { args } => print_out(&commands::simulate(&args)?),
         Cmd::Plan { spec, force, jobs } => {
             stop_on_signal(stop.clone())?;
             print_out(&commands::plan(&spec, force, jobs, &stop)?)
         }
         Cmd::Run { spec, data } => {
             stop_on_signal(stop.clone())?;
-            let r = commands::run(&spec, &data.request(), stop)?;
-            eprintln!("{}", report::run(&r));
-            Ok(done(r.interrupted))
+            report(commands::run(&spec, &data, stop)?)
         }
         Cmd::Boundary { spec, data } => {
             stop_on_signal(stop.clone())?;
-            let r = commands::boundary(&spec, &data.request(), stop)?;
-            eprintln!("{}", report::boundary(&r));
-            Ok(done(r.interrupted))
+            report(commands::boundary(&spec, &data, stop)?)
         }
         Cmd::Status { dir, json } => {
-            let s = commands::status(&dir)?;
-            if json {
-                print_out(&(serde_json::to_string_pretty(&s).expect("plain values") + "\n"))?;
-            } else {
-                print_out(&report::status(&s))?;
-            }
-            Ok(ExitCode::from(s.exit_code()))
+            let s = commands::status(&dir, Output::json_if(json))?;
+            print_out(&s.text)?;
+            Ok(ExitCode::from(s.status))
         }
-        Cmd::Summary { dir, json, outputs } => {
-            let (out, runs) = commands::dataset_dirs(&dir);
-            let points = sweep::summary::summarise(&runs, &outputs)?;
-            sweep::summary::write_tables(&out, &points)?;
-            if json {
-                print_out(
-                    &(serde_json::to_string_pretty(&sweep::summary::to_json(&points)).expect("plain values") + "\n"),
-                )?;
-            } else {
-                print_out(&report::summary(&points))?;
-            }
-            Ok(ExitCode::SUCCESS)
-        }
+        Cmd::Summary { dir, json, outputs } => print_out(&commands::summary(&dir, &outputs, Output::json_if(json))?),
         Cmd::Compact { dir, max_rows } => {
             stop_on_signal(stop.clone())?;
-            let r = commands::compact(&dir, max_rows as usize, &stop)?;
-            eprintln!("{}", report::compaction(&dir.display().to_string(), &r));
-            Ok(done(r.interrupted))
+            report(commands::compact(&dir, max_rows as usize, &stop)?)
         }
         Cmd::Merge { into, sources, max_rows } => {
             stop_on_signal(stop.clone())?;
-            let r = commands::merge(&into, &sources, max_rows as usize, &stop)?;
-            eprintln!("{}", report::compaction(&into.display().to_string(), &r));
-            Ok(done(r.interrupted))
+            report(commands::merge(&into, &sources, max_rows as usize, &stop)?)
         }
     }
+}
+
+/// The report of a command that writes a dataset, on stderr; its exit status.
+fn report(t: Told) -> Result<ExitCode, SweepError> {
+    eprintln!("{}", t.text);
+    Ok(ExitCode::from(t.status))
 }
 
 /// Writes to stdout; a closed pipe (`| head`) ends quietly instead of panicking.
@@ -312,13 +200,15 @@ fn print_out(s: &str) -> Result<ExitCode, SweepError> {
 
 #[cfg(test)]
 mod tests {
-    /// The defaults written for `--help` are the solver's.
+    /// The defaults written for `--help` are the solver's, and those the Python package starts
+    /// from ([`sweep::commands::Simulate::default`]).
     #[test]
     fn simulate_defaults_are_the_solvers() {
         use clap::Parser;
         let cli = super::Cli::parse_from(["sweep", "simulate"]);
-        let super::Cmd::Simulate { rtol, atol, .. } = cli.cmd else { panic!("simulate") };
-        let d = super::SolverOptions::default();
-        assert_eq!((rtol, atol), (d.rtol, d.atol));
+        let super::Cmd::Simulate { args } = cli.cmd else { panic!("simulate") };
+        let d = wiper_core::SolverOptions::default();
+        assert_eq!((args.rtol, args.atol), (d.rtol, d.atol));
+        assert_eq!(args, sweep::commands::Simulate::default());
     }
 }

@@ -32,6 +32,18 @@ pub fn runs_dir(out: &Path) -> PathBuf {
     out.join("runs")
 }
 
+/// The output directory and runs dataset directory named by `p`: either the output directory
+/// (holding `runs/`) or the runs directory itself.
+pub fn dataset_dirs(p: &Path) -> (PathBuf, PathBuf) {
+    let has_study = state_dir(p).join(STUDY).exists() || p.join(OLD_STUDY).exists();
+    if has_study || p.file_name().is_some_and(|n| n == "runs") {
+        let out = p.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
+        (out, p.to_path_buf())
+    } else {
+        (p.to_path_buf(), p.join("runs"))
+    }
+}
+
 /// The state directory of the runs directory `runs`: its sibling `{name}.state`.
 pub fn state_dir(runs: &Path) -> PathBuf {
     let named = match runs.file_name() {

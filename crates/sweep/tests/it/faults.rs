@@ -174,7 +174,7 @@ fn no_flipped_bit_in_a_part_passes_as_complete() {
         let mut flipped = bytes.clone();
         flipped[k] ^= 1 << (state % 8);
         std::fs::write(copy.join(&part), &flipped).unwrap();
-        match sweep::commands::status(&copy) {
+        match sweep::commands::dataset_status(&copy) {
             Err(e) => {
                 assert!(e.to_string().contains(&part), "trial {trial}: {e}");
                 named += 1;

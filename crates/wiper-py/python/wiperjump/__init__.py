@@ -97,8 +97,9 @@ def simulate(*, t_end: Optional[float] = None, cycles: Optional[float] = None, a
     paper's mode) or "continue"; `profile` an attack-angle table [[s, dtheta0_deg], ...];
     `solver` any solver options by name ({"h_max": 1e-4}: docs/spec.md), over method, rtol, atol."""
     t_end, cycles = _span(t_end, cycles)
-    return json.loads(_core.simulate_json(_sets(values), _profile(profile), t_end, cycles, after_jump,
-                                          method, rtol, atol, None, 1e-3, _solver(solver)))
+    text, _ = _core.simulate(_sets(values), _profile(profile), t_end, cycles, after_jump, method, rtol, atol,
+                             None, 1e-3, _solver(solver))
+    return json.loads(text)
 
 
 def trace(*, dt: float = 1e-3, t_end: Optional[float] = None, cycles: Optional[float] = None,
@@ -111,8 +112,8 @@ def trace(*, dt: float = 1e-3, t_end: Optional[float] = None, cycles: Optional[f
     import pyarrow as pa
 
     t_end, cycles = _span(t_end, cycles)
-    _, capsule = _core.trace_stream(_sets(values), _profile(profile), t_end, cycles, after_jump, method, rtol,
-                                    atol, dt, _solver(solver))
+    _, capsule = _core.simulate(_sets(values), _profile(profile), t_end, cycles, after_jump, method, rtol, atol,
+                                None, dt, _solver(solver), True)
     return pa.RecordBatchReader.from_stream(_ArrowStream(capsule)).read_all()
 
 
@@ -153,17 +154,20 @@ def run(spec: Spec, out: Union[str, os.PathLike, None] = None, *, jobs: Optional
         shard: Optional[str] = None, resume: bool = False, force: bool = False) -> str:
     """`sweep run`: the spec (a dict or a path to its JSON) into `out` (default results/<name>);
     `shard` as "K/N". Returns the report line."""
-    with tempfile.TemporaryDirectory() as d:
-        return _core.run(_spec_path(spec, d), None if out is None else os.fspath(out), _jobs(jobs), shard, resume,
-                         force)
+    return _write("run", spec, out, jobs, shard, resume, force)
 
 
 def boundary(spec: Spec, out: Union[str, os.PathLike, None] = None, *, jobs: Optional[int] = None,
              shard: Optional[str] = None, resume: bool = False, force: bool = False) -> str:
     """`sweep boundary`: the spec's boundary search into `out`. Returns the report."""
+    return _write("boundary", spec, out, jobs, shard, resume, force)
+
+
+def _write(command: str, spec: Spec, out, jobs, shard, resume, force) -> str:
+    """`sweep run` or `sweep boundary` (`command`) of the spec into `out`: the report."""
     with tempfile.TemporaryDirectory() as d:
-        return _core.boundary(_spec_path(spec, d), None if out is None else os.fspath(out), _jobs(jobs), shard,
-                              resume, force)
+        return _core.write(command, _spec_path(spec, d), None if out is None else os.fspath(out), _jobs(jobs), shard,
+                           resume, force)
 
 
 def status(out: Union[str, os.PathLike]) -> dict[str, Any]:

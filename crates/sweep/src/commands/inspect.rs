@@ -1,0 +1,63 @@
+//! The commands that read: `sweep status` (a dataset against its study), `sweep summary` (also
+//! writing its tables) and `sweep params`.
+
+use std::path::Path;
+
+use wiper_core::PARAMS;
+
+use super::output::{Output, Told, pretty};
+use crate::dataset::names::dataset_dirs;
+use crate::dataset::status::{self, DatasetStatus};
+use crate::error::SweepError;
+
+/// The dataset named by `p` (see [`dataset_dirs`]) checked against its study, boundary tables
+/// included: the body of `sweep status`.
+pub fn dataset_status(p: &Path) -> Result<DatasetStatus, SweepError> {
+    let (out, dir) = dataset_dirs(p);
+    status::status(&dir, &|spec, n, version| crate::boundary::table_status(&out, spec, n, version))
+}
+
+/// `sweep status`: the status as text or JSON, and its exit status.
+pub fn status(p: &Path, how: Output) -> Result<Told, SweepError> {
+    let s = dataset_status(p)?;
+    let text = match how {
+        Output::Json => pretty(&s),
+        Output::Text => crate::report::status(&s),
+    };
+    Ok(Told { text, status: s.exit_code() })
+}
+
+/// `sweep summary`: the sampled plans of the dataset named by `p` per grid point (`outputs`:
+/// further columns whose Sobol indices to compute), as text or JSON; also writes its tables
+/// beside `runs/`.
+pub fn summary(p: &Path, outputs: &[String], how: Output) -> Result<String, SweepError> {
+    let (out, runs) = dataset_dirs(p);
+    let points = crate::summary::summarise(&runs, outputs)?;
+    crate::summary::write_tables(&out, &points)?;
+    Ok(match how {
+        Output::Json => pretty(&crate::summary::to_json(&points)),
+        Output::Text => crate::report::summary(&points),
+    })
+}
+
+/// `sweep params`: every parameter with its unit, default and range; as JSON, each with name,
+/// unit, default, range (min, max, inclusive ends, and as text) and meaning.
+pub fn params(how: Output) -> String {
+    match how {
+        Output::Text => crate::report::params(),
+        Output::Json => {
+            let v: Vec<serde_json::Value> = PARAMS
+                .iter()
+                .map(|p| {
+                    serde_json::json!({
+                        "name": p.name, "unit": p.unit, "default": p.default,
+                        "min": p.range.min, "max": p.range.max,
+                        "min_inclusive": p.range.min_inclusive, "max_inclusive": p.range.max_inclusive,
+                        "range": p.range.to_string(), "doc": p.doc.trim(),
+                    })
+                })
+                .collect();
+            pretty(&serde_json::Value::Array(v))
+        }
+    }
+}
