@@ -7,9 +7,9 @@ use super::axes::{Axis, AxisValues};
 use super::read::{SpecResult, check_keys, check_value, count, err, num, object, param_name};
 use crate::error::SweepError;
 
-/// The boundary-search section (see `boundary.rs`). When the search axis is also an axis of the
-/// spec, the coarse scan is that axis's values (the runs of `sweep run` are reused) unless
-/// `min`, `max` are given; otherwise it is `coarse` points from `min` to `max`.
+/// The boundary-search section (see the `boundary` module). When the search axis is also an
+/// axis of the spec, the coarse scan is that axis's values (the runs of `sweep run` are reused)
+/// unless `min`, `max` are given; otherwise it is `coarse` points from `min` to `max`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BoundarySpec {
     /// The parameter searched along (default `theta0_deg`).
