@@ -1,8 +1,9 @@
 //! sweep: the batch engine of wiper-jump. Expands sweep specs into plans of runs, runs them in
-//! parallel, reduces each to jump-onset metrics and writes a Parquet dataset that any number of
-//! processes may write at once; finds jump boundaries. The binary `sweep` (src/main.rs) and the
-//! Python package (crates/wiper-py) are thin front ends over [`commands`], which runs every
-//! command from what a front end is given to what it tells.
+//! parallel, reduces each to jump-onset metrics and writes Parquet datasets; finds jump boundaries.
+//!
+//! A dataset may be written by any number of processes at once. The binary `sweep`
+//! (src/main.rs) and the Python package (crates/wiper-py) are thin front ends over
+//! [`commands`], which runs every command from what a front end is given to what it tells.
 
 pub mod bisect;
 pub mod boundary;

@@ -1,7 +1,9 @@
 //! `sweep summary`: the sampled plans of a dataset reduced per grid point: the probability of a
 //! jump with its Wilson interval, quantiles of the jump metrics, and (Saltelli designs) Sobol
-//! indices. Every run is found by its id in the verified parts, so the summary is the same
-//! whatever the sharding, order or compaction that stored the runs.
+//! indices.
+//!
+//! Every run is found by its id in the verified parts, so the summary is the same whatever the
+//! sharding, order or compaction that stored the runs.
 //!
 //! Failed runs are counted apart (`failed`), never as "no jump": `p_jump` is jumps over the
 //! samples that finished (`n − failed − missing`). In a Saltelli design only the rows of A and B

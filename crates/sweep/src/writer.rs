@@ -1,9 +1,11 @@
 //! The writer thread of one process: journals every finished run at once, and commits the runs
-//! as a part every [`PART_ROWS`] runs or [`PART_EVERY`]. A commit holds the dataset lock, reads
-//! the parts that other writers committed since the last look, drops the runs they already
-//! stored, and writes the rest; so however many writers share the dataset, no run is stored
-//! twice. Any I/O error (a full disk, a vanished directory) ends the thread and raises
-//! [`Halt::writer_failed`](crate::halt::Halt::writer_failed), so that the workers stop within a run.
+//! as a part every [`PART_ROWS`] runs or [`PART_EVERY`].
+//!
+//! A commit holds the dataset lock, reads the parts that other writers committed since the last
+//! look, drops the runs they already stored, and writes the rest; so however many writers share
+//! the dataset, no run is stored twice. Any I/O error (a full disk, a vanished directory) ends
+//! the thread and raises [`Halt::writer_failed`](crate::halt::Halt::writer_failed), so that the
+//! workers stop within a run.
 
 use std::collections::HashSet;
 use std::path::PathBuf;

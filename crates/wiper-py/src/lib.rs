@@ -1,8 +1,9 @@
 //! `wiperjump._wiperjump`: the engine's commands for the `wiperjump` Python package
-//! (`python/wiperjump/__init__.py` wraps them), through the layer the `sweep` command line runs
-//! them by (`sweep::commands`). Each takes and returns plain values or JSON text, runs with the
-//! GIL released, and stops cleanly on Ctrl-C: the command runs in a thread whose stop flag is
-//! raised when Python sees a signal.
+//! (`python/wiperjump/__init__.py` wraps them), through `sweep::commands`, as the CLI runs them.
+//!
+//! Each takes and returns plain values or JSON text, runs with the GIL released, and stops
+//! cleanly on Ctrl-C: the command runs in a thread whose stop flag is raised when Python sees a
+//! signal.
 
 use std::path::PathBuf;
 use std::sync::Arc;

@@ -1,9 +1,11 @@
 //! `sweep boundary`: the jump boundary along one parameter for every point of the other axes
-//! (the outer points), optionally one shard of the outer points. All searches of a shard advance
-//! together in rounds (coarse scan, then one bisection step per open bracket); each round runs
-//! in parallel. Every run goes into the runs dataset that `sweep run` writes, and a run already
-//! stored there (same run id) is read back instead of run again, so a search resumes like a
-//! sweep. Memory holds only the runs the searches of this shard ask for, never the dataset.
+//! (the outer points), optionally one shard of the outer points.
+//!
+//! All searches of a shard advance together in rounds (coarse scan, then one bisection step per
+//! open bracket); each round runs in parallel. Every run goes into the runs dataset that `sweep
+//! run` writes, and a run already stored there (same run id) is read back instead of run again,
+//! so a search resumes like a sweep. Memory holds only the runs the searches of this shard ask
+//! for, never the dataset.
 //!
 //! Each shard writes its rows of the boundary table as `OUT/boundary/part-bKKKofNNN.parquet`;
 //! whichever shard finishes last assembles them into `OUT/boundary.parquet`.

@@ -1,7 +1,8 @@
 //! The result schema, defined once: one row per run with its id, every parameter, the solver
-//! options and every summary metric. Each column reads a field of a typed [`RunRow`] and writes
-//! it back, so the Parquet writer and reader, the journals, the JSON output of `simulate` and the
-//! column table of docs/output.md all come from [`columns`], and no code indexes a row by position.
+//! options and every summary metric, each column reading and writing a field of a [`RunRow`].
+//!
+//! So the Parquet writer and reader, the journals, the JSON output of `simulate` and the column
+//! table of docs/output.md all come from [`columns`], and no code indexes a row by position.
 //!
 //! Modules: `row` (the typed row), `value` and `cell` (cell values and the field types stored in
 //! them), `column` (a column and how it accesses its row), the groups of columns (`identity`:

@@ -1,7 +1,9 @@
 //! The commands, as the command line (`src/main.rs`) and the Python package (`crates/wiper-py`)
-//! both run them: each takes what a front end is given (a spec's path, the flags of `sweep
-//! simulate`, a dataset's directory) and returns what it tells, a report or JSON, with its exit
-//! status. A front end parses its arguments, prints or returns the text, and maps the errors.
+//! both run them: each from what a front end is given to what it tells, with its exit status.
+//!
+//! Each takes what a front end is given (a spec's path, the flags of `sweep simulate`, a
+//! dataset's directory) and returns what it tells, a report or JSON, with its exit status. A
+//! front end parses its arguments, prints or returns the text, and maps the errors.
 //!
 //! Modules: `simulate`, `plan`, `write` (`run`, `boundary`), `inspect` (`status`, `summary`,
 //! `params`), `maintain` (`compact`, `merge`), and `output` (what a command tells).

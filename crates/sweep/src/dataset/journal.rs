@@ -1,8 +1,9 @@
-//! Journals: each finished run is appended at once, as one JSON line with its checksum (a tab,
-//! then the 64-bit FNV-1a hash of the JSON text in 16 hex digits), to its writer's journal, so
-//! that a killed writer loses only the runs in flight; a line whose text does not match its
-//! checksum (a changed digit that is still JSON, say) is skipped like a torn one, and its run is
-//! computed again. A part commit removes the journal.
+//! Journals: each finished run is appended at once, as one JSON line with its checksum, to its
+//! writer's journal, so that a killed writer loses only the runs in flight.
+//!
+//! The checksum is a tab, then the 64-bit FNV-1a hash of the JSON text in 16 hex digits; a line
+//! whose text does not match its checksum (a changed digit that is still JSON, say) is skipped
+//! like a torn one, and its run is computed again. A part commit removes the journal.
 //! Lines are not synced one by one: a crash of the whole machine can lose the last seconds.
 //! Reading skips, and reports, every line that is torn or corrupt (anywhere in the file, also
 //! inside a multi-byte character); it never fails on content.

@@ -1,9 +1,12 @@
-//! Verifying what a dataset stores. Every part carries a checksum of its rows in its metadata
-//! ([`DIGEST_KEY`], written with the part); every row's `run_id` is the hash of its own inputs
-//! (parameters, solver options, span, results version); and every row belongs to the dataset's
-//! study (its fingerprint, [`STUDY_KEY`], and its span, solver options, fixed parameters and
-//! attack-angle table). A part that fails
-//! any of these is named, with the run where it is one, and no command carries its rows on.
+//! Verifying what a dataset stores: each part's row checksum, each row's run id, and that each
+//! row belongs to the dataset's study.
+//!
+//! Every part carries a checksum of its rows in its metadata ([`DIGEST_KEY`], written with the
+//! part); every row's `run_id` is the hash of its own inputs (parameters, solver options, span,
+//! results version); and every row belongs to the dataset's study (its fingerprint,
+//! [`STUDY_KEY`], and its span, solver options, fixed parameters and attack-angle table). A part
+//! that fails any of these is named, with the run where it is one, and no command carries its
+//! rows on.
 
 use std::path::Path;
 

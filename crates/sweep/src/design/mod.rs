@@ -1,8 +1,10 @@
-//! Sampled designs: what the `sample` section of a spec describes (the spec reads it). At every
-//! point of the outer grid (the spec's axes, or its base alone) the design draws `n` samples of
-//! the uncertain parameters, each from its distribution ([`dist`]) at a point of the unit cube
-//! ([`points`]). Sample j at grid point g is run `g · rows + j` of the plan; its values depend
-//! on (seed, j, dimension) and the grid point only, so the plan is as deterministic and
+//! Sampled designs: what the `sample` section of a spec describes (the spec reads it): `n`
+//! samples of the uncertain parameters at every point of the outer grid.
+//!
+//! At every point of the outer grid (the spec's axes, or its base alone) the design draws `n`
+//! samples of the uncertain parameters, each from its distribution ([`dist`]) at a point of the
+//! unit cube ([`points`]). Sample j at grid point g is run `g · rows + j` of the plan; its values
+//! depend on (seed, j, dimension) and the grid point only, so the plan is as deterministic and
 //! shardable as a grid.
 
 pub mod dist;

@@ -1,8 +1,10 @@
 //! Sampling in rounds (`target_ci`): at each grid point the first `n0` samples, then twice as
 //! many, and so on up to `n`, until the Wilson interval of p_jump is at most twice `target_ci`
-//! wide. Round sizes are prefixes of the one sequence (sample j does not depend on n), so a
-//! round adds runs and never changes one; whether a point needs another round depends only on
-//! its own stored runs, so the rounds give the same runs whatever the sharding, order or resume.
+//! wide.
+//!
+//! Round sizes are prefixes of the one sequence (sample j does not depend on n), so a round adds
+//! runs and never changes one; whether a point needs another round depends only on its own
+//! stored runs, so the rounds give the same runs whatever the sharding, order or resume.
 //! The runner ([`crate::execute`]), `sweep status` and `sweep summary` all read a point's progress
 //! from the same [`progress`].
 

@@ -1,8 +1,11 @@
-//! Many writers on one dataset at once: three shards of `sweep run`, an unsharded `sweep run`
-//! over the same plan and a `sweep boundary` search, all started together into one directory,
-//! SIGKILLed or SIGTERMed at seeded random moments, resumed concurrently in random order until
-//! all finish. Every time, the dataset must hold every run exactly once, with values identical
-//! to one uninterrupted process, and the same boundary table.
+//! Many writers on one dataset at once, killed and resumed at random: the dataset must hold every
+//! run exactly once, as one uninterrupted process stores them, with the same boundary table.
+//!
+//! Three shards of `sweep run`, an unsharded `sweep run` over the same plan and a `sweep
+//! boundary` search, all started together into one directory, SIGKILLed or SIGTERMed at seeded
+//! random moments, resumed concurrently in random order until all finish. Every time, the
+//! dataset must hold every run exactly once, with values identical to one uninterrupted process,
+//! and the same boundary table.
 //!
 //! `WIPER_CONCURRENCY_ROUNDS` sets the number of trials (default 6; the ignored test runs 60,
 //! with the seed `WIPER_CONCURRENCY_SEED` if set).
