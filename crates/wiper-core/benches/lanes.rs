@@ -58,6 +58,9 @@ impl Real for X4 {
     fn exp(self) -> Self {
         X4(self.0.map(f64::exp))
     }
+    fn spow(self, n: f64) -> Self {
+        X4(self.0.map(|x| x.spow(n)))
+    }
 }
 
 fn states() -> ([[f64; 4]; 4], [f64; 4]) {

@@ -72,6 +72,8 @@ fn draw(rng: &mut Rng, wide: bool) -> Params {
             "theta0_swing_deg" => Rng(rng.0 ^ 0x0053_5749_4e47).range(-20.0, 20.0),
             // Acts only after a lift-off; drawn apart by the flight tests (no draw consumed here).
             "restitution" => continue,
+            // A compliant lip's: these runs are on rigid glass (no draw consumed).
+            name if name.starts_with("contact_") => continue,
             "omega" | "amplitude" if !wide => info.default,
             _ if wide => rng.log_range(info.range.min, info.range.max),
             _ => info.default * rng.log_range(1.0 / 3.0, 3.0),
@@ -146,7 +148,8 @@ const SUBSTEPS: usize = 8;
 fn check(m: &Model, p: &Params, v: &StepView<'_>, t: f64, x: &[f64; 4]) -> (Vec<String>, Vec<String>, f64) {
     let (mut missed, mut friction, mut top) = (Vec::new(), Vec::new(), f64::NEG_INFINITY);
     let Ok(e) = m.eval(v.mode, t, x) else { return (missed, friction, top) };
-    let inputs = Inputs { theta: x[0], theta0: m.attack_angle(t), v3d: e.v3d, forces: Some((e.n, e.f)), gap: 0.0 };
+    let inputs =
+        Inputs { theta: x[0], theta0: m.attack_angle(t), v3d: e.v3d, forces: Some((e.n, e.f)), gap: 0.0, lift: None };
     let guards = Guard::active(v.mode);
     for &g in guards.as_slice() {
         let sc = g.scale(m);
@@ -185,7 +188,7 @@ fn check(m: &Model, p: &Params, v: &StepView<'_>, t: f64, x: &[f64; 4]) -> (Vec<
 fn check_flight(m: &Model, v: &StepView<'_>, t: f64, z: &[f64; 6]) -> (Vec<String>, Vec<String>, f64) {
     let (mut missed, mut top) = (Vec::new(), f64::NEG_INFINITY);
     let gap = m.flight_rows(v.mode.contact, m.holder(t), z).gap;
-    let inputs = Inputs { theta: z[0], theta0: m.attack_angle(t), v3d: 0.0, forces: None, gap };
+    let inputs = Inputs { theta: z[0], theta0: m.attack_angle(t), v3d: 0.0, forces: None, gap, lift: None };
     for &g in Guard::active(v.mode).as_slice() {
         let r = g.value(m, v.mode, &inputs) / g.scale(m);
         top = top.max(r);

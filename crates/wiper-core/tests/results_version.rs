@@ -20,8 +20,10 @@ fn fingerprint() -> u64 {
         p.h_d = h_d;
         let span = Span { t_end: cycles * p.period(), after_jump };
         let s = simulate(&p, &SolverOptions::default(), span, None).unwrap().summary;
-        // Debug prints every float in its shortest exact form: equal text, equal bits.
-        text.push_str(&format!("{s:?}\n"));
+        // Debug prints every float in its shortest exact form: equal text, equal bits. The
+        // fields added since version 13 (on rigid glass always None) are left out, so that the
+        // fingerprint shows the values of these runs unchanged since then.
+        text.push_str(&format!("{s:?}\n").replace(", max_penetration: None", ""));
     }
     text.bytes().fold(0xcbf29ce484222325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x100000001b3))
 }

@@ -3,4 +3,5 @@
 //! mass D, Painlevé's case). Functions of the model's state; uses `model` and `numeric`.
 
 pub mod compliance;
+pub mod compliant;
 pub mod impact;

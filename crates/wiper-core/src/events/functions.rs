@@ -38,8 +38,12 @@ pub struct Inputs<T> {
     pub v3d: T,
     /// (N, f), when the solve was done.
     pub forces: Option<(T, T)>,
-    /// The gap between tip and glass (m): zero on the glass.
+    /// The gap between tip and glass (m): zero on the glass; in flight from a compliant lip,
+    /// the gap to its relaxing surface.
     pub gap: T,
+    /// On a compliant lip, its release function (`Lip::release`, N), whose zero is the lift-off
+    /// in place of N's; None on rigid glass.
+    pub lift: Option<T>,
 }
 
 impl Guard {
@@ -91,7 +95,10 @@ impl Guard {
             Guard::ContactOnMinus => -rel - tc,
             Guard::ContactOffPlus => tc - rel,
             Guard::ContactOffMinus => rel + tc,
-            Guard::Jump => forces(|n, _, _| -n),
+            Guard::Jump => match i.lift {
+                Some(l) => -l,
+                None => forces(|n, _, _| -n),
+            },
             Guard::Landing => -i.gap,
         }
     }

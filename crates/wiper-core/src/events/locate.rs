@@ -10,7 +10,7 @@
 use crate::error::SolveError;
 use crate::events::detect::Crossing;
 use crate::events::regime::Regime;
-use crate::integrate::rk::{Step, Tableau};
+use crate::integrate::rk::{Jacobian, Rhs, Step, Tableau};
 use crate::integrate::slack;
 use crate::model::mode::Mode;
 
@@ -20,7 +20,8 @@ pub const ROOT_ITER: usize = 80;
 pub const SLACK_ITER: u32 = 4;
 /// Slack steps stop at |R| ≤ this many ulps of the guard's scale.
 pub const SLACK_TOL_ULPS: f64 = 4.0;
-/// Largest |R|/scale of a located event.
+/// Largest |R|/scale of a located event (or the guard's round-off, `Regime::resolution`, if
+/// larger).
 pub const LOCATED: f64 = 1e-9;
 /// Passes of re-integration and landing at most, and the fraction of the step by which the last
 /// landing may move the event.
@@ -36,6 +37,21 @@ pub struct Located<const N: usize> {
     pub t_dense: f64,
     /// Slack steps taken (0: the dense-output root was kept).
     pub iterations: u32,
+}
+
+/// A regime in one mode as the right-hand side of a step (with its own Jacobian).
+struct Along<'r, R> {
+    regime: &'r R,
+    mode: Mode,
+}
+
+impl<const N: usize, R: Regime<N>> Rhs<N, SolveError> for Along<'_, R> {
+    fn eval(&mut self, t: f64, x: &[f64; N]) -> Result<[f64; N], SolveError> {
+        self.regime.rhs(self.mode, t, x)
+    }
+    fn jacobian(&mut self, t: f64, x: &[f64; N], fx: &[f64; N]) -> Result<Jacobian<N>, SolveError> {
+        self.regime.jacobian(self.mode, t, x, fx)
+    }
 }
 
 /// Illinois root finding of `c.guard` along the dense output of `step` in (c.t_lo, c.t_hi].
@@ -118,7 +134,7 @@ pub fn locate<const N: usize, const M: usize, const S: usize>(
     let fresh = |t: f64| -> Result<[f64; N], SolveError> {
         let ha = t - step.t0;
         if ha > 0.0 {
-            Ok(method.step(&mut |t, x: &[f64; N]| flow.rhs(mode, t, x), step.t0, &step.y0, k1, ha)?.y1)
+            Ok(method.step(&mut Along { regime: flow, mode }, step.t0, &step.y0, k1, ha)?.y1)
         } else {
             Ok(step.y0)
         }
@@ -148,7 +164,7 @@ pub fn locate<const N: usize, const M: usize, const S: usize>(
         return Err(SolveError::NonFinite { t, mode });
     }
     let r = flow.guard(c.guard, mode, t, &x)?.abs() / scale;
-    if r.is_nan() || r > LOCATED {
+    if r.is_nan() || r > LOCATED.max(flow.resolution(c.guard) / scale) {
         return Err(SolveError::EventNotLocated { t, guard: c.guard, residual: r });
     }
     Ok(Located { t, x, t_dense, iterations })

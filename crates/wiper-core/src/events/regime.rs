@@ -5,6 +5,7 @@
 
 use crate::error::SolveError;
 use crate::events::guard::{GUARDS, Guard};
+use crate::integrate::rk::{Jacobian, forward_differences};
 use crate::model::mode::Mode;
 
 /// A smooth regime: its right-hand side and guards in each of its discrete modes.
@@ -27,4 +28,15 @@ pub trait Regime<const N: usize> {
     fn guard_rate(&self, guard: Guard, mode: Mode, t: f64, x: &[f64; N]) -> Result<([f64; N], f64, f64), SolveError>;
     /// A natural magnitude of the guard, to state tolerances relative to it.
     fn scale(&self, guard: Guard) -> f64;
+    /// The round-off of the guard's value where it is larger than that of a state's
+    /// coordinates (in the guard's units; 0 by default): a compliant lip's force, k times the
+    /// round-off of the penetration.
+    fn resolution(&self, _guard: Guard) -> f64 {
+        0.0
+    }
+    /// ∂ẋ/∂x and ∂ẋ/∂t at (t, x) in `mode`, where ẋ = `xdot` (a stiff method's): by forward
+    /// differences unless the regime gives it exactly.
+    fn jacobian(&self, mode: Mode, t: f64, x: &[f64; N], xdot: &[f64; N]) -> Result<Jacobian<N>, SolveError> {
+        forward_differences(&mut |t, x: &[f64; N]| self.rhs(mode, t, x), t, x, xdot)
+    }
 }

@@ -290,6 +290,7 @@ pub static DOP853: Tableau<16> = Tableau {
     fsal: false,
     dense,
     dense_order: 7,
+    rosenbrock: None,
 };
 
 #[cfg(test)]

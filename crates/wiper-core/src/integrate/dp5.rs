@@ -54,6 +54,7 @@ pub static DP5: Tableau<7> = Tableau {
     fsal: true,
     dense,
     dense_order: 4,
+    rosenbrock: None,
 };
 
 #[cfg(test)]

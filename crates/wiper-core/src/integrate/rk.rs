@@ -6,7 +6,11 @@
 //! first-same-as-last method), and the error estimate h Σ e_i k_i (e = b − b̂, the difference of
 //! the embedded pair). The stage array continues with f1 and with the method's extra stages for
 //! its interpolant (computed only when the interpolant is first used), and the interpolant is
-//! y(t + θh) = y + h Σ w_i(θ) k_i over that whole array.
+//! y(t + θh) = y + h Σ w_i(θ) k_i over that whole array. A tableau may instead carry the
+//! coefficients of a Rosenbrock method ([`Rosenbrock`], RODAS4 in `rodas4`): its step solves
+//! linear systems with the Jacobian, and its stages fill the same array.
+
+use crate::numeric::linalg::Lu;
 
 // States and stages are `[f64; N]` arrays, not nalgebra vectors: the stage sums of a step take
 // 5.4 ns on arrays against 6.4 ns on `SVector<f64, 4>` (`benches/linalg.rs`), and the arrays
@@ -14,6 +18,55 @@
 
 /// The most stages (with the interpolant's extra ones) of any tableau here.
 pub const MAX_STAGES: usize = 16;
+
+/// The right-hand side f(t, x) a step evaluates, and, for a stiff (Rosenbrock) method, its
+/// Jacobian. Every closure `FnMut(t, x) -> Result<ẋ, E>` is one, with the Jacobian by forward
+/// differences; a regime of the model gives the exact one (dual numbers).
+pub trait Rhs<const N: usize, E> {
+    /// f(t, x).
+    fn eval(&mut self, t: f64, x: &[f64; N]) -> Result<[f64; N], E>;
+    /// ∂f/∂x and ∂f/∂t at (t, x), where f(t, x) = `fx`.
+    fn jacobian(&mut self, t: f64, x: &[f64; N], fx: &[f64; N]) -> Result<Jacobian<N>, E> {
+        forward_differences(self, t, x, fx)
+    }
+}
+
+impl<const N: usize, E, F: FnMut(f64, &[f64; N]) -> Result<[f64; N], E>> Rhs<N, E> for F {
+    fn eval(&mut self, t: f64, x: &[f64; N]) -> Result<[f64; N], E> {
+        self(t, x)
+    }
+}
+
+/// The Jacobian of a right-hand side: `dx[i][j]` = ∂f_i/∂x_j, `dt[i]` = ∂f_i/∂t.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Jacobian<const N: usize> {
+    pub dx: [[f64; N]; N],
+    pub dt: [f64; N],
+}
+
+/// The Jacobian of `f` at (t, x) by forward differences (steps of √ε times the coordinate, at
+/// least √ε · 1e-6), with f(t, x) = `fx`.
+pub fn forward_differences<const N: usize, E, R: Rhs<N, E> + ?Sized>(
+    f: &mut R,
+    t: f64,
+    x: &[f64; N],
+    fx: &[f64; N],
+) -> Result<Jacobian<N>, E> {
+    let sq = f64::EPSILON.sqrt();
+    let mut dx = [[0.0; N]; N];
+    for j in 0..N {
+        let h = sq * x[j].abs().max(1e-6);
+        let mut xh = *x;
+        xh[j] += h;
+        let fh = f.eval(t, &xh)?;
+        for i in 0..N {
+            dx[i][j] = (fh[i] - fx[i]) / h;
+        }
+    }
+    let ht = sq * t.abs().max(1e-6);
+    let ft = f.eval(t + ht, x)?;
+    Ok(Jacobian { dx, dt: std::array::from_fn(|i| (ft[i] - fx[i]) / ht) })
+}
 
 /// The tableau of an explicit embedded pair with its dense output: `S` entries in the stage
 /// array (main stages, then f1, then extra stages).
@@ -39,6 +92,9 @@ pub struct Tableau<const S: usize> {
     pub dense: fn(f64) -> [f64; S],
     /// Order of the interpolant.
     pub dense_order: u32,
+    /// A stiff method's coefficients: the step is then a Rosenbrock step (`rodas4`), not an
+    /// explicit one, and the stage array holds f(t0, y0) and the stages' increments over h.
+    pub rosenbrock: Option<&'static Rosenbrock>,
 }
 
 impl<const S: usize> Tableau<S> {
@@ -64,10 +120,10 @@ pub struct Step<const N: usize, const S: usize> {
     pub err: [f64; N],
     /// The second error estimate, where the method has one.
     pub err3: Option<[f64; N]>,
-    k: [[f64; N]; S],
-    method: &'static Tableau<S>,
+    pub(super) k: [[f64; N]; S],
+    pub(super) method: &'static Tableau<S>,
     /// Whether the extra stages of the interpolant are computed.
-    extra_done: bool,
+    pub(super) extra_done: bool,
 }
 
 impl<const N: usize, const S: usize> Step<N, S> {
@@ -83,7 +139,7 @@ impl<const N: usize, const S: usize> Step<N, S> {
 
     /// Computes the extra stages of the interpolant, if the method has any and they are not
     /// computed yet. `f` is the right-hand side of the step.
-    pub fn prepare_dense<E>(&mut self, f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>) -> Result<(), E> {
+    pub fn prepare_dense<E>(&mut self, f: &mut impl Rhs<N, E>) -> Result<(), E> {
         if self.extra_done {
             return Ok(());
         }
@@ -91,7 +147,7 @@ impl<const N: usize, const S: usize> Step<N, S> {
         for s in m.f1_index() + 1..S {
             let ys: [f64; N] =
                 std::array::from_fn(|i| self.y0[i] + self.h * (0..s).map(|j| m.a[s][j] * self.k[j][i]).sum::<f64>());
-            self.k[s] = f(self.t0 + m.c[s] * self.h, &ys)?;
+            self.k[s] = f.eval(self.t0 + m.c[s] * self.h, &ys)?;
         }
         self.extra_done = true;
         Ok(())
@@ -114,6 +170,9 @@ impl<const N: usize, const S: usize> Step<N, S> {
     /// f(y_s)‖ / ‖y1 − y_s‖ for the stage s with c_s = 1); NaN for a tableau without such a stage.
     pub fn stiffness(&self) -> f64 {
         let m = self.method;
+        if m.rosenbrock.is_some() {
+            return f64::NAN;
+        }
         let f1 = m.f1_index();
         let Some(s) = (0..f1).rev().find(|&i| m.c[i] == 1.0) else { return f64::NAN };
         let ys: [f64; N] =
@@ -143,7 +202,7 @@ impl<const S: usize> Tableau<S> {
     /// system); the error is passed on.
     pub fn step<const N: usize, E>(
         &'static self,
-        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
+        f: &mut impl Rhs<N, E>,
         t: f64,
         y: &[f64; N],
         k1: &[f64; N],
@@ -158,22 +217,25 @@ impl<const S: usize> Tableau<S> {
     /// step). The extra stages of the interpolant are left to [`Step::prepare_dense`].
     pub fn step_into<const N: usize, E>(
         &'static self,
-        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
+        f: &mut impl Rhs<N, E>,
         t: f64,
         y: &[f64; N],
         k1: &[f64; N],
         h: f64,
         out: &mut Step<N, S>,
     ) -> Result<(), E> {
+        if let Some(ros) = self.rosenbrock {
+            return ros.step_into(self, f, t, y, k1, h, out);
+        }
         let k = &mut out.k;
         k[0] = *k1;
         let last = if self.fsal { self.stages - 1 } else { self.stages };
         for s in 1..last {
             let ys: [f64; N] = std::array::from_fn(|i| y[i] + h * (0..s).map(|j| self.a[s][j] * k[j][i]).sum::<f64>());
-            k[s] = f(t + self.c[s] * h, &ys)?;
+            k[s] = f.eval(t + self.c[s] * h, &ys)?;
         }
         let y1: [f64; N] = std::array::from_fn(|i| y[i] + h * (0..last).map(|j| self.b[j] * k[j][i]).sum::<f64>());
-        let f1 = f(t + h, &y1)?;
+        let f1 = f.eval(t + h, &y1)?;
         k[self.f1_index()] = f1;
         out.err = std::array::from_fn(|i| h * (0..=self.f1_index()).map(|j| self.e[j] * k[j][i]).sum::<f64>());
         out.err3 =
@@ -200,6 +262,70 @@ impl<const N: usize, const S: usize> Step<N, S> {
             method,
             extra_done: false,
         }
+    }
+}
+
+/// The coefficients of a six-stage Rosenbrock method in Hairer's form.
+#[derive(Debug)]
+pub struct Rosenbrock {
+    /// γ, the diagonal of the method.
+    pub gamma: f64,
+    /// Nodes α_i of the stages.
+    pub alpha: [f64; 6],
+    /// γ_i, the coefficients of h ∂f/∂t in stage i.
+    pub gamma_t: [f64; 6],
+    /// a_ij: stage i's argument y + Σ_j a_ij k_j (the sixth row is the embedded solution's).
+    pub a: [[f64; 6]; 6],
+    /// c_ij: stage i's terms (c_ij/h) k_j.
+    pub c: [[f64; 6]; 6],
+    /// The interpolant's d2_j and d3_j.
+    pub d2: [f64; 6],
+    pub d3: [f64; 6],
+}
+
+impl Rosenbrock {
+    /// One step of the method from (t, y) of size h with f0 = f(t, y) = `k1`, into `out` (see the
+    /// module docs); the stage array (S) is [`RODAS4`]'s, f0 and six stages. A singular
+    /// iteration matrix gives a step with a NaN error estimate, which the step-size control
+    /// rejects.
+    #[allow(clippy::too_many_arguments)]
+    pub fn step_into<const N: usize, const S: usize, E>(
+        &'static self,
+        tableau: &'static Tableau<S>,
+        f: &mut impl Rhs<N, E>,
+        t: f64,
+        y: &[f64; N],
+        k1: &[f64; N],
+        h: f64,
+        out: &mut Step<N, S>,
+    ) -> Result<(), E> {
+        (out.t0, out.h, out.y0, out.method, out.extra_done, out.err3) = (t, h, *y, tableau, true, None);
+        out.k[0] = *k1;
+        let jac = f.jacobian(t, y, k1)?;
+        let fac = 1.0 / (h * self.gamma);
+        let e: [[f64; N]; N] =
+            std::array::from_fn(|i| std::array::from_fn(|j| (i == j) as u8 as f64 * fac - jac.dx[i][j]));
+        let Some(lu) = Lu::factor(e) else {
+            (out.y1, out.f1, out.err) = (*y, *k1, [f64::NAN; N]);
+            return Ok(());
+        };
+        let mut k = [[0.0; N]; 6];
+        let mut u = *y;
+        for i in 0..6 {
+            u = std::array::from_fn(|n| y[n] + (0..i).map(|j| self.a[i][j] * k[j][n]).sum::<f64>());
+            let fu = if i == 0 { *k1 } else { f.eval(t + self.alpha[i] * h, &u)? };
+            let rhs: [f64; N] = std::array::from_fn(|n| {
+                fu[n] + h * self.gamma_t[i] * jac.dt[n] + (0..i).map(|j| self.c[i][j] / h * k[j][n]).sum::<f64>()
+            });
+            k[i] = lu.solve(&rhs);
+        }
+        out.y1 = std::array::from_fn(|n| u[n] + k[5][n]);
+        out.err = k[5];
+        for (i, ki) in k.iter().enumerate() {
+            out.k[i + 1] = ki.map(|v| v / h);
+        }
+        out.f1 = f.eval(t + h, &out.y1)?;
+        Ok(())
     }
 }
 

@@ -5,7 +5,7 @@
 //! needs a shorter step ([`Stepper::retry_shorter`]).
 
 use super::controller::{Controller, step_error_norm};
-use super::rk::{Step, Tableau};
+use super::rk::{Jacobian, Rhs, Step, Tableau};
 use crate::error::SolveError;
 use crate::model::mode::Mode;
 
@@ -20,6 +20,20 @@ pub trait Stages<const N: usize> {
     fn begin(&mut self, t0: f64, h: f64);
     /// The right-hand side at a stage.
     fn eval(&mut self, t: f64, x: &[f64; N]) -> Result<[f64; N], SolveError>;
+    /// The Jacobian at the step's start (t, x), f(t, x) = `fx` (a stiff method's); no sample.
+    fn jacobian(&mut self, t: f64, x: &[f64; N], fx: &[f64; N]) -> Result<Jacobian<N>, SolveError>;
+}
+
+/// The stages as the right-hand side of a step.
+struct StagesRhs<'s, T>(&'s mut T);
+
+impl<const N: usize, T: Stages<N>> Rhs<N, SolveError> for StagesRhs<'_, T> {
+    fn eval(&mut self, t: f64, x: &[f64; N]) -> Result<[f64; N], SolveError> {
+        self.0.eval(t, x)
+    }
+    fn jacobian(&mut self, t: f64, x: &[f64; N], fx: &[f64; N]) -> Result<Jacobian<N>, SolveError> {
+        self.0.jacobian(t, x, fx)
+    }
 }
 
 /// Tolerances and limits of a [`Stepper`].
@@ -107,8 +121,7 @@ impl<const N: usize, const S: usize> Stepper<N, S> {
                 return Err(SolveError::StepSizeTooSmall { t: self.t, h, mode });
             }
             stages.begin(self.t, h);
-            let f = &mut |t, x: &[f64; N]| stages.eval(t, x);
-            match self.method.step_into(f, self.t, &self.x, &self.k1, h, &mut self.trial) {
+            match self.method.step_into(&mut StagesRhs(stages), self.t, &self.x, &self.k1, h, &mut self.trial) {
                 Ok(()) => {}
                 Err(SolveError::Singular { .. } | SolveError::NonFinite { .. }) if !lim.fail_on_stage_error => {
                     // A stage left the region where the system is solvable: a smaller step.

@@ -125,6 +125,7 @@ pub static TSIT5: Tableau<7> = Tableau {
     fsal: true,
     dense,
     dense_order: 4,
+    rosenbrock: None,
 };
 
 #[cfg(test)]

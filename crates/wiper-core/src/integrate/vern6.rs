@@ -259,6 +259,7 @@ pub static VERN6: Tableau<12> = Tableau {
     fsal: true,
     dense,
     dense_order: 6,
+    rosenbrock: None,
 };
 
 #[cfg(test)]

@@ -2,6 +2,7 @@
 //! attack angle along the stroke (MODEL.md, "An attack angle along the stroke") and the shoulder's
 //! restoring moment (Eq. 1), shared by the equations on the glass and in flight.
 
+use super::lip::Lip;
 use super::mode::Contact;
 use super::params::Params;
 use crate::numeric::real::Real;
@@ -33,6 +34,8 @@ pub struct Model {
     pub moving: bool,
     /// L = l0 + l1 + l2 − h_d, the holder's distance from the glass along the head axis (m).
     pub l_axis: f64,
+    /// The compliant lip's law, if the contact is compliant (None: rigid glass).
+    pub lip: Option<Lip>,
 }
 
 impl Model {
@@ -53,6 +56,16 @@ impl Model {
             dq_dy: p.theta0_swing_deg.to_radians() / (2.0 * p.amplitude),
             moving: p.theta0_swing_deg != 0.0 || !p.profile.is_none(),
             l_axis: p.l0 + p.l1 + p.l2 - p.h_d,
+            lip: p.contact.is_compliant().then(|| {
+                Lip::new(
+                    p.contact,
+                    p.contact_stiffness,
+                    p.contact_relaxation_time,
+                    p.contact_exponent,
+                    p.contact_dissipation,
+                    p.k0 * p.h_d,
+                )
+            }),
             p: p.clone(),
         }
     }

@@ -127,3 +127,104 @@ pub fn press(p: &Params) -> Result<Equilibrium, SolveError> {
 fn residual_v3(m: &Model, z: &[f64; 4]) -> f64 {
     m.rows_with_holder(Contact::Free, [0.0, 0.0, 0.0], &[z[0], 0.0, z[1], 0.0]).tip.v3
 }
+
+/// The static equilibrium on a compliant lip (MODEL.md, "A compliant lip"), in the flight
+/// coordinates: z = [θ, 0, φ, 0, r, 0], the tip where [`press`] put it on rigid glass, sunk into
+/// the lip until its force balances the blade.
+#[derive(Clone, Copy, Debug)]
+pub struct LipEquilibrium {
+    pub z: [f64; 6],
+    /// The normal and the static friction force (N).
+    pub n: f64,
+    pub f: f64,
+    /// Where the tip is held along the glass (m): the α of the stick state that follows.
+    pub v3: f64,
+    pub contact: Contact,
+}
+
+/// Residuals of the static equations on the lip at u = (θ, φ, r, f): the flight equations at
+/// rest with the holder still (scaled to O(1)) and N the lip's force at the penetration, and
+/// the tip held at `alpha` or sliding with f = `slide` μ_max N.
+fn lip_residual<T: Real>(m: &Model, u: &[T; 4], alpha: f64, slide: Option<f64>) -> [T; 4] {
+    let [th, ph, r, f] = *u;
+    let zero = T::c(0.0);
+    let contact = Contact::of(th.re() + m.p.theta0(), m.theta_c);
+    let rw = m.flight_rows(contact, [zero; 3], &[th, zero, ph, zero, r, zero]);
+    let lip = m.lip.expect("a compliant lip");
+    let n = lip.force(-rw.gap, zero);
+    let fs = m.p.k0 * m.p.l0;
+    let ms = fs * m.p.l1;
+    let last = match slide {
+        None => (rw.v3 - T::c(alpha)) / T::c(m.p.l1),
+        Some(s) => (f - T::c(s * m.mu_max) * n) / T::c(fs),
+    };
+    let row = |i: usize| rw.rhs[i] + rw.g[i] * n + rw.tng[i] * f;
+    [row(0) / T::c(ms), row(1) / T::c(ms), row(2) / T::c(fs), last]
+}
+
+/// Presses the blade onto a compliant lip: Newton's method on [`lip_residual`] from the rigid
+/// equilibrium (the tip sunk in by the depth that carries its normal force), with the tip held
+/// where the rigid one is, or sliding at the friction bound where holding it would need more.
+pub fn press_lip(p: &Params) -> Result<LipEquilibrium, SolveError> {
+    let rigid = press(p)?;
+    let m = Model::new(p);
+    let lip = m.lip.ok_or_else(|| SolveError::InitialState { reason: "the contact is rigid".into() })?;
+    let x = [rigid.theta, 0.0, rigid.phi, 0.0];
+    let (r, _) = m.head_on_glass(0.0, &x);
+    let depth = (rigid.n / lip.k).powf(1.0 / lip.n);
+    let mut u = [rigid.theta, rigid.phi, r + depth / m.c0, rigid.f];
+    // A stiff lip carries round-off of the gap (1e-17 m) times k into the force's residual, so
+    // Newton also stops where its step is at round-off of u.
+    let floor = 1e-10f64.max(64.0 * f64::EPSILON * lip.k * p.l0 / (p.k0 * p.l0));
+    let solve = |u: &mut [f64; 4], slide: Option<f64>| -> Result<(), SolveError> {
+        for _ in 0..NEWTON_MAX {
+            let res = lip_residual(&m, u, rigid.v3, slide);
+            if res.iter().all(|v| v.abs() < 1e-14) {
+                return Ok(());
+            }
+            let mut jac = Matrix4::<f64>::zeros();
+            for j in 0..4 {
+                let ud: [Dual; 4] = std::array::from_fn(|i| Dual::new(u[i], if i == j { 1.0 } else { 0.0 }));
+                let col = lip_residual(&m, &ud, rigid.v3, slide);
+                for i in 0..4 {
+                    jac[(i, j)] = col[i].d;
+                }
+            }
+            let du = jac.lu().solve(&Vector4::from(res.map(|v| -v))).ok_or_else(|| SolveError::InitialState {
+                reason: "singular Jacobian of the static equations on the lip".into(),
+            })?;
+            for i in 0..4 {
+                u[i] += du[i];
+            }
+        }
+        let res = lip_residual(&m, u, rigid.v3, slide);
+        if res.iter().all(|v| v.abs() < floor) {
+            Ok(())
+        } else {
+            Err(SolveError::InitialState { reason: format!("Newton did not converge on the lip (residual {res:?})") })
+        }
+    };
+    solve(&mut u, None)?;
+    let normal = |u: &[f64; 4]| {
+        let rw = m.flight_rows(Contact::Free, [0.0; 3], &[u[0], 0.0, u[1], 0.0, u[2], 0.0]);
+        (lip.force(-rw.gap, 0.0), rw.v3)
+    };
+    if u[3].abs() > m.mu_max * normal(&u).0 {
+        let s = u[3].signum();
+        solve(&mut u, Some(s))?;
+    }
+    let (n, v3) = normal(&u);
+    if n <= 0.0 {
+        return Err(SolveError::InitialState {
+            reason: format!("normal force N = {n:e} N on the lip is not positive"),
+        });
+    }
+    let [theta, phi, r, f] = u;
+    Ok(LipEquilibrium {
+        z: [theta, 0.0, phi, 0.0, r, 0.0],
+        n,
+        f,
+        v3,
+        contact: Contact::of(theta + p.theta0(), m.theta_c),
+    })
+}

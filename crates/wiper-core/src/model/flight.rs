@@ -49,6 +49,12 @@ pub struct FlightRows<T> {
 pub struct FlightEval<T> {
     /// dz/dt = [θ̇, θ̈, φ̇, φ̈, ṙ, r̈].
     pub zdot: [T; 6],
+    /// The normal and friction forces on the tip (N): zero in flight, those of a compliant lip
+    /// in contact (`contact::compliant`).
+    pub n: T,
+    pub f: T,
+    /// Ṅ (N/s), where an observation on a lip computed it (zero otherwise).
+    pub n_dot: T,
     pub gap: T,
     pub gap_dot: T,
     pub gap_acc: T,
@@ -132,11 +138,22 @@ impl Model {
     }
 
     /// The gap's and the tip's rates and accelerations from the rows and the right-hand side.
-    fn flight_kinematics<T: Real>(rw: &FlightRows<T>, zdot: [T; 6]) -> FlightEval<T> {
+    pub fn flight_kinematics<T: Real>(rw: &FlightRows<T>, zdot: [T; 6]) -> FlightEval<T> {
         let acc = [zdot[1], zdot[3], zdot[5]];
         let gap_acc = rw.g[0] * acc[0] + rw.g[1] * acc[1] + rw.g[2] * acc[2] + rw.gap_acc_rest;
         let v3dd = rw.tng[0] * acc[0] + rw.tng[1] * acc[1] + rw.tng[2] * acc[2] + rw.v3_acc_rest;
-        FlightEval { zdot, gap: rw.gap, gap_dot: rw.gap_dot, gap_acc, v3: rw.v3, v3d: rw.v3d, v3dd }
+        FlightEval {
+            zdot,
+            n: T::c(0.0),
+            f: T::c(0.0),
+            n_dot: T::c(0.0),
+            gap: rw.gap,
+            gap_dot: rw.gap_dot,
+            gap_acc,
+            v3: rw.v3,
+            v3d: rw.v3d,
+            v3dd,
+        }
     }
 
     /// The head's position along its axis r = L − (l1 cos θ + l2 cos φ)/cos θ0 and its rate

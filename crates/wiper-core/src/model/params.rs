@@ -89,12 +89,19 @@ macro_rules! params {
             /// A tabulated shape Δθ0(y/(2a)) added to the attack angle along the stroke (none
             /// by default; not in the paper, MODEL.md "An attack angle along the stroke").
             pub profile: crate::model::profile::Profile,
+            /// The contact of tip and glass: rigid (the paper's, the default) or a compliant lip
+            /// whose law the `contact_*` parameters set (MODEL.md, "A compliant lip").
+            pub contact: crate::model::lip::ContactLaw,
         }
 
         impl Params {
             /// The values of Table 1, with θ₀ = 0° and θ_c = 20° (the paper gives no θ_c; see MODEL.md).
             pub fn table1() -> Self {
-                Params { $( $field: $default, )* profile: crate::model::profile::Profile::none() }
+                Params {
+                    $( $field: $default, )*
+                    profile: crate::model::profile::Profile::none(),
+                    contact: crate::model::lip::ContactLaw::Rigid,
+                }
             }
         }
 
@@ -174,6 +181,19 @@ params! {
     /// −e times the rate before (1, default 0: a rubber lip that does not bounce; acts only with
     /// `after_jump: continue`; not in the paper, MODEL.md "Landing").
     restitution: "restitution", "1", 0.0, Range::closed(0.0, 1.0);
+    /// Stiffness k of a compliant lip (N/m for kelvin_voigt, N/m^n for hunt_crossley; default
+    /// 2e4: the tip sinks 10 µm into the glass under the 0.2 N of Table 1's preload; acts only
+    /// with a compliant `contact`; not in the paper, MODEL.md "A compliant lip").
+    contact_stiffness: "contact_stiffness", "N/m^n", 2e4, Range::closed(1e2, 1e10);
+    /// Relaxation time τ of a Kelvin-Voigt lip, N = k (δ + τ δ̇) (s, default 2e-5: a loss factor
+    /// of 0.2 at the lip's time scale T of Eq. 17; kelvin_voigt only).
+    contact_relaxation_time: "contact_relaxation_time", "s", 2e-5, Range::closed(0.0, 1e-2);
+    /// Exponent n of a Hunt-Crossley lip, N = k δ^n (1 + d δ̇) (1, default 1.5: Hertz's;
+    /// hunt_crossley only).
+    contact_exponent: "contact_exponent", "1", 1.5, Range::closed(1.0, 3.0);
+    /// Dissipation d of a Hunt-Crossley lip (s/m, default 2: the same share of the spring's force
+    /// as Kelvin-Voigt's at 0.1 m/s; hunt_crossley only).
+    contact_dissipation: "contact_dissipation", "s/m", 2.0, Range::closed(0.0, 1e3);
 }
 
 /// The groups of parameters whose allowed values depend on one another ([`Params::validate`]'s

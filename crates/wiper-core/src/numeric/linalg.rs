@@ -96,6 +96,58 @@ fn singular<T: Real>(a: &[[T; 3]; 3], r: &[f64; 3], det: f64) -> bool {
     scaled_det.is_nan() || scaled_det < 1e-13 * col_max(0) * col_max(1) * col_max(2)
 }
 
+/// The LU factors of a K×K matrix with partial pivoting (row permutation `perm`): a stiff
+/// method's iteration matrix, factored once per step and solved against each of its stages.
+#[derive(Clone, Copy, Debug)]
+pub struct Lu<const K: usize> {
+    lu: [[f64; K]; K],
+    perm: [usize; K],
+}
+
+impl<const K: usize> Lu<K> {
+    /// Factors `a`; `None` when a pivot is below `1e-14` of the largest entry of its column
+    /// (numerically singular) or not finite.
+    pub fn factor(mut a: [[f64; K]; K]) -> Option<Lu<K>> {
+        let mut perm: [usize; K] = std::array::from_fn(|i| i);
+        for col in 0..K {
+            let scale = (0..K).fold(0.0f64, |m, r| m.max(a[r][col].abs()));
+            let piv = (col..K).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
+            let pivot = a[piv][col];
+            if pivot.is_nan() || pivot.abs() <= 1e-14 * scale || !pivot.is_finite() {
+                return None;
+            }
+            a.swap(col, piv);
+            perm.swap(col, piv);
+            let pivot_row = a[col];
+            for row in a.iter_mut().skip(col + 1) {
+                let m = row[col] / pivot_row[col];
+                row[col] = m;
+                for (v, p) in row[col + 1..].iter_mut().zip(&pivot_row[col + 1..]) {
+                    *v -= m * p;
+                }
+            }
+        }
+        Some(Lu { lu: a, perm })
+    }
+
+    /// Solves `a x = b` with the factors of `a`.
+    pub fn solve(&self, b: &[f64; K]) -> [f64; K] {
+        let mut x: [f64; K] = std::array::from_fn(|i| b[self.perm[i]]);
+        for row in 0..K {
+            for k in 0..row {
+                x[row] -= self.lu[row][k] * x[k];
+            }
+        }
+        for row in (0..K).rev() {
+            for k in row + 1..K {
+                x[row] -= self.lu[row][k] * x[k];
+            }
+            x[row] /= self.lu[row][row];
+        }
+        x
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -127,5 +179,15 @@ mod tests {
             assert!((s[i] - x[i]).abs() < 1e-12, "{s:?}");
         }
         assert!(solve([[1.0, 2.0], [2.0, 4.0]], [1.0, 2.0]).is_none());
+    }
+
+    #[test]
+    fn lu_solves_what_it_factors_and_refuses_a_singular_matrix() {
+        let a = [[4.0, -2.0, 1.0, 0.5], [1e-3, 3.0, -1.0, 2.0], [2.0, 1.0, 1e-8, -1.0], [0.0, 5.0, 1.0, 1.0]];
+        let x = [1.0, -2.0, 0.5, 3.0];
+        let b: [f64; 4] = std::array::from_fn(|i| (0..4).map(|j| a[i][j] * x[j]).sum());
+        let y = Lu::factor(a).unwrap().solve(&b);
+        assert!(x.iter().zip(&y).all(|(p, q)| (p - q).abs() < 1e-13), "{y:?}");
+        assert!(Lu::factor([[1.0, 2.0], [2.0, 4.0]]).is_none() && Lu::factor([[f64::NAN, 0.0], [0.0, 1.0]]).is_none());
     }
 }

@@ -13,6 +13,8 @@ pub trait Real:
     fn re(self) -> f64;
     fn sin_cos(self) -> (Self, Self);
     fn exp(self) -> Self;
+    /// The odd power sign(x) |x|^n (n ≥ 1): x^n for x ≥ 0, continued smoothly below zero.
+    fn spow(self, n: f64) -> Self;
     fn sqr(self) -> Self {
         self * self
     }
@@ -37,6 +39,10 @@ impl Real for f64 {
     #[inline(always)]
     fn exp(self) -> Self {
         f64::exp(self)
+    }
+    #[inline(always)]
+    fn spow(self, n: f64) -> Self {
+        self.signum() * self.abs().powf(n)
     }
 }
 
@@ -109,6 +115,11 @@ impl Real for Dual {
         let e = self.v.exp();
         Dual::new(e, e * self.d)
     }
+    #[inline(always)]
+    fn spow(self, n: f64) -> Self {
+        let a = self.v.abs();
+        Dual::new(self.v.signum() * a.powf(n), n * a.powf(n - 1.0) * self.d)
+    }
 }
 
 #[cfg(test)]
@@ -128,5 +139,17 @@ mod tests {
         let der = val * x.cos() + x.sin().exp() * (1.0 - x * x) / (1.0 + x * x).powi(2);
         assert!((r.v - val).abs() < 1e-15);
         assert!((r.d - der).abs() < 1e-14, "{} vs {}", r.d, der);
+    }
+
+    #[test]
+    fn the_odd_power_and_its_derivative() {
+        for (x, n) in [(0.3, 1.5), (-0.3, 1.5), (2.0, 1.0), (-1e-3, 2.5)] {
+            let r = Dual::new(x, 1.0).spow(n);
+            let exact = x.signum() * f64::abs(x).powf(n);
+            let h = 1e-6 * f64::abs(x);
+            let slope = ((x + h).spow(n) - (x - h).spow(n)) / (2.0 * h);
+            assert!((r.v - exact).abs() < 1e-15 && (r.v - x.spow(n)).abs() == 0.0);
+            assert!((r.d - slope).abs() < 1e-7 * slope.abs(), "{x}^{n}: {} vs {slope}", r.d);
+        }
     }
 }

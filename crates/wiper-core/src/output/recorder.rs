@@ -58,6 +58,8 @@ pub struct Recorder<'s> {
     /// Off the glass: the time, the largest gap, the lift-offs' times, the impacts.
     airborne_time: f64,
     max_gap: f64,
+    /// On a compliant lip: the deepest penetration (m).
+    max_penetration: f64,
     lift_offs: Vec<f64>,
     bounces: u64,
     max_landing_speed: Option<f64>,
@@ -83,14 +85,14 @@ pub fn glass_point(model: &Model, t: f64, x: &State, mode: Mode, ev: &Eval<f64>,
     }
 }
 
-/// A point of the trace in flight (N = f = 0).
+/// A point of the trace in the flight coordinates: in flight (N = f = 0), or on a compliant lip.
 pub fn flight_point(t: f64, z: &FlightState, mode: Mode, ev: &FlightEval<f64>, event: bool) -> TracePoint {
     let x = [z[0], z[1], z[2], z[3]];
     TracePoint {
         t,
         x,
-        n: 0.0,
-        f: 0.0,
+        n: ev.n,
+        f: ev.f,
         v3: ev.v3,
         v3d: ev.v3d,
         v3dd: ev.v3dd,
@@ -116,6 +118,7 @@ impl<'s> Recorder<'s> {
             dip_min: f64::INFINITY,
             airborne_time: 0.0,
             max_gap: 0.0,
+            max_penetration: 0.0,
             lift_offs: Vec::new(),
             bounces: 0,
             max_landing_speed: None,
@@ -148,6 +151,24 @@ impl<'s> Recorder<'s> {
         if event && self.trace_dt.is_some() {
             self.emit(flight_point(t, z, mode, ev, true));
         }
+    }
+
+    /// A state reached on a compliant lip: as [`Recorder::flight_point`], with the extremes of N,
+    /// the stick drift and the penetration.
+    pub fn lip_point(&mut self, t: f64, z: &FlightState, mode: Mode, ev: &FlightEval<f64>, event: bool) {
+        let s = &mut self.summary;
+        s.n_min = s.n_min.min(ev.n);
+        s.n_max = s.n_max.max(ev.n);
+        if let Tip::Stick { alpha } = mode.tip {
+            s.max_stick_drift = s.max_stick_drift.max((ev.v3 - alpha).abs());
+        }
+        self.max_penetration = self.max_penetration.max(-ev.gap);
+        self.flight_point(t, z, mode, ev, event);
+    }
+
+    /// The deepest penetration into a compliant lip so far (m).
+    pub fn max_penetration(&self) -> f64 {
+        self.max_penetration
     }
 
     /// A segment from `t0` of length `h` (s) with N and Ṅ at its ends (N, N/s): the minima of N
@@ -185,20 +206,24 @@ impl<'s> Recorder<'s> {
         &mut self,
         t0: f64,
         h: f64,
-        (g0, r0): (f64, f64),
-        (g1, r1): (f64, f64),
+        start: (f64, f64),
+        end: (f64, f64),
         true_gap: impl FnOnce(f64) -> Result<f64, SolveError>,
     ) -> Result<(), SolveError> {
-        let highest = self.max_gap.max(g1);
-        if crate::numeric::hermite::hermite_bounds(g0, r0 * h, g1, r1 * h).1 <= highest {
-            return Ok(());
-        }
-        if let Some((s, v)) = crate::numeric::hermite::interior_min_at(h, (-g0, -r0), (-g1, -r1))
-            && -v > highest
-        {
-            self.max_gap = self.max_gap.max(true_gap(t0 + s * h)?);
-        }
-        Ok(())
+        peak(&mut self.max_gap, t0, h, start, end, true_gap)
+    }
+
+    /// A segment on a compliant lip from `t0` of length `h` with the penetration δ = −gap and its
+    /// rate at its ends: δ's peaks inside it, as [`Recorder::gap_peaks`] finds the gap's.
+    pub fn depth_peaks(
+        &mut self,
+        t0: f64,
+        h: f64,
+        start: (f64, f64),
+        end: (f64, f64),
+        true_depth: impl FnOnce(f64) -> Result<f64, SolveError>,
+    ) -> Result<(), SolveError> {
+        peak(&mut self.max_penetration, t0, h, start, end, true_depth)
     }
 
     /// The smallest minimum of N inside a step so far (N; infinite if none).
@@ -305,6 +330,29 @@ impl<'s> Recorder<'s> {
             ends_in_contact: on_glass,
         }
     }
+}
+
+/// The largest value of a quantity inside a segment from `t0` of length `h`, with its value and
+/// rate at the ends, into `max`: where the cubic Hermite of the ends peaks above `max`, the
+/// quantity itself from `truth` at that peak.
+fn peak(
+    max: &mut f64,
+    t0: f64,
+    h: f64,
+    (g0, r0): (f64, f64),
+    (g1, r1): (f64, f64),
+    truth: impl FnOnce(f64) -> Result<f64, SolveError>,
+) -> Result<(), SolveError> {
+    let highest = max.max(g1);
+    if crate::numeric::hermite::hermite_bounds(g0, r0 * h, g1, r1 * h).1 <= highest {
+        return Ok(());
+    }
+    if let Some((s, v)) = crate::numeric::hermite::interior_min_at(h, (-g0, -r0), (-g1, -r1))
+        && -v > highest
+    {
+        *max = max.max(truth(t0 + s * h)?);
+    }
+    Ok(())
 }
 
 /// Lift-offs per second over the episodes in which they repeat: lift-offs (times, rising) less

@@ -83,6 +83,8 @@ pub struct Summary {
     pub stick_fraction: f64,
     /// Largest |Φ| = |v3 − α| in stick over step ends (m), the Baumgarte drift.
     pub max_stick_drift: f64,
+    /// On a compliant lip, the deepest penetration of the tip into it (m); None on rigid glass.
+    pub max_penetration: Option<f64>,
     /// Largest |R|/scale over all located events (dimensionless).
     pub max_event_residual: f64,
     /// Accepted integrator steps.
@@ -155,6 +157,7 @@ impl Summary {
             contact_off: 0,
             stick_fraction: 0.0,
             max_stick_drift: 0.0,
+            max_penetration: None,
             max_event_residual: 0.0,
             steps_accepted: 0,
             steps_rejected: 0,

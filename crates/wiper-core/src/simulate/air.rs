@@ -35,6 +35,9 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
     /// Switches while a guard in flight must fire at the current point (counting on from
     /// `count`), then restarts the integrator there.
     pub(super) fn settle_in_flight(&mut self, mut count: u32) -> Result<Stepped, SolveError> {
+        if self.model().lip.is_some() {
+            return self.settle_on_lip(count, false);
+        }
         let (t, z) = (self.air.t, self.air.x);
         let obs = self.flight.observe(self.mode, t, &z)?;
         if let Some(g) = switching::violated(self.model(), self.mode, &obs, None, |_| true) {
@@ -60,6 +63,9 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
         iterations: u32,
         count: u32,
     ) -> Result<Stepped, SolveError> {
+        if self.model().lip.is_some() {
+            return self.apply_on_lip(guard, obs, t_dense, iterations, count);
+        }
         let (before, t, z, model) = (self.mode, self.air.t, self.air.x, self.model());
         let (v, d) = obs.of(guard);
         let mut event = Event {

@@ -9,6 +9,7 @@ use crate::error::SolveError;
 use crate::events::functions::Inputs;
 use crate::events::guard::{GUARDS, Guard};
 use crate::events::regime::Regime;
+use crate::integrate::rk::Jacobian;
 use crate::model::blade::Model;
 use crate::model::flight::{FlightEval, FlightState};
 use crate::model::glass::Eval;
@@ -69,6 +70,7 @@ impl<'a> Flow<'a> {
             v3d: e.v3d,
             forces: Some((e.n, e.f)),
             gap: Dual::c(0.0),
+            lift: None,
         };
         let mut g = [0.0; GUARDS];
         let mut gd = [0.0; GUARDS];
@@ -99,7 +101,7 @@ impl<'a> Flow<'a> {
         Ok(guard.value(
             self.model,
             mode,
-            &Inputs { theta: x[0], theta0: self.model.attack_angle(t), v3d, forces, gap: 0.0 },
+            &Inputs { theta: x[0], theta0: self.model.attack_angle(t), v3d, forces, gap: 0.0, lift: None },
         ))
     }
 }
@@ -116,8 +118,14 @@ impl Regime<4> for Flow<'_> {
     ) -> Result<State, SolveError> {
         let model = self.model;
         let e = self.eval(mode, t, x)?;
-        let inputs =
-            Inputs { theta: x[0], theta0: model.attack_angle(t), v3d: e.v3d, forces: Some((e.n, e.f)), gap: 0.0 };
+        let inputs = Inputs {
+            theta: x[0],
+            theta0: model.attack_angle(t),
+            v3d: e.v3d,
+            forces: Some((e.n, e.f)),
+            gap: 0.0,
+            lift: None,
+        };
         for g in guards {
             out[g.index()] = g.value(model, mode, &inputs);
         }
@@ -138,47 +146,129 @@ impl Regime<4> for Flow<'_> {
     fn scale(&self, guard: Guard) -> f64 {
         guard.scale(self.model)
     }
+    fn jacobian(&self, mode: Mode, t: f64, x: &State, _: &State) -> Result<Jacobian<4>, SolveError> {
+        exact_jacobian(&self.dual, t, x, |t, x| self.model.eval(mode, t, x).map(|e| e.xdot))
+    }
 }
 
-/// The flight equations with the contact flow's evaluation counters. Every guard in flight (the
-/// landing, the shoulder's) is kinematic: a function of the state and time, with its rate from
-/// the state's.
+/// ∂f/∂x and ∂f/∂t at (t, x) by dual numbers, one evaluation of `f` a column and one for t,
+/// counted in `dual`.
+fn exact_jacobian<const N: usize>(
+    dual: &Cell<u64>,
+    t: f64,
+    x: &[f64; N],
+    f: impl Fn(Dual, &[Dual; N]) -> Result<[Dual; N], SolveError>,
+) -> Result<Jacobian<N>, SolveError> {
+    dual.set(dual.get() + N as u64 + 1);
+    let mut dx = [[0.0; N]; N];
+    for j in 0..N {
+        let xd: [Dual; N] = std::array::from_fn(|i| Dual::new(x[i], if i == j { 1.0 } else { 0.0 }));
+        for (row, c) in dx.iter_mut().zip(f(Dual::c(t), &xd)?) {
+            row[j] = c.d;
+        }
+    }
+    let dt = f(Dual::new(t, 1.0), &x.map(Dual::c))?.map(|v| v.d);
+    Ok(Jacobian { dx, dt })
+}
+
+/// The flight equations with the contact flow's evaluation counters: free flight, and in a run
+/// with a compliant lip the whole run, the tip in contact with the lip or off it. Every guard in
+/// free flight (the landing, the shoulder's) is kinematic: a function of the state and time,
+/// with its rate from the state's; on the lip the forces' guards need the solve.
 pub struct FlightFlow<'a> {
     pub flow: &'a Flow<'a>,
+    /// Where the tip last left a compliant lip while it was still pressed into it: (when, how
+    /// deep), so that the lip's surface relaxes from there (`Lip::surface`) and the landing is
+    /// where the tip reaches that surface again. None on rigid glass, or once it has landed.
+    pub left: Cell<Option<(f64, f64)>>,
 }
 
-impl FlightFlow<'_> {
-    /// The right-hand side, gap and tip kinematics in flight.
-    pub fn eval(&self, mode: Mode, t: f64, z: &FlightState) -> Result<FlightEval<f64>, SolveError> {
-        self.flow.rhs.set(self.flow.rhs.get() + 1);
-        self.flow.model.flight_eval(mode, t, z)
+impl<'a> FlightFlow<'a> {
+    /// The flight equations of `flow`'s model.
+    pub fn new(flow: &'a Flow<'a>) -> FlightFlow<'a> {
+        FlightFlow { flow, left: Cell::new(None) }
     }
 
-    /// The guards' inputs at (t, z), as dual numbers along (1, ż) given the gap's rate.
+    /// Whether `mode` is the tip in contact with a compliant lip.
+    pub fn on_lip(&self, mode: Mode) -> bool {
+        self.flow.model.lip.is_some() && !mode.tip.is_flight()
+    }
+
+    /// The right-hand side, gap and tip kinematics in flight, or on a compliant lip.
+    pub fn eval(&self, mode: Mode, t: f64, z: &FlightState) -> Result<FlightEval<f64>, SolveError> {
+        self.flow.rhs.set(self.flow.rhs.get() + 1);
+        let model = self.flow.model;
+        if model.lip.is_some() { model.lip_eval(mode, t, z) } else { model.flight_eval(mode, t, z) }
+    }
+
+    /// The gap to the surface the tip lands on: the glass, or a lip still relaxing after the tip
+    /// left it pressed in.
+    fn landing_gap<T: Real>(&self, t: T, gap: T) -> T {
+        match (self.flow.model.lip, self.left.get()) {
+            (Some(lip), Some((t_left, depth))) => gap + lip.surface(depth, t - T::c(t_left)),
+            _ => gap,
+        }
+    }
+
+    /// The guards' inputs at (t, z) in free flight, as dual numbers along (1, ż) given the gap's
+    /// rate.
     fn inputs(&self, t: f64, z: &FlightState, gap: (f64, f64)) -> Inputs<Dual> {
         Inputs {
             theta: Dual::new(z[0], z[1]),
             theta0: self.flow.model.attack_angle(Dual::new(t, 1.0)),
             v3d: Dual::c(0.0),
             forces: None,
-            gap: Dual::new(gap.0, gap.1),
+            gap: self.landing_gap(Dual::new(t, 1.0), Dual::new(gap.0, gap.1)),
+            lift: None,
         }
     }
 
-    /// Every guard and its time derivative at a point whose evaluation is `ev`.
-    pub fn observe_with(&self, mode: Mode, t: f64, z: &FlightState, ev: FlightEval<f64>) -> FlightObs {
-        let inputs = self.inputs(t, z, (ev.gap, ev.gap_dot));
-        let (mut g, mut gd) = ([0.0; GUARDS], [0.0; GUARDS]);
-        for guard in Guard::ALL {
-            let v = guard.value(self.flow.model, mode, &inputs);
-            (g[guard.index()], gd[guard.index()]) = (v.v, v.d);
+    /// The guards' inputs on a compliant lip from an evaluation there (f64, or dual numbers).
+    fn lip_inputs<T: Real>(&self, t: T, theta: T, e: &FlightEval<T>) -> Inputs<T> {
+        let model = self.flow.model;
+        let lip = model.lip.expect("on a lip");
+        Inputs {
+            theta,
+            theta0: model.attack_angle(t),
+            v3d: e.v3d,
+            forces: Some((e.n, e.f)),
+            gap: e.gap,
+            lift: Some(Model::lip_release(&lip, e.gap, e.gap_dot)),
         }
-        Obs { ev, g, gd }
+    }
+
+    /// Every guard and its time derivative at a point whose evaluation is `ev` (on a lip, from
+    /// a dual evaluation along (1, ż)).
+    pub fn observe_with(
+        &self,
+        mode: Mode,
+        t: f64,
+        z: &FlightState,
+        ev: FlightEval<f64>,
+    ) -> Result<FlightObs, SolveError> {
+        let model = self.flow.model;
+        let (mut g, mut gd) = ([0.0; GUARDS], [0.0; GUARDS]);
+        let mut fill = |inputs: &Inputs<Dual>| {
+            for guard in Guard::ALL {
+                let v = guard.value(model, mode, inputs);
+                (g[guard.index()], gd[guard.index()]) = (v.v, v.d);
+            }
+        };
+        if self.on_lip(mode) {
+            self.flow.dual.set(self.flow.dual.get() + 1);
+            let zd: [Dual; 6] = std::array::from_fn(|i| Dual::new(z[i], ev.zdot[i]));
+            let td = Dual::new(t, 1.0);
+            let e = model.lip_eval(mode, td, &zd)?;
+            fill(&self.lip_inputs(td, zd[0], &e));
+            return Ok(Obs { ev: FlightEval { n: e.n.v, f: e.f.v, n_dot: e.n.d, ..ev }, g, gd });
+        }
+        fill(&self.inputs(t, z, (ev.gap, ev.gap_dot)));
+        Ok(Obs { ev, g, gd })
     }
 
     /// [`FlightFlow::observe_with`], evaluating the flight equations first.
     pub fn observe(&self, mode: Mode, t: f64, z: &FlightState) -> Result<FlightObs, SolveError> {
-        Ok(self.observe_with(mode, t, z, self.eval(mode, t, z)?))
+        self.observe_with(mode, t, z, self.eval(mode, t, z)?)
     }
 }
 
@@ -192,9 +282,16 @@ impl Regime<6> for FlightFlow<'_> {
         out: &mut [f64; GUARDS],
     ) -> Result<FlightState, SolveError> {
         let e = self.eval(mode, t, z)?;
-        let inputs = self.inputs(t, z, (e.gap, e.gap_dot));
-        for g in guards {
-            out[g.index()] = g.value(self.flow.model, mode, &inputs).v;
+        if self.on_lip(mode) {
+            let inputs = self.lip_inputs(t, z[0], &e);
+            for g in guards {
+                out[g.index()] = g.value(self.flow.model, mode, &inputs);
+            }
+        } else {
+            let inputs = self.inputs(t, z, (e.gap, e.gap_dot));
+            for g in guards {
+                out[g.index()] = g.value(self.flow.model, mode, &inputs).v;
+            }
         }
         Ok(e.zdot)
     }
@@ -203,6 +300,9 @@ impl Regime<6> for FlightFlow<'_> {
     }
     fn guard(&self, guard: Guard, mode: Mode, t: f64, z: &FlightState) -> Result<f64, SolveError> {
         let model = self.flow.model;
+        if self.on_lip(mode) {
+            return Ok(guard.value(model, mode, &self.lip_inputs(t, z[0], &self.eval(mode, t, z)?)));
+        }
         let rw = model.flight_rows(mode.contact, model.holder(t), z);
         Ok(guard.value(model, mode, &self.inputs(t, z, (rw.gap, rw.gap_dot))).v)
     }
@@ -219,5 +319,19 @@ impl Regime<6> for FlightFlow<'_> {
     }
     fn scale(&self, guard: Guard) -> f64 {
         guard.scale(self.flow.model)
+    }
+    fn resolution(&self, guard: Guard) -> f64 {
+        // The penetration is a difference of coordinates of the head's size (l0): its round-off
+        // is a few ulps of l0, and the force's is k times that.
+        match self.flow.model.lip {
+            Some(lip) if guard.needs_forces() => 4.0 * f64::EPSILON * self.flow.model.p.l0 * lip.k,
+            _ => 0.0,
+        }
+    }
+    fn jacobian(&self, mode: Mode, t: f64, z: &FlightState, _: &FlightState) -> Result<Jacobian<6>, SolveError> {
+        let model = self.flow.model;
+        exact_jacobian(&self.flow.dual, t, z, |t, z| {
+            if model.lip.is_some() { model.lip_eval(mode, t, z) } else { model.flight_eval(mode, t, z) }.map(|e| e.zdot)
+        })
     }
 }

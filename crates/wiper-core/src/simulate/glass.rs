@@ -12,7 +12,6 @@ use crate::model::glass::State;
 use crate::model::mode::{Mode, Tip};
 use crate::output::record::{Event, EventKind};
 use crate::output::recorder::Observer;
-use crate::output::summary::Status;
 use crate::simulate::flow::Obs;
 use crate::simulate::margin::{self};
 use crate::simulate::options::AfterJump;
@@ -94,17 +93,9 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
             )));
         }
         if self.rec.summary.t_jump.is_none() {
-            let [y, yd, _] = model.holder(t);
-            let s = &mut self.rec.summary;
-            s.status = Status::Jumped;
-            s.t_jump = Some(t);
-            s.y_jump = Some(y);
-            s.dir_jump = Some(if yd >= 0.0 { 1 } else { -1 });
-            s.theta_jump_deg = Some(x[0].to_degrees());
-            s.phi_jump_deg = Some(x[2].to_degrees());
-            s.theta0_jump_deg = Some(model.attack_angle(t).to_degrees());
             let g = &self.glass;
-            self.held = margin::held_min(&model.p, before.contact, g.method, g.limits, (t, x, g.h), self.span.t_end);
+            let held = margin::held_min(&model.p, before.contact, g.method, g.limits, (t, x, g.h), self.span.t_end);
+            self.first_lift_off(t, &x, held);
         }
         self.rec.point(model, t, &x, self.mode, &obs.ev, true);
         Ok(match self.span.after_jump {
@@ -126,7 +117,7 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
         loop {
             let (t, x, model) = (self.glass.t, self.glass.x, self.model());
             let obs = self.flow.observe(self.mode, t, &x)?;
-            let armed = if from_rest { switching::armed_from_rest(self.flow, self.mode, &obs) } else { None };
+            let armed = if from_rest { switching::armed_from_rest(model, self.mode, &obs, 0.0) } else { None };
             if let Some(g) = switching::violated(model, self.mode, &obs, armed, |_| true) {
                 count += 1;
                 if count > MAX_SWITCHES_AT_ONCE {

@@ -13,6 +13,7 @@
 mod air;
 pub mod flow;
 mod glass;
+mod lip;
 pub mod margin;
 pub mod options;
 mod phase;
@@ -28,6 +29,7 @@ use crate::error::ParamError;
 use crate::integrate::dop853::DOP853;
 use crate::integrate::dp5::DP5;
 use crate::integrate::rk::Tableau;
+use crate::integrate::rodas4::RODAS4;
 use crate::integrate::tsit5::TSIT5;
 use crate::integrate::vern6::VERN6;
 use crate::model::blade::Model;
@@ -136,5 +138,6 @@ fn run(
         MethodName::Tsit5 => with(&flow, &TSIT5, opts, span, trace_dt, start, observer, sink),
         MethodName::Vern6 => with(&flow, &VERN6, opts, span, trace_dt, start, observer, sink),
         MethodName::Dop853 => with(&flow, &DOP853, opts, span, trace_dt, start, observer, sink),
+        MethodName::Rodas4 => with(&flow, &RODAS4, opts, span, trace_dt, start, observer, sink),
     })
 }

@@ -15,11 +15,14 @@ pub enum MethodName {
     Vern6,
     /// Dormand-Prince 8(5,3), Hairer's DOP853.
     Dop853,
+    /// RODAS4, Hairer's L-stable Rosenbrock 4(3): for a stiff compliant lip.
+    Rodas4,
 }
 
 impl MethodName {
     /// Every method, in the order `--help` lists them.
-    pub const ALL: [MethodName; 4] = [MethodName::Dp5, MethodName::Tsit5, MethodName::Vern6, MethodName::Dop853];
+    pub const ALL: [MethodName; 5] =
+        [MethodName::Dp5, MethodName::Tsit5, MethodName::Vern6, MethodName::Dop853, MethodName::Rodas4];
 
     /// Its name in specs, files and messages.
     pub fn as_str(self) -> &'static str {
@@ -28,6 +31,7 @@ impl MethodName {
             MethodName::Tsit5 => "tsit5",
             MethodName::Vern6 => "vern6",
             MethodName::Dop853 => "dop853",
+            MethodName::Rodas4 => "rodas4",
         }
     }
 
@@ -219,9 +223,9 @@ pub const OPTIONS: &[OptionInfo] = &[
     OptionInfo {
         name: "method",
         unit: "",
-        range: "dp5, tsit5, vern6 or dop853",
+        range: "dp5, tsit5, vern6, dop853 or rodas4",
         unset: "",
-        doc: "the Runge-Kutta pair: dp5, tsit5, vern6 or dop853",
+        doc: "the integrator: the Runge-Kutta pairs dp5, tsit5, vern6, dop853, or the stiff Rosenbrock method rodas4",
         get: |o| OptionValue::Method(o.method),
         set: |o, v| {
             let OptionValue::Method(m) = v else { return None };

@@ -94,7 +94,7 @@ impl Phase<6> for FlightFlow<'_> {
         z: &FlightState,
         zdot: &FlightState,
     ) -> Result<Obs<FlightEval<f64>>, SolveError> {
-        Ok(self.observe_with(mode, t, z, self.flow.model.flight_eval_with(mode, t, z, zdot)))
+        self.observe_with(mode, t, z, self.flow.model.flight_eval_with(mode, t, z, zdot))
     }
     fn observe_at(&self, mode: Mode, t: f64, z: &FlightState) -> Result<Obs<FlightEval<f64>>, SolveError> {
         self.observe(mode, t, z)
@@ -103,7 +103,11 @@ impl Phase<6> for FlightFlow<'_> {
         Ok(recorder::flight_point(t, z, mode, &self.eval(mode, t, z)?, false))
     }
     fn reached(&self, rec: &mut Recorder<'_>, t: f64, z: &FlightState, mode: Mode, ev: &FlightEval<f64>, event: bool) {
-        rec.flight_point(t, z, mode, ev, event);
+        if self.on_lip(mode) {
+            rec.lip_point(t, z, mode, ev, event);
+        } else {
+            rec.flight_point(t, z, mode, ev, event);
+        }
     }
     fn inside(
         &self,
@@ -117,6 +121,13 @@ impl Phase<6> for FlightFlow<'_> {
     ) -> Result<(), SolveError> {
         let model = self.flow.model;
         let gap = |o: &Obs<FlightEval<f64>>| (o.ev.gap, o.ev.gap_dot);
+        if self.on_lip(mode) {
+            // On a lip: N's dips and the penetration's peaks.
+            let (n, depth) = (|o: &Obs<FlightEval<f64>>| (o.ev.n, o.ev.n_dot), |o: &Obs<_>| (-gap(o).0, -gap(o).1));
+            rec.dips(t0, h, n(o0), n(o1), |t| Ok(self.eval(mode, t, &dense(t)?)?.n))?;
+            let rows = |t: f64| Ok(model.flight_rows(mode.contact, model.holder(t), &dense(t)?));
+            return rec.depth_peaks(t0, h, depth(o0), depth(o1), |t| Ok(-rows(t)?.gap));
+        }
         rec.gap_peaks(t0, h, gap(o0), gap(o1), |t| Ok(model.flight_rows(mode.contact, model.holder(t), &dense(t)?).gap))
     }
     fn view(dense: &dyn Fn(f64) -> FlightState, show: View<'_>) {

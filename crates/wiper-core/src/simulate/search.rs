@@ -7,7 +7,7 @@ use crate::events::guard::{Armed, GUARDS, Guard};
 use crate::events::locate::{self, Located};
 use crate::events::regime::Regime;
 use crate::integrate::lazy::LazyStep;
-use crate::integrate::rk::{MAX_STAGES, Step, Tableau};
+use crate::integrate::rk::{Jacobian, MAX_STAGES, Step, Tableau};
 use crate::integrate::stepper::Stages;
 use crate::model::mode::Mode;
 
@@ -56,6 +56,9 @@ impl<R: Regime<N>, const N: usize, const S: usize> Stages<N> for Sampled<'_, R, 
         sample.s = s;
         self.n += 1;
         Ok(xdot)
+    }
+    fn jacobian(&mut self, t: f64, x: &[f64; N], fx: &[f64; N]) -> Result<Jacobian<N>, SolveError> {
+        self.regime.jacobian(self.mode, t, x, fx)
     }
 }
 

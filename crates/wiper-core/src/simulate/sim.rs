@@ -132,7 +132,7 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
         let air = limits(opts, p, [a, a / ts, a, a / ts, a * l, a * l / ts]);
         Sim {
             flow,
-            flight: FlightFlow { flow },
+            flight: FlightFlow::new(flow),
             opts,
             span,
             glass: Stepper::new(method, limits(opts, p, [a, a / ts, a, a / ts]), 0.0, [0.0; 4], FIRST_STEP * ts),
@@ -152,9 +152,29 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
         self.flow.model
     }
 
+    /// Whether the run is in the flight coordinates now: in flight, or on a compliant lip.
+    pub(super) fn on_air(&self) -> bool {
+        self.mode.tip.is_flight() || self.flow.model.lip.is_some()
+    }
+
+    /// The summary of the first lift-off at (t, x), with its jump margin.
+    pub(super) fn first_lift_off(&mut self, t: f64, x: &State, margin: Option<f64>) {
+        let model = self.model();
+        let [y, yd, _] = model.holder(t);
+        let s = &mut self.rec.summary;
+        s.status = Status::Jumped;
+        s.t_jump = Some(t);
+        s.y_jump = Some(y);
+        s.dir_jump = Some(if yd >= 0.0 { 1 } else { -1 });
+        s.theta_jump_deg = Some(x[0].to_degrees());
+        s.phi_jump_deg = Some(x[2].to_degrees());
+        s.theta0_jump_deg = Some(model.attack_angle(t).to_degrees());
+        self.held = margin;
+    }
+
     /// The live integrator's time, and whether its state is finite.
     pub(super) fn point(&self) -> (f64, bool) {
-        if self.mode.tip.is_flight() {
+        if self.on_air() {
             (self.air.t, self.air.x.iter().all(|v| v.is_finite()))
         } else {
             (self.glass.t, self.glass.x.iter().all(|v| v.is_finite()))
@@ -171,7 +191,7 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
             if t >= self.span.t_end {
                 return Ok(Stop::EndOfSpan);
             }
-            let stepped = if self.mode.tip.is_flight() { self.fly(observer)? } else { self.step(observer)? };
+            let stepped = if self.on_air() { self.fly(observer)? } else { self.step(observer)? };
             if let Stepped::Jumped = stepped {
                 return Ok(Stop::Jumped);
             }
@@ -193,6 +213,9 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
             let ev = self.flight.eval(self.mode, 0.0, &z)?;
             self.rec.start_trace(recorder::flight_point(0.0, &z, self.mode, &ev, false));
             return Ok(());
+        }
+        if model.lip.is_some() {
+            return self.start_on_lip(start);
         }
         let (theta, phi, contact) = match start {
             Start::Equilibrium => {
@@ -218,6 +241,36 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
         Ok(())
     }
 
+    /// The initial state on a compliant lip: its static equilibrium (`equilibrium::press_lip`),
+    /// or the blade stuck at given angles sunk into the lip as on rigid glass; then whatever
+    /// switches it needs at t = 0.
+    fn start_on_lip(&mut self, start: Start) -> Result<(), SolveError> {
+        let model = self.model();
+        let (z, alpha, contact) = match start {
+            Start::Equilibrium => {
+                let eq = equilibrium::press_lip(&model.p)?;
+                (eq.z, eq.v3, eq.contact)
+            }
+            Start::Stuck { .. } | Start::Dropped { .. } => {
+                return Err(SolveError::InitialState {
+                    reason: "a run on a compliant lip starts at its equilibrium".into(),
+                });
+            }
+        };
+        self.air.x = z;
+        self.mode = Mode { tip: Tip::Stick { alpha }, contact };
+        self.rec.summary.n_initial = self.flight.eval(self.mode, 0.0, &z)?.n;
+        if let Stepped::Jumped = self.settle_on_lip(0, false)? {
+            return Err(SolveError::InitialState { reason: "the blade jumps at t = 0".into() });
+        }
+        if self.mode.tip.is_flight() || self.rec.summary.t_jump.is_some() {
+            return Err(SolveError::InitialState { reason: "the blade lifts off at t = 0".into() });
+        }
+        let ev = self.flight.eval(self.mode, 0.0, &self.air.x)?;
+        self.rec.start_trace(recorder::flight_point(0.0, &self.air.x, self.mode, &ev, false));
+        Ok(())
+    }
+
     /// Records an event; too many events, or events accumulating in a short span, end the run.
     pub(super) fn record(&mut self, e: Event) -> Result<(), SolveError> {
         let located = e.slack_iterations > 0 || e.t_dense != e.t;
@@ -239,8 +292,9 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
 
     pub(super) fn finish(mut self, outcome: Result<Stop, SolveError>) -> Run {
         let (stick_time, dip_min) = (self.rec.stick_time(), self.rec.dip_min());
+        let penetration = self.flow.model.lip.map(|_| self.rec.max_penetration());
         let counts = self.flow.counts();
-        let (t, live) = if self.mode.tip.is_flight() {
+        let (t, live) = if self.on_air() {
             (self.air.t, (self.air.accepted(), self.air.rejected))
         } else {
             (self.glass.t, (self.glass.accepted(), self.glass.rejected))
@@ -267,6 +321,7 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
         (s.rhs_evals, s.dual_evals) = counts;
         (s.steps_accepted, s.steps_rejected) = live;
         s.flight = flight;
+        s.max_penetration = penetration;
         let margin = s.n_min.min(dip_min);
         s.jump_margin = match s.status {
             Status::NoJump => Some(margin).filter(|m| m.is_finite()),

@@ -149,13 +149,13 @@ pub fn slip_from_rest(
 }
 
 /// The guard armed at a slip from rest in `mode`, with its band (the |v̇3| the slip starts
-/// from), if the tip is at rest within [`REST_LIMIT`].
-pub fn armed_from_rest(flow: &Flow<'_>, mode: Mode, obs: &Obs) -> Option<Armed> {
+/// from, at least `floor` m/s), if the tip is at rest within [`REST_LIMIT`].
+pub fn armed_from_rest<E>(model: &Model, mode: Mode, obs: &Obs<E>, floor: f64) -> Option<Armed> {
     let g = Guard::SlipToStick;
-    let sc = g.scale(flow.model);
+    let sc = g.scale(model);
     let v = obs.of(g).0.abs();
     (matches!(mode.tip, Tip::Slip { .. }) && v <= REST_LIMIT * sc)
-        .then_some(Armed { guard: g, band: v.max(ON_SURFACE * sc) })
+        .then_some(Armed { guard: g, band: v.max(ON_SURFACE * sc).max(floor) })
 }
 
 /// The first guard of `mode` (among those `which` selects) that must fire at once at the point

@@ -1,0 +1,105 @@
+//! The compliant lip (MODEL.md, "A compliant lip"): a stiff lip converges to rigid glass, at
+//! first order in 1/k, where rigid contact is unique (before the first lift-off); on the lip N is
+//! never negative and every event lies on its surface; both laws run the whole round trip.
+
+use wiper_core::model::lip::ContactLaw;
+use wiper_core::{AfterJump, EventKind, MethodName, Params, Run, SolverOptions, Span, Status, Tip, simulate};
+
+fn lip(theta0: f64, law: ContactLaw, k: f64) -> Params {
+    let mut p = Params::table1();
+    (p.theta0_deg, p.contact, p.contact_stiffness) = (theta0, law, k);
+    p
+}
+
+fn rodas4() -> SolverOptions {
+    SolverOptions { method: MethodName::Rodas4, ..SolverOptions::default() }
+}
+
+/// The median |ΔN| at the common trace points (every `dt`, from 1 ms, before either run's first
+/// lift-off) farther than 2 ms from every event of either run, where the rigid N jumps between
+/// stick and slip and the lip's follows within its contact time.
+fn median_dn(rigid: &Run, lip: &Run, t_end: f64) -> f64 {
+    let events: Vec<f64> = rigid.events.iter().chain(&lip.events).map(|e| e.t).collect();
+    let grid = |r: &Run| r.trace.iter().filter(|q| !q.event && q.t >= 1e-3 && q.t < t_end).copied().collect::<Vec<_>>();
+    let mut d: Vec<f64> = grid(rigid)
+        .iter()
+        .zip(&grid(lip))
+        .filter(|(r, _)| events.iter().all(|e| (e - r.t).abs() > 2e-3))
+        .map(|(r, l)| {
+            assert_eq!(r.t, l.t);
+            (r.n - l.n).abs()
+        })
+        .collect();
+    assert!(d.len() > 200, "{} points", d.len());
+    d.sort_by(f64::total_cmp);
+    d[d.len() / 2]
+}
+
+/// At Table 1 (10°) and at 15°, the lip's t_jump and N(t) before the first lift-off approach
+/// the rigid glass's as k grows from 1e6 to 1e8 N/m, about tenfold a decade (first order in
+/// 1/k; measured in MODEL.md's table, where the other points are).
+#[test]
+fn a_stiff_lip_converges_to_rigid_glass_at_first_order() {
+    for theta0 in [10.0, 15.0] {
+        let rigid = simulate(&lip(theta0, ContactLaw::Rigid, 2e4), &SolverOptions::default(), 2.5, Some(1e-3)).unwrap();
+        let t_jump = rigid.summary.t_jump.expect("a jump on rigid glass");
+        let errors: Vec<(f64, f64)> = [1e6, 1e7, 1e8]
+            .iter()
+            .map(|&k| {
+                let r = simulate(&lip(theta0, ContactLaw::KelvinVoigt, k), &rodas4(), 2.5, Some(1e-3)).unwrap();
+                assert_eq!(r.summary.status, Status::Jumped, "{theta0}° at k = {k:e}: {:?}", r.summary.error);
+                (
+                    (r.summary.t_jump.unwrap() - t_jump).abs(),
+                    median_dn(&rigid, &r, t_jump.min(r.summary.t_jump.unwrap())),
+                )
+            })
+            .collect();
+        let [(t6, n6), (t7, n7), (t8, n8)] = errors[..] else { unreachable!() };
+        assert!(t8 < 1e-5 && n8 < 2e-5, "{theta0}°: at k = 1e8, |Δt_jump| {t8:e} s, median |ΔN| {n8:e} N");
+        assert!(t7 / t8 > 5.0 && n7 / n8 > 4.0 && n6 / n7 > 4.0, "{theta0}°: {errors:?}");
+        assert!(t6 > t8, "{theta0}°: {errors:?}");
+    }
+}
+
+/// On either law, through a whole round trip continued after the jump: N is never negative on
+/// the lip and zero off it, every event lies on its surface, the tip lands where it reaches the
+/// lip and leaves where the lip stops pushing, and the run is on the glass at its end.
+#[test]
+fn on_the_lip_n_is_never_negative_and_every_event_is_located() {
+    for (law, k) in [(ContactLaw::KelvinVoigt, 2e4), (ContactLaw::HuntCrossley, 3e7), (ContactLaw::KelvinVoigt, 1e7)] {
+        let p = lip(12.0, law, k);
+        let o = if k > 1e6 { rodas4() } else { SolverOptions::default() };
+        let r = simulate(&p, &o, Span { t_end: p.period(), after_jump: AfterJump::Continue }, Some(2e-4)).unwrap();
+        let s = &r.summary;
+        assert_eq!(s.status, Status::Jumped, "{law:?}: {:?}", s.error);
+        let f = s.flight.as_ref().unwrap();
+        assert!(f.lift_offs > 1 && f.t_last_landing.is_some(), "{law:?}: {f:?}");
+        assert!(s.max_event_residual < 1e-9, "{law:?}: residual {:e}", s.max_event_residual);
+        let (pen, scale) = (s.max_penetration.unwrap(), p.k0 * p.h_d);
+        assert!(pen > 0.0 && pen < 0.1 * p.l2, "{law:?}: penetration {pen:e}");
+        for q in &r.trace {
+            match q.mode.tip {
+                Tip::Flight => assert_eq!((q.n, q.f), (0.0, 0.0)),
+                _ => assert!(q.n >= -1e-9 * scale, "{law:?}: N = {:e} at {} in {}", q.n, q.t, q.mode),
+            }
+        }
+        let kinds = |k: EventKind| r.events.iter().filter(|e| e.kind == k).count();
+        assert_eq!(kinds(EventKind::Jump) as u64, f.lift_offs, "{law:?}");
+        assert!(kinds(EventKind::Landing) >= kinds(EventKind::Jump) - 1 && kinds(EventKind::Bounce) == 0, "{law:?}");
+    }
+}
+
+/// A lip as soft as the default (a 10 µm indentation under the preload) at 10° runs the paper's
+/// mode with the explicit default method; its start is the static equilibrium on the lip, whose
+/// N differs from rigid glass's start only by the holder's starting acceleration the rigid N
+/// feels at once (0.2 %).
+#[test]
+fn the_default_lip_runs_and_starts_in_its_equilibrium() {
+    let p = lip(10.0, ContactLaw::KelvinVoigt, 2e4);
+    let r = simulate(&p, &SolverOptions::default(), p.period(), None).unwrap().summary;
+    assert!(r.status != Status::Failed, "{:?}", r.error);
+    let rigid = simulate(&lip(10.0, ContactLaw::Rigid, 2e4), &SolverOptions::default(), 1e-3, None).unwrap().summary;
+    assert!((r.n_initial / rigid.n_initial - 1.0).abs() < 5e-3, "{} vs {}", r.n_initial, rigid.n_initial);
+    let depth = r.n_initial / p.contact_stiffness;
+    assert!((depth - 9.1e-6).abs() < 0.2e-6, "indentation {depth:e} m");
+}
