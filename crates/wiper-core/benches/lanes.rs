@@ -61,6 +61,9 @@ impl Real for X4 {
     fn spow(self, n: f64) -> Self {
         X4(self.0.map(|x| x.spow(n)))
     }
+    fn sqrt(self) -> Self {
+        X4(self.0.map(f64::sqrt))
+    }
 }
 
 fn states() -> ([[f64; 4]; 4], [f64; 4]) {

@@ -3,7 +3,9 @@
 //! never negative and every event lies on its surface; both laws run the whole round trip.
 
 use wiper_core::model::lip::ContactLaw;
-use wiper_core::{AfterJump, EventKind, MethodName, Params, Run, SolverOptions, Span, Status, Tip, simulate};
+use wiper_core::{
+    AfterJump, Contact, EventKind, MethodName, Mode, Params, Run, SolverOptions, Span, Status, Tip, simulate,
+};
 
 fn lip(theta0: f64, law: ContactLaw, k: f64) -> Params {
     let mut p = Params::table1();
@@ -37,7 +39,9 @@ fn median_dn(rigid: &Run, lip: &Run, t_end: f64) -> f64 {
 
 /// At Table 1 (10°) and at 15°, the lip's t_jump and N(t) before the first lift-off approach
 /// the rigid glass's as k grows from 1e6 to 1e8 N/m, about tenfold a decade (first order in
-/// 1/k; measured in MODEL.md's table, where the other points are).
+/// 1/k; measured in MODEL.md's table, where the other points are). At a damping ratio of 1,
+/// where the lip's contact does not ring after each event, so that the stiff runs are quick; the
+/// default's (0.15) converge alike (the table).
 #[test]
 fn a_stiff_lip_converges_to_rigid_glass_at_first_order() {
     for theta0 in [10.0, 15.0] {
@@ -46,7 +50,9 @@ fn a_stiff_lip_converges_to_rigid_glass_at_first_order() {
         let errors: Vec<(f64, f64)> = [1e6, 1e7, 1e8]
             .iter()
             .map(|&k| {
-                let r = simulate(&lip(theta0, ContactLaw::KelvinVoigt, k), &rodas4(), 2.5, Some(1e-3)).unwrap();
+                let mut p = lip(theta0, ContactLaw::KelvinVoigt, k);
+                p.contact_damping_ratio = 1.0;
+                let r = simulate(&p, &rodas4(), 2.5, Some(1e-3)).unwrap();
                 assert_eq!(r.summary.status, Status::Jumped, "{theta0}° at k = {k:e}: {:?}", r.summary.error);
                 (
                     (r.summary.t_jump.unwrap() - t_jump).abs(),
@@ -102,4 +108,70 @@ fn the_default_lip_runs_and_starts_in_its_equilibrium() {
     assert!((r.n_initial / rigid.n_initial - 1.0).abs() < 5e-3, "{} vs {}", r.n_initial, rigid.n_initial);
     let depth = r.n_initial / p.contact_stiffness;
     assert!((depth - 9.1e-6).abs() < 0.2e-6, "indentation {depth:e} m");
+}
+
+/// The stiff limit of a landing (`contact::limit::lip_limit`) is what a Kelvin-Voigt lip of the
+/// same damping ratio does as k grows: taken up at states of the tip just touching the glass, the
+/// lip releases the tip with a normal and a tangential velocity that approach the limit's. The
+/// error is the slow forces' work over the contact, which lasts ~1/√k: it shrinks by √10 a decade
+/// where the tip slides through the impact, later where it jams (sticks while the blade spins about
+/// it: the contact lasts longer and the spin turns the geometry), by > 1.7 a decade there
+/// at 1e7 -> 1e8 and > 2 at 1e8 -> 1e9 (3 of 12 cases; 0.46-0.50 of the approach speed left at 1e9).
+#[test]
+fn a_stiff_lip_lands_as_its_stiff_limit_says() {
+    use wiper_core::Start;
+    use wiper_core::contact::limit::lip_limit;
+    use wiper_core::model::blade::Model;
+    let mut p = lip(15.0, ContactLaw::KelvinVoigt, 1e6);
+    (p.mu_a, p.mu_e, p.contact_damping_ratio) = (1.2, 0.4, 0.5);
+    let model = Model::new(&p);
+    let mut seed = 0x9e3779b97f4a7c15u64;
+    let mut u = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let mut cases: Vec<[f64; 3]> = Vec::new();
+    while cases.len() < 12 {
+        // Slow rates and a fast approach: the impact, not the slow forces during it, decides.
+        let x = [-0.26 + 0.3 * u(), 2.0 * u(), -0.26 + 0.4 * u(), 2.0 * u()];
+        let mut z = model.lift(0.0, &x);
+        z[5] += 0.4 + 0.2 * u().abs();
+        let flight = Mode { tip: Tip::Flight, contact: Contact::of(x[0] + p.theta0(), model.theta_c) };
+        let rw = model.flight_rows(flight.contact, model.holder(0.0), &z);
+        let Ok(limit) = lip_limit(&model, flight, 0.0, &z, p.contact_damping_ratio, false) else { continue };
+        if rw.gap_dot >= 0.0 || limit.gap_dot_after <= 0.0 {
+            continue;
+        }
+        let scale = -rw.gap_dot;
+        let mut errors = [f64::NAN; 3];
+        for (i, k) in [1e7, 1e8, 1e9].into_iter().enumerate() {
+            p.contact_stiffness = k;
+            let span = Span { t_end: 2e-3, after_jump: AfterJump::Continue };
+            let r =
+                wiper_core::simulate_from(&p, &rodas4(), span, Some(1.0), Start::At { t: 0.0, z, tip: Tip::Flight })
+                    .unwrap();
+            // The first release: a trace point at an event on the lip with N = 0.
+            let release =
+                r.trace.iter().find(|q| q.event && q.t > 0.0 && q.mode.tip != Tip::Flight && q.n.abs() < 1e-9);
+            let Some(q) = release else { break };
+            let zq = [q.x[0], q.x[1], q.x[2], q.x[3], q.head_r, q.head_r_dot];
+            let rq = Model::new(&p).flight_rows(q.mode.contact, model.holder(q.t), &zq);
+            errors[i] = (rq.gap_dot - limit.gap_dot_after).abs().max((rq.v3d - limit.v3d_after).abs()) / scale;
+        }
+        // Where even the softest lip lets go within the window: an impact, not a contact.
+        if errors.iter().all(|e| e.is_finite()) {
+            cases.push(errors);
+        }
+    }
+    for e in &cases {
+        assert!(
+            e[0] / e[1] > 1.7 && e[1] / e[2] > 2.0 && e[2] < 0.5,
+            "errors {e:?} (of the approach speed) at k = 1e7, 1e8, 1e9"
+        );
+    }
+    let mut finest: Vec<f64> = cases.iter().map(|e| e[2]).collect();
+    finest.sort_by(f64::total_cmp);
+    assert!(finest[6] < 0.03, "median error {:.3e} of the approach speed at k = 1e9", finest[6]);
 }

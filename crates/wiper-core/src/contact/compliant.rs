@@ -7,9 +7,8 @@
 
 use crate::error::SolveError;
 use crate::model::blade::Model;
-use crate::model::flight::{FlightEval, FlightRows};
+use crate::model::flight::FlightEval;
 use crate::model::friction::mu_dynamic;
-use crate::model::lip::Lip;
 use crate::model::mode::{Mode, Tip};
 use crate::numeric::linalg::solve3;
 use crate::numeric::real::Real;
@@ -24,8 +23,12 @@ impl Model {
             return self.flight_eval(mode, t, z);
         }
         let rw = self.flight_rows(mode.contact, self.holder(t), z);
-        let n = lip_force(&lip, &rw);
         let singular = SolveError::Singular { t: t.re(), mode, what: "lip" };
+        let dot = |a: &[T; 3], b: &[T; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        // The tip's inverse effective mass normal to the glass, w_NN = G M⁻¹ Gᵀ (the damper's).
+        let w_nn = dot(&rw.g, &solve3(rw.m, rw.g).ok_or(singular.clone())?);
+        let (delta, delta_dot) = (-rw.gap, -rw.gap_dot);
+        let n = lip.force(delta, delta_dot, w_nn);
         let (acc, f) = match mode.tip {
             Tip::Slip { dir } => {
                 let f = -mu_dynamic(&self.p, dir, rw.v3d) * n;
@@ -39,7 +42,6 @@ impl Model {
                 let pushed: [T; 3] = std::array::from_fn(|i| rw.rhs[i] + rw.g[i] * n);
                 let u = solve3(rw.m, pushed).ok_or(singular.clone())?;
                 let w = solve3(rw.m, rw.tng).ok_or(singular)?;
-                let dot = |a: &[T; 3], b: &[T; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
                 let f = (b - dot(&rw.tng, &u)) / dot(&rw.tng, &w);
                 (std::array::from_fn(|i| u[i] + w[i] * f), f)
             }
@@ -49,21 +51,9 @@ impl Model {
             return Err(SolveError::NonFinite { t: t.re(), mode });
         }
         let zdot = [z[1], acc[0], z[3], acc[1], z[5], acc[2]];
-        Ok(FlightEval { n, f, ..Model::flight_kinematics(&rw, zdot) })
+        let release = lip.release(delta, delta_dot, w_nn);
+        Ok(FlightEval { n, f, release, w_nn, ..Model::flight_kinematics(&rw, zdot) })
     }
-
-    /// The lip's release function (positive while it pushes, `Lip::release`) at a point whose
-    /// gap and its rate are `gap`, `gap_dot`.
-    #[inline(always)]
-    pub fn lip_release<T: Real>(lip: &Lip, gap: T, gap_dot: T) -> T {
-        lip.release(-gap, -gap_dot)
-    }
-}
-
-/// The lip's force at the state of `rw`: the law at δ = −gap, δ̇ = −ġ.
-#[inline(always)]
-fn lip_force<T: Real>(lip: &Lip, rw: &FlightRows<T>) -> T {
-    lip.force(-rw.gap, -rw.gap_dot)
 }
 
 #[cfg(test)]
@@ -116,7 +106,10 @@ mod tests {
                     };
                     let mode = Mode { tip, contact };
                     let e = m.lip_eval(mode, t, &z).unwrap();
-                    assert!((e.n - lip.force(-rw.gap, -rw.gap_dot)).abs() <= 1e-15 * e.n.abs());
+                    let u_g = solve3(rw.m, rw.g).unwrap();
+                    let w_nn: f64 = (0..3).map(|i| rw.g[i] * u_g[i]).sum();
+                    assert!((e.n - lip.force(-rw.gap, -rw.gap_dot, w_nn)).abs() <= 1e-15 * e.n.abs());
+                    assert_eq!((e.w_nn, e.release > 0.0), (w_nn, e.n > 0.0));
                     let acc = [e.zdot[1], e.zdot[3], e.zdot[5]];
                     let scale = rw.rhs.iter().chain(&[e.n, e.f]).fold(1e-9f64, |a, v| a.max(v.abs()));
                     for i in 0..3 {

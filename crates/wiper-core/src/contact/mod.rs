@@ -5,3 +5,4 @@
 pub mod compliance;
 pub mod compliant;
 pub mod impact;
+pub mod limit;

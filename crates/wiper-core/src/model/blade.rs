@@ -60,7 +60,7 @@ impl Model {
                 Lip::new(
                     p.contact,
                     p.contact_stiffness,
-                    p.contact_relaxation_time,
+                    p.contact_damping_ratio,
                     p.contact_exponent,
                     p.contact_dissipation,
                     p.k0 * p.h_d,

@@ -151,7 +151,7 @@ fn lip_residual<T: Real>(m: &Model, u: &[T; 4], alpha: f64, slide: Option<f64>) 
     let contact = Contact::of(th.re() + m.p.theta0(), m.theta_c);
     let rw = m.flight_rows(contact, [zero; 3], &[th, zero, ph, zero, r, zero]);
     let lip = m.lip.expect("a compliant lip");
-    let n = lip.force(-rw.gap, zero);
+    let n = lip.force(-rw.gap, zero, T::c(1.0));
     let fs = m.p.k0 * m.p.l0;
     let ms = fs * m.p.l1;
     let last = match slide {
@@ -207,7 +207,7 @@ pub fn press_lip(p: &Params) -> Result<LipEquilibrium, SolveError> {
     solve(&mut u, None)?;
     let normal = |u: &[f64; 4]| {
         let rw = m.flight_rows(Contact::Free, [0.0; 3], &[u[0], 0.0, u[1], 0.0, u[2], 0.0]);
-        (lip.force(-rw.gap, 0.0), rw.v3)
+        (lip.force(-rw.gap, 0.0, 1.0), rw.v3)
     };
     if u[3].abs() > m.mu_max * normal(&u).0 {
         let s = u[3].signum();

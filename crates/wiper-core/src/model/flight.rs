@@ -55,6 +55,10 @@ pub struct FlightEval<T> {
     pub f: T,
     /// Ṅ (N/s), where an observation on a lip computed it (zero otherwise).
     pub n_dot: T,
+    /// On a lip: its release function (`Lip::release`, N; positive while it pushes) and the
+    /// tip's inverse effective mass normal to the glass w_NN = G M⁻¹ Gᵀ (1/kg); zero otherwise.
+    pub release: T,
+    pub w_nn: T,
     pub gap: T,
     pub gap_dot: T,
     pub gap_acc: T,
@@ -147,6 +151,8 @@ impl Model {
             n: T::c(0.0),
             f: T::c(0.0),
             n_dot: T::c(0.0),
+            release: T::c(0.0),
+            w_nn: T::c(0.0),
             gap: rw.gap,
             gap_dot: rw.gap_dot,
             gap_acc,

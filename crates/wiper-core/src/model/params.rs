@@ -185,9 +185,10 @@ params! {
     /// 2e4: the tip sinks 10 µm into the glass under the 0.2 N of Table 1's preload; acts only
     /// with a compliant `contact`; not in the paper, MODEL.md "A compliant lip").
     contact_stiffness: "contact_stiffness", "N/m^n", 2e4, Range::closed(1e2, 1e10);
-    /// Relaxation time τ of a Kelvin-Voigt lip, N = k (δ + τ δ̇) (s, default 2e-5: a loss factor
-    /// of 0.2 at the lip's time scale T of Eq. 17; kelvin_voigt only).
-    contact_relaxation_time: "contact_relaxation_time", "s", 2e-5, Range::closed(0.0, 1e-2);
+    /// Damping ratio ζ of a Kelvin-Voigt lip, N = k δ + 2 ζ √(k m) δ̇ with m the tip's effective
+    /// mass normal to the glass (1, default 0.15: half a loss factor tan δ = 0.3 of wiper rubber;
+    /// kelvin_voigt only).
+    contact_damping_ratio: "contact_damping_ratio", "1", 0.15, Range::closed(0.0, 100.0);
     /// Exponent n of a Hunt-Crossley lip, N = k δ^n (1 + d δ̇) (1, default 1.5: Hertz's;
     /// hunt_crossley only).
     contact_exponent: "contact_exponent", "1", 1.5, Range::closed(1.0, 3.0);

@@ -15,6 +15,8 @@ pub trait Real:
     fn exp(self) -> Self;
     /// The odd power sign(x) |x|^n (n ≥ 1): x^n for x ≥ 0, continued smoothly below zero.
     fn spow(self, n: f64) -> Self;
+    /// The square root (of x > 0).
+    fn sqrt(self) -> Self;
     fn sqr(self) -> Self {
         self * self
     }
@@ -43,6 +45,10 @@ impl Real for f64 {
     #[inline(always)]
     fn spow(self, n: f64) -> Self {
         self.signum() * self.abs().powf(n)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
     }
 }
 
@@ -119,6 +125,11 @@ impl Real for Dual {
     fn spow(self, n: f64) -> Self {
         let a = self.v.abs();
         Dual::new(self.v.signum() * a.powf(n), n * a.powf(n - 1.0) * self.d)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        let s = self.v.sqrt();
+        Dual::new(s, 0.5 * self.d / s)
     }
 }
 

@@ -26,6 +26,9 @@ pub enum EventKind {
     Landing,
     /// The tip hits the glass and rebounds (restitution > 0).
     Bounce,
+    /// The tip, sliding where rigid glass cannot hold it (Painlevé), takes the impulse of the
+    /// lip's stiff limit without a collision, and leaves the glass or stops sliding.
+    WithoutCollision,
 }
 
 impl EventKind {
@@ -41,6 +44,7 @@ impl EventKind {
             EventKind::Jump => "jump",
             EventKind::Landing => "landing",
             EventKind::Bounce => "bounce",
+            EventKind::WithoutCollision => "without_collision",
         }
     }
 }

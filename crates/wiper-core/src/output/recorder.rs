@@ -64,6 +64,10 @@ pub struct Recorder<'s> {
     bounces: u64,
     max_landing_speed: Option<f64>,
     t_last_landing: Option<f64>,
+    /// Impacts without collision, and the decisions that were indeterminate and inconsistent.
+    without_collision: u64,
+    indeterminate: u64,
+    inconsistent: u64,
 }
 
 /// A point of the trace on the glass (the head where the tip on the glass puts it).
@@ -123,6 +127,9 @@ impl<'s> Recorder<'s> {
             bounces: 0,
             max_landing_speed: None,
             t_last_landing: None,
+            without_collision: 0,
+            indeterminate: 0,
+            inconsistent: 0,
         }
     }
 
@@ -268,8 +275,8 @@ impl<'s> Recorder<'s> {
     /// The first trace point, at t = 0, and where the next one goes.
     pub fn start_trace(&mut self, point: TracePoint) {
         if let Some(dt) = self.trace_dt {
+            self.next_trace = dt * ((point.t / dt).floor() + 1.0);
             self.emit(point);
-            self.next_trace = dt;
         }
     }
 
@@ -297,12 +304,31 @@ impl<'s> Recorder<'s> {
                 self.lift_offs.push(e.t);
             }
             EventKind::Landing => self.t_last_landing = Some(e.t),
+            EventKind::WithoutCollision => {
+                self.without_collision += 1;
+                // Off the glass: a lift-off, unless it follows the jump at N = 0 (counted there).
+                if !e.after.tip.is_flight() {
+                    self.t_last_landing = Some(e.t);
+                } else if e.guard != Guard::Jump {
+                    self.lift_offs.push(e.t);
+                }
+            }
             EventKind::SlipRest => {}
         }
         if located {
             s.max_event_residual = s.max_event_residual.max(e.residual);
         }
         self.events.push(e);
+    }
+
+    /// A decision of rigid glass at which contact and flight were both consistent
+    /// (`indeterminate`), or neither was; a unique one is not counted.
+    pub fn decision(&mut self, contact: bool, flight: bool) {
+        match (contact, flight) {
+            (true, true) => self.indeterminate += 1,
+            (false, false) => self.inconsistent += 1,
+            _ => {}
+        }
     }
 
     /// An impact of the tip on the glass with normal approach speed `speed` (m/s).
@@ -328,6 +354,9 @@ impl<'s> Recorder<'s> {
             t_last_landing: self.t_last_landing,
             chatter_rate: chatter_rate(&self.lift_offs, CHATTER_WINDOW * period),
             ends_in_contact: on_glass,
+            without_collision: self.without_collision,
+            indeterminate: self.indeterminate,
+            inconsistent: self.inconsistent,
         }
     }
 }

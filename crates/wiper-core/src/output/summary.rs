@@ -129,6 +129,14 @@ pub struct FlightSummary {
     pub chatter_rate: Option<f64>,
     /// Whether the tip is on the glass at t_reached (None if the run failed).
     pub ends_in_contact: Option<bool>,
+    /// Impacts without collision: impulses of a sliding tip that rigid glass cannot hold, by the
+    /// lip's stiff limit (MODEL.md, "What the stiff limit decides").
+    pub without_collision: u64,
+    /// The decisions of rigid glass (a landing's outcome, a lift-off) at which both contact and
+    /// flight were consistent.
+    pub indeterminate: u64,
+    /// The decisions of rigid glass at which neither contact nor flight was consistent.
+    pub inconsistent: u64,
 }
 
 impl Summary {

@@ -8,6 +8,7 @@ use crate::error::SolveError;
 use crate::events::detect::ON_SURFACE;
 use crate::events::guard::Guard;
 use crate::integrate::stepper::Stepper;
+use crate::model::lip::ContactLaw;
 use crate::output::record::{Event, EventKind};
 use crate::output::recorder::Observer;
 use crate::simulate::flow::FlightObs;
@@ -86,6 +87,9 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
             return self.settle_in_flight(count);
         }
         debug_assert_eq!(guard, Guard::Landing);
+        if model.p.contact == ContactLaw::StiffLimit {
+            return self.land_in_the_limit(Event { kind: EventKind::Landing, ..event }, count);
+        }
         // The impact (Routh's process, energetic restitution). After it the tip leaves the glass
         // again where it rebounds, or, without a rebound, where the free tip would accelerate
         // away from the glass (the limit of a vanishing restitution: MODEL.md, "Landing"). A
@@ -104,6 +108,11 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
             true
         } else {
             let free = self.flight.eval(before, t, &impact.after)?;
+            // The rule decides here: which of contact and flight were consistent is counted
+            // (bookkeeping: its evaluations are not the solve's).
+            let counts = self.flow.counts();
+            let _ = self.consistency(before.contact, t, &angles(&impact.after));
+            self.flow.restore(counts);
             free.gap_acc > ON_SURFACE * p.l2 / (p.time_scale() * p.time_scale())
         };
         if leaves {

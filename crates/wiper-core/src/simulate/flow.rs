@@ -53,6 +53,12 @@ impl<'a> Flow<'a> {
         (self.rhs.get(), self.dual.get())
     }
 
+    /// Sets the counts back to `counts` (what only bookkeeping evaluated is not the solve's effort).
+    pub fn restore(&self, counts: (u64, u64)) {
+        self.rhs.set(counts.0);
+        self.dual.set(counts.1);
+    }
+
     /// The right-hand side, forces and tip kinematics in `mode`.
     pub fn eval(&self, mode: Mode, t: f64, x: &State) -> Result<Eval<f64>, SolveError> {
         self.rhs.set(self.rhs.get() + 1);
@@ -178,9 +184,10 @@ fn exact_jacobian<const N: usize>(
 pub struct FlightFlow<'a> {
     pub flow: &'a Flow<'a>,
     /// Where the tip last left a compliant lip while it was still pressed into it: (when, how
-    /// deep), so that the lip's surface relaxes from there (`Lip::surface`) and the landing is
-    /// where the tip reaches that surface again. None on rigid glass, or once it has landed.
-    pub left: Cell<Option<(f64, f64)>>,
+    /// deep, the lip's relaxation then), so that the lip's surface relaxes from there
+    /// (`Lip::surface`) and the landing is where the tip reaches that surface again. None on
+    /// rigid glass, or once it has landed.
+    pub left: Cell<Option<(f64, f64, f64)>>,
 }
 
 impl<'a> FlightFlow<'a> {
@@ -205,7 +212,7 @@ impl<'a> FlightFlow<'a> {
     /// left it pressed in.
     fn landing_gap<T: Real>(&self, t: T, gap: T) -> T {
         match (self.flow.model.lip, self.left.get()) {
-            (Some(lip), Some((t_left, depth))) => gap + lip.surface(depth, t - T::c(t_left)),
+            (Some(lip), Some((t_left, depth, relax))) => gap + lip.surface(depth, t - T::c(t_left), relax),
             _ => gap,
         }
     }
@@ -226,14 +233,13 @@ impl<'a> FlightFlow<'a> {
     /// The guards' inputs on a compliant lip from an evaluation there (f64, or dual numbers).
     fn lip_inputs<T: Real>(&self, t: T, theta: T, e: &FlightEval<T>) -> Inputs<T> {
         let model = self.flow.model;
-        let lip = model.lip.expect("on a lip");
         Inputs {
             theta,
             theta0: model.attack_angle(t),
             v3d: e.v3d,
             forces: Some((e.n, e.f)),
             gap: e.gap,
-            lift: Some(Model::lip_release(&lip, e.gap, e.gap_dot)),
+            lift: Some(e.release),
         }
     }
 
@@ -260,7 +266,8 @@ impl<'a> FlightFlow<'a> {
             let td = Dual::new(t, 1.0);
             let e = model.lip_eval(mode, td, &zd)?;
             fill(&self.lip_inputs(td, zd[0], &e));
-            return Ok(Obs { ev: FlightEval { n: e.n.v, f: e.f.v, n_dot: e.n.d, ..ev }, g, gd });
+            let ev = FlightEval { n: e.n.v, f: e.f.v, n_dot: e.n.d, release: e.release.v, w_nn: e.w_nn.v, ..ev };
+            return Ok(Obs { ev, g, gd });
         }
         fill(&self.inputs(t, z, (ev.gap, ev.gap_dot)));
         Ok(Obs { ev, g, gd })

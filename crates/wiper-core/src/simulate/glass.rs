@@ -9,6 +9,7 @@ use crate::events::detect::ON_SURFACE;
 use crate::events::guard::Guard;
 use crate::integrate::stepper::Stepper;
 use crate::model::glass::State;
+use crate::model::lip::ContactLaw;
 use crate::model::mode::{Mode, Tip};
 use crate::output::record::{Event, EventKind};
 use crate::output::recorder::Observer;
@@ -150,9 +151,19 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
     /// consistent friction is checked by `leaves_glass`); `count` switches so far at this
     /// instant.
     fn lift_off(&mut self, count: u32, release: bool) -> Result<Stepped, SolveError> {
-        let (t, x) = (self.glass.t, self.glass.x);
+        let (t, x, model) = (self.glass.t, self.glass.x, self.model());
         if !release {
-            compliance::check_exclusive(self.model(), self.mode, t, &x, "lift-off")?;
+            let exclusive = compliance::check_exclusive(model, self.mode, t, &x, "lift-off");
+            // In the stiff limit a tip sliding where contact and flight are not exclusive takes
+            // the impulse without collision (`limit`).
+            if exclusive.is_err()
+                && model.p.contact == ContactLaw::StiffLimit
+                && matches!(self.mode.tip, Tip::Slip { .. })
+            {
+                let last = *self.rec.events.last().expect("the lift-off's event");
+                return self.lift_off_without_collision(last, count);
+            }
+            exclusive?;
         }
         self.air = Stepper::carry_on(&self.glass, self.air.limits, self.model().lift(t, &x));
         self.mode = Mode { tip: Tip::Flight, contact: self.mode.contact };

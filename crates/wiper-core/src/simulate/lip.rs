@@ -84,9 +84,9 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
                 self.rec.summary.t_jump.is_none().then(|| self.lip_first_lift_off(t, &z));
                 // Where the lip let go with the tip still in it, its surface relaxes from there;
                 // where the tip left through the surface (δ at round-off of zero) there is none.
-                let depth = -obs.ev.gap;
-                let inside = model.lip.is_some_and(|lip| depth > SURFACE * lip.depth_ref);
-                self.flight.left.set(inside.then_some((t, depth)));
+                let (depth, lip) = (-obs.ev.gap, model.lip.expect("on a lip"));
+                let inside = depth > SURFACE * lip.depth_ref;
+                self.flight.left.set(inside.then_some((t, depth, lip.relaxation(obs.ev.w_nn))));
                 self.record(event(EventKind::Jump, Mode { tip: Tip::Flight, ..before }))?;
                 self.rec.lip_point(t, &z, before, &obs.ev, true);
                 if self.span.after_jump == AfterJump::Stop {

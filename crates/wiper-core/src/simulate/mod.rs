@@ -13,6 +13,7 @@
 mod air;
 pub mod flow;
 mod glass;
+mod limit;
 mod lip;
 pub mod margin;
 pub mod options;
@@ -108,6 +109,11 @@ fn run(
         && !(theta.is_finite() && phi.is_finite())
     {
         return Err(ParamError::Option { name: "start", value: theta + phi, range: "finite angles" });
+    }
+    if let Start::At { t, z, .. } = start
+        && !(t.is_finite() && t < t_end && z.iter().all(|v| v.is_finite()))
+    {
+        return Err(ParamError::Option { name: "start", value: t, range: "a finite state before t_end" });
     }
     if let Start::Dropped { gap } = start
         && !(gap > 0.0 && gap < p.l0 - p.h_d)

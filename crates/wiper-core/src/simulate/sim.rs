@@ -57,6 +57,17 @@ pub enum Start {
         /// The height of the tip above the glass (m).
         gap: f64,
     },
+    /// On a compliant lip only: at time `t` (s) in the flight state `z` = [θ, θ̇, φ, φ̇, r, ṙ], the
+    /// tip in state `tip` (in stick, held where it is): a run taken up from another's state,
+    /// to see what the lip does from there (MODEL.md, "What the stiff limit decides").
+    At {
+        /// When (s).
+        t: f64,
+        /// The flight state.
+        z: [f64; 6],
+        /// The tip's state (a stick's α is taken from z).
+        tip: Tip,
+    },
 }
 
 /// Why a run stopped, when it did not fail.
@@ -224,6 +235,11 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
             }
             Start::Stuck { theta, phi } => (theta, phi, Contact::of(theta + model.p.theta0(), model.theta_c)),
             Start::Dropped { .. } => unreachable!("started above"),
+            Start::At { .. } => {
+                return Err(SolveError::InitialState {
+                    reason: "a run starts at a given state only on a compliant lip".into(),
+                });
+            }
         };
         let x = [theta, 0.0, phi, 0.0];
         self.glass.x = x;
@@ -246,28 +262,33 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
     /// switches it needs at t = 0.
     fn start_on_lip(&mut self, start: Start) -> Result<(), SolveError> {
         let model = self.model();
-        let (z, alpha, contact) = match start {
+        let (t0, z, tip) = match start {
             Start::Equilibrium => {
                 let eq = equilibrium::press_lip(&model.p)?;
-                (eq.z, eq.v3, eq.contact)
+                (0.0, eq.z, Tip::Stick { alpha: eq.v3 })
+            }
+            Start::At { t, z, tip } => {
+                let v3 = model.flight_rows(Contact::Free, model.holder(t), &z).v3;
+                (t, z, if tip.is_stick() { Tip::Stick { alpha: v3 } } else { tip })
             }
             Start::Stuck { .. } | Start::Dropped { .. } => {
                 return Err(SolveError::InitialState {
-                    reason: "a run on a compliant lip starts at its equilibrium".into(),
+                    reason: "a run on a compliant lip starts at its equilibrium or a given state".into(),
                 });
             }
         };
-        self.air.x = z;
-        self.mode = Mode { tip: Tip::Stick { alpha }, contact };
-        self.rec.summary.n_initial = self.flight.eval(self.mode, 0.0, &z)?.n;
+        (self.air.t, self.air.x) = (t0, z);
+        self.mode = Mode { tip, contact: Contact::of(z[0] + model.attack_angle(t0), model.theta_c) };
+        self.rec.summary.n_initial = self.flight.eval(self.mode, t0, &z)?.n;
+        let taken_up = matches!(start, Start::At { .. });
         if let Stepped::Jumped = self.settle_on_lip(0, false)? {
             return Err(SolveError::InitialState { reason: "the blade jumps at t = 0".into() });
         }
-        if self.mode.tip.is_flight() || self.rec.summary.t_jump.is_some() {
+        if !taken_up && (self.mode.tip.is_flight() || self.rec.summary.t_jump.is_some()) {
             return Err(SolveError::InitialState { reason: "the blade lifts off at t = 0".into() });
         }
-        let ev = self.flight.eval(self.mode, 0.0, &self.air.x)?;
-        self.rec.start_trace(recorder::flight_point(0.0, &self.air.x, self.mode, &ev, false));
+        let ev = self.flight.eval(self.mode, t0, &self.air.x)?;
+        self.rec.start_trace(recorder::flight_point(t0, &self.air.x, self.mode, &ev, false));
         Ok(())
     }
 

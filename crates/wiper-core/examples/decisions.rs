@@ -1,0 +1,234 @@
+//! What a stiff lip does where the rigid rules decide (MODEL.md, "What the stiff limit decides"):
+//! every landing and lift-off of rigid continued runs, each taken up on a Kelvin-Voigt lip from
+//! the rigid state just before it, for a sequence of stiffnesses at a fixed damping ratio, and the
+//! tip's state a little later compared with the rigid run's.
+//! Run: `cargo run --release -p wiper-core --example decisions -- [RUNS [ZETA]]`.
+use wiper_core::model::blade::Model;
+use wiper_core::model::lip::ContactLaw;
+use wiper_core::*;
+
+/// A landing whose stiff limit rebounds faster than this times the approach is a jam that
+/// returns more than it took: near a dynamic jam (Génot & Brogliato), where the frozen mass
+/// matrix of the stiff limit is reached only at far higher stiffness.
+const NEAR_JAM: f64 = 1.0;
+
+/// A decision of a rigid run: when, what, and the rigid state at its probe's start and end.
+struct Decision {
+    t: f64,
+    kind: EventKind,
+    start: f64,
+    z: Option<[f64; 6]>,
+    glass: bool,
+    end: f64,
+    rigid_after: Option<Tip>,
+    rigid_gap: f64,
+    /// The largest gap of the rigid run from the decision to the probe's end (m).
+    apex: f64,
+    /// The rigid flight state just before the event (a landing's).
+    z_at_event: Option<[f64; 6]>,
+}
+
+fn tip_class(t: Tip) -> &'static str {
+    match t {
+        Tip::Flight => "flight",
+        Tip::Stick { .. } => "stick",
+        Tip::Slip { dir } if dir > 0 => "slip+",
+        Tip::Slip { .. } => "slip-",
+    }
+}
+
+fn main() {
+    let a: Vec<f64> = std::env::args().skip(1).map(|s| s.parse().unwrap()).collect();
+    let runs = a.first().copied().unwrap_or(2.0) as usize;
+    let zeta = a.get(1).copied().unwrap_or(Params::table1().contact_damping_ratio);
+    let cases: Vec<(f64, f64)> = vec![
+        (10.0, 0.005),
+        (12.0, 0.004),
+        (14.0, 0.005),
+        (9.5, 0.006),
+        (16.0, 0.003),
+        (11.0, 0.0055),
+        (13.0, 0.0045),
+        (15.0, 0.006),
+        (18.0, 0.004),
+        (20.0, 0.005),
+        (9.0, 0.005),
+        (17.0, 0.0035),
+    ];
+    for &(theta0, h_d) in cases.iter().take(runs) {
+        let mut p = Params::table1();
+        (p.theta0_deg, p.h_d, p.contact_damping_ratio) = (theta0, h_d, zeta);
+        if std::env::var("STRONGE").is_err() {
+            p.contact = ContactLaw::StiffLimit;
+        }
+        let span = Span { t_end: p.period(), after_jump: AfterJump::Continue };
+        let rigid = simulate(&p, &SolverOptions::default(), span, None).unwrap();
+        let evs: Vec<&Event> = rigid
+            .events
+            .iter()
+            .filter(|e| matches!(e.kind, EventKind::Jump | EventKind::Landing | EventKind::Bounce))
+            .collect();
+        let mut decisions: Vec<Decision> = evs
+            .iter()
+            .enumerate()
+            .map(|(i, e)| {
+                let prev = if i > 0 { evs[i - 1].t } else { 0.0 };
+                let next = evs.get(i + 1).map_or(p.period(), |n| n.t);
+                Decision {
+                    t: e.t,
+                    kind: e.kind,
+                    start: e.t - (1e-4f64).min(0.5 * (e.t - prev)),
+                    z: None,
+                    glass: false,
+                    end: e.t + (2e-4f64).min(0.5 * (next - e.t)),
+                    rigid_after: None,
+                    rigid_gap: 0.0,
+                    apex: 0.0,
+                    z_at_event: None,
+                }
+            })
+            .collect();
+        // The rigid states at the probes' starts and ends, from the run's dense output.
+        let model = Model::new(&p);
+        let mut obs = |v: &StepView<'_>| {
+            for d in decisions.iter_mut() {
+                if d.start >= v.t0 && d.start < v.t1 && d.z.is_none() {
+                    (d.z, d.glass) = match v.flight {
+                        Some(f) => (Some(f(d.start)), false),
+                        None => (Some(model.lift(d.start, &(v.dense)(d.start))), true),
+                    };
+                }
+                if let (Some(f), Some(_)) = (v.flight, v.event)
+                    && (v.t1 - d.t).abs() < 1e-12 * d.t.max(1.0) + 1e-15
+                {
+                    d.z_at_event = Some(f(v.t1));
+                }
+                if let Some(f) = v.flight
+                    && v.t1 > d.t
+                    && v.t0 < d.end
+                {
+                    for j in 0..=8 {
+                        let t = (v.t0.max(d.t) + (v.t1.min(d.end) - v.t0.max(d.t)) * j as f64 / 8.0).min(v.t1);
+                        let z = f(t);
+                        d.apex = d.apex.max(model.flight_rows(v.mode.contact, model.holder(t), &z).gap);
+                    }
+                }
+                if d.end >= v.t0 && d.end < v.t1 && d.rigid_after.is_none() {
+                    d.rigid_after = Some(v.mode.tip);
+                    d.rigid_gap = v.flight.map_or(0.0, |f| {
+                        let z = f(d.end);
+                        model.flight_rows(v.mode.contact, model.holder(d.end), &z).gap
+                    });
+                }
+            }
+        };
+        let again = simulate_observed(&p, &SolverOptions::default(), span, None, Start::Equilibrium, &mut obs).unwrap();
+        assert_eq!(again.events.len(), rigid.events.len());
+        let f = rigid.summary.flight.clone().unwrap_or_default();
+        println!(
+            "# θ0 = {theta0}°, h_d = {h_d}: {} decisions ({} lift-offs, {} without collision, {} indeterminate, {} inconsistent; {:?})",
+            decisions.len(),
+            f.lift_offs,
+            f.without_collision,
+            f.indeterminate,
+            f.inconsistent,
+            rigid.summary.error
+        );
+        let (mut agree, mut total, mut unresolved, mut jams) = ([0usize; 3], [0usize; 3], [0usize; 3], [0usize; 3]);
+        for d in &decisions {
+            let (Some(z), Some(rigid_after)) = (d.z, d.rigid_after) else { continue };
+            // The stiff limit's own landing from the probe's state: a rebound faster than the
+            // approach is a jam that returns more than it took (a dynamic jam's sign).
+            let near_jam = {
+                let contact = Contact::of(z[0] + model.attack_angle(d.start), model.theta_c);
+                let zl = d.z_at_event;
+                match zl {
+                    Some(zl) if d.kind != EventKind::Jump => {
+                        let mode = Mode { tip: Tip::Flight, contact };
+                        let im = wiper_core::contact::limit::lip_limit(&model, mode, d.t, &zl, zeta, false);
+                        im.is_ok_and(|im| im.gap_dot_after > -im.gap_dot_before * NEAR_JAM)
+                    }
+                    _ => false,
+                }
+            };
+            let mut line =
+                format!("{:.6} {:>7}: rigid {:>6} {:+.2e}", d.t, d.kind.as_str(), tip_class(rigid_after), d.rigid_gap);
+            for (i, k) in [1e6, 1e7, 1e8].into_iter().enumerate() {
+                let mut q = p.clone();
+                q.contact = ContactLaw::KelvinVoigt;
+                q.contact_stiffness = k;
+                q.contact_damping_ratio = zeta;
+                // On the glass: sink the tip into the lip by the depth that carries the rigid N.
+                let mut z = z;
+                let tip = if d.glass {
+                    rigid_tip_before(&again, d.start).unwrap_or(Tip::Stick { alpha: 0.0 })
+                } else {
+                    Tip::Flight
+                };
+                if d.glass {
+                    let n = rigid_n(&model, tip, d.start, &z);
+                    z[4] += n / k / model.c0;
+                }
+                let o = SolverOptions { method: MethodName::Rodas4, ..SolverOptions::default() };
+                let r = simulate_from(
+                    &q,
+                    &o,
+                    Span { t_end: d.end, after_jump: AfterJump::Continue },
+                    Some((d.end - d.start) * 0.999),
+                    Start::At { t: d.start, z, tip },
+                );
+                let mut gap = f64::NAN;
+                let after = match r {
+                    Ok(r) if r.summary.status != Status::Failed => {
+                        gap = r.trace.last().map_or(f64::NAN, |q| q.gap);
+                        r.trace.last().map(|q| tip_class(q.mode.tip)).unwrap_or("?")
+                    }
+                    Ok(r) => {
+                        eprintln!("  failed: {:?}", r.summary.error);
+                        "failed"
+                    }
+                    Err(e) => {
+                        eprintln!("  {e}");
+                        "error"
+                    }
+                };
+                // A rigid flight lower than ten times the lip's indentation under the preload is not
+                // resolved by the lip of that stiffness: counted apart.
+                let depth = p.k0 * p.h_d / k;
+                let resolved = tip_class(rigid_after) != "flight" || d.apex > 10.0 * depth;
+                let ok = (after == "flight") == (tip_class(rigid_after) == "flight");
+                if !resolved {
+                    unresolved[i] += 1;
+                } else if near_jam {
+                    jams[i] += 1;
+                } else {
+                    total[i] += 1;
+                    agree[i] += usize::from(ok);
+                }
+                line.push_str(&format!(" | k {k:.0e}: {after:>6} {gap:+.2e}{}", if ok { "" } else { " ✗" }));
+            }
+            if std::env::var("VERBOSE").is_ok() || line.contains('✗') {
+                println!("{line}");
+            }
+        }
+        println!(
+            "# agreement (on or off the glass) with the rigid rule at k = 1e6, 1e7, 1e8: {agree:?} of {total:?} resolved ({unresolved:?} flights lower than 10 indentations, {jams:?} near a dynamic jam)"
+        );
+    }
+}
+
+/// The rigid N at (t, z) on the glass with the tip in state `tip`.
+fn rigid_n(m: &Model, tip: Tip, t: f64, z: &[f64; 6]) -> f64 {
+    let x = [z[0], z[1], z[2], z[3]];
+    let contact = Contact::of(x[0] + m.attack_angle(t), m.theta_c);
+    let tip = match tip {
+        Tip::Stick { .. } => Tip::Stick { alpha: m.rows(contact, t, &x).tip.v3 },
+        t => t,
+    };
+    m.eval(Mode { tip, contact }, t, &x).map_or(0.0, |e| e.n)
+}
+
+/// The tip's state of the rigid run at t (from its events).
+fn rigid_tip_before(r: &Run, t: f64) -> Option<Tip> {
+    r.events.iter().rev().find(|e| e.t <= t).map(|e| e.after.tip)
+}
