@@ -32,6 +32,7 @@ pub mod model;
 pub mod numeric;
 
 pub use error::{ErrorKind, ParamError, SolveError};
+pub use model::lip::ContactLaw;
 pub use model::mode::{Contact, Mode, Tip};
 pub use model::params;
 pub use model::params::{PARAMS, ParamInfo, Params, RELATED, Range, closest_name, param_info};

@@ -8,6 +8,7 @@ pub mod equilibrium;
 pub mod flight;
 pub mod friction;
 pub mod glass;
+pub mod inputs;
 pub mod lip;
 pub mod mode;
 pub mod params;

@@ -187,7 +187,7 @@ params! {
     contact_stiffness: "contact_stiffness", "N/m^n", 2e4, Range::closed(1e2, 1e10);
     /// Damping ratio ζ of a Kelvin-Voigt lip, N = k δ + 2 ζ √(k m) δ̇ with m the tip's effective
     /// mass normal to the glass (1, default 0.15: half a loss factor tan δ = 0.3 of wiper rubber;
-    /// kelvin_voigt only).
+    /// kelvin_voigt, and stiff_limit's impacts).
     contact_damping_ratio: "contact_damping_ratio", "1", 0.15, Range::closed(0.0, 100.0);
     /// Exponent n of a Hunt-Crossley lip, N = k δ^n (1 + d δ̇) (1, default 1.5: Hertz's;
     /// hunt_crossley only).
