@@ -384,6 +384,35 @@ for label, law, Vc, loss in [
     v3_rate = (Tvec.T * qdot)[0]
     check(f"compliant lip ({label}): d(T + V + V_c)/dt = -(the law's dissipation) + f v3' on a solution",
           sp.simplify(sp.expand_trig(sp.expand((Edot_c - residual + loss - f * v3_rate).subs(fixed_c)))))
+# A wrong dissipation (half of Kelvin-Voigt's) leaves a residue: the balance above is no identity.
+law_kv = kc * delta + cc * delta_dot
+Edot_kv = sum(sp.diff(Tk + V + Vk, v) * dv for v, dv in [(T, Td), (P, Pd), (Rr, Rd), (Td, Tdd), (Pd, Pdd), (Rd, Rdd)])
+wrong = (Edot_kv - (qdot.T * compact)[0].subs(N, law_kv) + sp.Rational(1, 2) * cc * delta_dot**2 - f * v3_rate)
+check("compliant lip: with half the Kelvin-Voigt dissipation the energy balance is NOT an identity",
+      0 if sp.simplify(sp.expand_trig(sp.expand(wrong.subs(fixed_c)))) != 0 else 1)
+# Kelvin-Voigt's c = 2 zeta sqrt(k / w_NN) depends on the configuration: any c(q) >= 0 dissipates
+# c(q) delta'^2 (it multiplies delta' only, and stores nothing).
+cq_ = sp.Function("c_q")(T, P, Rr)
+law_cq = kc * delta + cq_ * delta_dot
+check("compliant lip (Kelvin-Voigt, c = c(q)): d(T + V + V_c)/dt = -c(q) delta'^2 + f v3' on a solution",
+      sp.simplify(sp.expand_trig(sp.expand((Edot_kv - (qdot.T * compact)[0].subs(N, law_cq)
+                                            + cq_ * delta_dot**2 - f * v3_rate).subs(fixed_c)))))
+# The rigid limit. Along the normal, g'' = a + D N with a the free tip's g'' and D = w_NN - mu_d w_NT
+# in slip (w_NN in stick, the tangential row held): the rigid N is the root of a + D N = 0. On a
+# Kelvin-Voigt lip delta = -g obeys delta'' + D c delta' + D k delta = -a (slow forces frozen): its
+# rest point carries N = k delta* = -a/D, the rigid reaction, for every k; it is stable (both roots
+# in the left half-plane) iff D > 0, its transient decaying in a time ~ 1/(zeta sqrt(k w_NN)), so
+# that N -> the rigid N as k -> oo where rigid contact is unique; where D < 0 (Painleve) the
+# penetration grows: no limit, the case the stiff limit's impacts take up (contact/limit.rs).
+a_, D_, lam = sp.symbols("a D lambda", real=True)
+dstar = sp.solve(sp.Eq(D_ * kc * sp.Symbol("x") + a_, 0), sp.Symbol("x"))[0]
+check("compliant lip: the lip's rest point carries the rigid N = -a/D for every k",
+      sp.simplify(kc * dstar - sp.solve(sp.Eq(a_ + D_ * N, 0), N)[0]))
+roots = sp.solve(lam**2 + D_ * cc * lam + D_ * kc, lam)
+stable = all(sp.re(r.subs({D_: 2.0, cc: 0.3, kc: 1e6})) < 0 for r in roots)
+unstable = any(sp.re(r.subs({D_: -2.0, cc: 0.3, kc: 1e6})) > 0 for r in roots)
+check("compliant lip: that rest point is stable for D > 0 and unstable for D < 0 (Painleve)",
+      0 if stable and unstable else 1)
 # In stick the tip is held along the glass by the Baumgarte row (Eq. 47 on Phi = v3 - alpha):
 # T q'' = b with b = -v3_acc_rest - beta1 v3' - beta2 Phi, f its unknown reaction. With
 # q'' = M^-1 (R + G N + T f) that gives f = (b - T M^-1 (R + G N)) / (T M^-1 T^T) (contact/compliant.rs).

@@ -7,10 +7,10 @@ use wiper_core::model::blade::Model;
 use wiper_core::model::lip::ContactLaw;
 use wiper_core::*;
 
-/// A landing whose stiff limit rebounds faster than this times the approach is a jam that
-/// returns more than it took: near a dynamic jam (Génot & Brogliato), where the frozen mass
-/// matrix of the stiff limit is reached only at far higher stiffness.
-const NEAR_JAM: f64 = 1.0;
+/// A decision whose sliding tip has |w_NN − σ μ_d w_NT| below this share of w_NN is near
+/// Painlevé's singularity, where the lip's normal time scale 1/√(k |D|) is no longer short
+/// (the dynamic jam of Génot & Brogliato): the limit is reached only at far higher stiffness.
+const NEAR_SINGULAR: f64 = 0.05;
 
 /// A decision of a rigid run: when, what, and the rigid state at its probe's start and end.
 struct Decision {
@@ -24,8 +24,6 @@ struct Decision {
     rigid_gap: f64,
     /// The largest gap of the rigid run from the decision to the probe's end (m).
     apex: f64,
-    /// The rigid flight state just before the event (a landing's).
-    z_at_event: Option<[f64; 6]>,
 }
 
 fn tip_class(t: Tip) -> &'static str {
@@ -84,7 +82,6 @@ fn main() {
                     rigid_after: None,
                     rigid_gap: 0.0,
                     apex: 0.0,
-                    z_at_event: None,
                 }
             })
             .collect();
@@ -97,11 +94,6 @@ fn main() {
                         Some(f) => (Some(f(d.start)), false),
                         None => (Some(model.lift(d.start, &(v.dense)(d.start))), true),
                     };
-                }
-                if let (Some(f), Some(_)) = (v.flight, v.event)
-                    && (v.t1 - d.t).abs() < 1e-12 * d.t.max(1.0) + 1e-15
-                {
-                    d.z_at_event = Some(f(v.t1));
                 }
                 if let Some(f) = v.flight
                     && v.t1 > d.t
@@ -137,19 +129,16 @@ fn main() {
         let (mut agree, mut total, mut unresolved, mut jams) = ([0usize; 3], [0usize; 3], [0usize; 3], [0usize; 3]);
         for d in &decisions {
             let (Some(z), Some(rigid_after)) = (d.z, d.rigid_after) else { continue };
-            // The stiff limit's own landing from the probe's state: a rebound faster than the
-            // approach is a jam that returns more than it took (a dynamic jam's sign).
-            let near_jam = {
+            // How near Painlevé's singularity the tip slides at the probe's start.
+            let near_singular = {
                 let contact = Contact::of(z[0] + model.attack_angle(d.start), model.theta_c);
-                let zl = d.z_at_event;
-                match zl {
-                    Some(zl) if d.kind != EventKind::Jump => {
-                        let mode = Mode { tip: Tip::Flight, contact };
-                        let im = wiper_core::contact::limit::lip_limit(&model, mode, d.t, &zl, zeta, false);
-                        im.is_ok_and(|im| im.gap_dot_after > -im.gap_dot_before * NEAR_JAM)
-                    }
-                    _ => false,
-                }
+                let rw = model.flight_rows(contact, model.holder(d.start), &z);
+                let un = wiper_core::numeric::linalg::solve3(rw.m, rw.g).unwrap();
+                let dot = |a: &[f64; 3], b: &[f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+                let (wnn, wnt) = (dot(&rw.g, &un), dot(&rw.tng, &un));
+                let sigma = rw.v3d.signum();
+                let mu = wiper_core::model::friction::mu_dynamic(&p, if sigma > 0.0 { 1 } else { -1 }, rw.v3d).abs();
+                (wnn - sigma * mu * wnt).abs() < NEAR_SINGULAR * wnn
             };
             let mut line =
                 format!("{:.6} {:>7}: rigid {:>6} {:+.2e}", d.t, d.kind.as_str(), tip_class(rigid_after), d.rigid_gap);
@@ -199,11 +188,10 @@ fn main() {
                 let ok = (after == "flight") == (tip_class(rigid_after) == "flight");
                 if !resolved {
                     unresolved[i] += 1;
-                } else if near_jam {
-                    jams[i] += 1;
                 } else {
                     total[i] += 1;
                     agree[i] += usize::from(ok);
+                    jams[i] += usize::from(!ok && near_singular);
                 }
                 line.push_str(&format!(" | k {k:.0e}: {after:>6} {gap:+.2e}{}", if ok { "" } else { " ✗" }));
             }
@@ -212,7 +200,7 @@ fn main() {
             }
         }
         println!(
-            "# agreement (on or off the glass) with the rigid rule at k = 1e6, 1e7, 1e8: {agree:?} of {total:?} resolved ({unresolved:?} flights lower than 10 indentations, {jams:?} near a dynamic jam)"
+            "# agreement (on or off the glass) with the rigid rule at k = 1e6, 1e7, 1e8: {agree:?} of {total:?} resolved ({unresolved:?} flights lower than 10 indentations not counted; of the disagreements {jams:?} near Painlevé's singularity)"
         );
     }
 }

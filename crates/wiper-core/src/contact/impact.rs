@@ -36,8 +36,13 @@ pub struct Impact {
 /// tip slides, dP_T = −σ μ dP_N against its motion (σ = sign v); once v reaches zero it sticks
 /// (dP_T = −(w_NT/w_TT) dP_N) where |w_NT/w_TT| ≤ μ, or slides the way friction cannot hold.
 /// Compression ends at ġ = 0; restitution returns e² of the normal work done in compression
-/// (Stronge's energetic coefficient). So kinetic energy never grows (the normal work is
-/// −(1 − e²) of compression's, friction's is negative), and for a frictionless impact, or one
+/// (Stronge's energetic coefficient). So the impulses' work on the tip's motion relative to the
+/// glass, ∫ ġ dP_N + ∫ v dP_T, is never positive (the normal work is −(1 − e²) of
+/// compression's, friction's is negative). The kinetic energy ½ q̇ᵀ M q̇ in the frame of the
+/// holder changes by that work less g_t P_N + v_t P_T, the work of the impulses against the
+/// holder's own motion (g_t, v_t: the gap's and the tip's rates with q̇ = 0): with the holder
+/// moving along the glass it can grow by −v_t P_T; with the holder at rest it never grows. For
+/// a frictionless impact, or one
 /// whose slip neither stops nor reverses, ġ after is −e ġ before (Newton's law). Newton's law
 /// itself, with Coulomb friction, can create energy in a coupled system like this one (the
 /// test below finds it at e = 1, μ = 0.6).
@@ -198,6 +203,54 @@ mod tests {
             }
         }
         assert!(sticks > 50 && slides > 50, "both cases drawn: {sticks} sticks, {slides} slides");
+    }
+
+    /// With the holder moving (mid-stroke, with and without a swing of the attack angle): the
+    /// kinetic energy in the holder's frame changes by the impulses' work on the tip's motion
+    /// relative to the glass, which is never positive (frictionless: −(1 − e²) ġ⁻²/(2 w_NN)),
+    /// less their work against the holder's motion, g_t P_N + v_t P_T; that kinetic energy
+    /// itself grows at some landings (the tangential impulse against the holder's motion).
+    #[test]
+    fn with_the_holder_moving_the_impulses_work_is_what_changes_the_energy() {
+        let mut seed = 0x5851f42d4c957f2d;
+        let mut grows = 0;
+        for swing in [0.0, 10.0] {
+            let m = model(10.0, swing);
+            let t = 0.25 * m.p.period();
+            let mode = Mode { tip: Tip::Flight, contact: Contact::Free };
+            for k in 0..300 {
+                let mut z = m.lift(t, &state(&mut seed));
+                z[5] += 0.02 + 0.001 * (k % 100) as f64;
+                let rw = m.flight_rows(mode.contact, m.holder(t), &z);
+                if rw.gap_dot >= 0.0 {
+                    continue;
+                }
+                let qd = [z[1], z[3], z[5]];
+                let dot = |a: &[f64; 3], b: &[f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+                // The rates of the gap and of the tip along the glass at q̇ = 0: the holder's.
+                let (g_t, v_t) = (rw.gap_dot - dot(&rw.g, &qd), rw.v3d - dot(&rw.tng, &qd));
+                assert!(v_t.abs() > 0.1 * m.p.amplitude * m.p.omega, "the holder moves: {v_t}");
+                for (e, mu) in [(0.0, 0.6), (0.5, 0.6), (0.5, 0.0), (1.0, 0.0)] {
+                    let Ok(im) = impact(&m, mode, t, &z, e, mu) else { continue };
+                    // ½ q̇ᵀ M q̇ with M where the holder is (θ0 along the stroke).
+                    let kin = |z: &FlightState| {
+                        let v = [z[1], z[3], z[5]];
+                        0.5 * (0..3).map(|i| (0..3).map(|j| v[i] * rw.m[i][j] * v[j]).sum::<f64>()).sum::<f64>()
+                    };
+                    let gained = kin(&im.after) - kin(&z);
+                    let work = gained + g_t * im.normal + v_t * im.tangential;
+                    let scale = kin(&z) + (v_t * im.tangential).abs();
+                    assert!(work <= 1e-12 * scale, "e = {e}, μ = {mu}: the impulses' work {work:e} > 0");
+                    if mu == 0.0 {
+                        let u_n = solve3(rw.m, rw.g).unwrap();
+                        let expect = -0.5 * (1.0 - e * e) * rw.gap_dot.powi(2) / dot(&rw.g, &u_n);
+                        assert!((work - expect).abs() < 1e-9 * scale, "work {work:e}, expected {expect:e}");
+                    }
+                    grows += usize::from(gained > 1e-9 * kin(&z));
+                }
+            }
+        }
+        assert!(grows > 0, "no landing where the energy in the holder's frame grows");
     }
 
     /// Why the impact law is energetic: Newton's kinematic restitution with Coulomb friction (the

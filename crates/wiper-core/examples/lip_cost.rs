@@ -1,0 +1,92 @@
+//! What a compliant lip costs (MODEL.md, "A compliant lip"): at Table 1 (θ0 = 10°), for a
+//! sequence of stiffnesses, the error in t_jump against a reference (the same k, RODAS4 at rtol
+//! 1e-11) and the cost (steps, right-hand sides, time) of the explicit default (Tsit5, where its
+//! steps are not limited by the lip's stability) and of RODAS4 at three tolerances; the steps per
+//! period of the tip's bounce on the lip, 2π/√(k w_NN) at the start; and a continued round trip
+//! at the default k against the rigid continued one.
+//! Run: `cargo run --release -p wiper-core --example lip_cost`.
+use std::time::Instant;
+
+use wiper_core::model::blade::Model;
+use wiper_core::*;
+
+fn lip(k: f64) -> Params {
+    let mut p = Params::table1();
+    (p.contact, p.contact_stiffness) = (ContactLaw::KelvinVoigt, k);
+    p
+}
+
+/// (run, seconds).
+fn timed(p: &Params, o: &SolverOptions, span: Span) -> (Run, f64) {
+    let clock = Instant::now();
+    let r = simulate(p, o, span, None).unwrap();
+    (r, clock.elapsed().as_secs_f64())
+}
+
+fn main() {
+    let stop = |p: &Params| Span { t_end: p.period(), after_jump: AfterJump::Stop };
+    println!(
+        "| k (N/m) | bounce period | method | rtol | t_jump error (s) | steps | steps per bounce period | RHS (real + dual) | time (s) |"
+    );
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+    for k in [2e4, 1e5, 1e6, 1e7, 1e8] {
+        let p = lip(k);
+        let reference = SolverOptions { method: MethodName::Rodas4, rtol: 1e-11, ..SolverOptions::default() };
+        let (r, _) = timed(&p, &reference, stop(&p));
+        let t_ref = r.summary.t_jump.expect("Table 1 jumps");
+        // The tip's bounce period on the lip at the start, 2π √(m/k) with m = 1/w_NN.
+        let m = Model::new(&p);
+        let start = r.trace.first().map(|q| [q.x[0], q.x[1], q.x[2], q.x[3], q.head_r, q.head_r_dot]);
+        let z = start.unwrap_or_else(|| m.lift(0.0, &[0.0; 4]));
+        let contact = Contact::of(z[0] + m.attack_angle(0.0), m.theta_c);
+        let rw = m.flight_rows(contact, m.holder(0.0), &z);
+        let u = wiper_core::numeric::linalg::solve3(rw.m, rw.g).unwrap();
+        let w_nn: f64 = (0..3).map(|i| rw.g[i] * u[i]).sum();
+        let bounce = 2.0 * std::f64::consts::PI / (k * w_nn).sqrt();
+        for method in [MethodName::Tsit5, MethodName::Rodas4] {
+            if method == MethodName::Tsit5 && k > 1e6 {
+                continue;
+            }
+            for rtol in [1e-6, 1e-8, 1e-10] {
+                let o = SolverOptions { method, rtol, ..SolverOptions::default() };
+                let (r, secs) = timed(&p, &o, stop(&p));
+                let s = &r.summary;
+                let steps = s.steps_accepted + s.steps_rejected;
+                let err = s.t_jump.map_or(f64::NAN, |t| (t - t_ref).abs());
+                let per = bounce / (t_ref / s.steps_accepted as f64);
+                println!(
+                    "| {k:.0e} | {bounce:.2e} s | {} | {rtol:.0e} | {err:.1e} | {steps} | {per:.2} | {} + {} | {secs:.2} |",
+                    method.as_str(),
+                    s.rhs_evals,
+                    s.dual_evals
+                );
+            }
+        }
+    }
+    println!();
+    println!("| round trip, after_jump continue | method | lift-offs | steps | time (s) | × rigid |");
+    println!("| --- | --- | --- | --- | --- | --- |");
+    let rigid = Params::table1();
+    let go_on = |p: &Params| Span { t_end: p.period(), after_jump: AfterJump::Continue };
+    let (r, t_rigid) = timed(&rigid, &SolverOptions::default(), go_on(&rigid));
+    let row = |label: &str, m: MethodName, r: &Run, secs: f64| {
+        let s = &r.summary;
+        println!(
+            "| {label} | {} | {} | {} | {secs:.2} | {:.2} |",
+            m.as_str(),
+            s.flight.as_ref().map_or(0, |f| f.lift_offs),
+            s.steps_accepted + s.steps_rejected,
+            secs / t_rigid
+        );
+    };
+    row("rigid (the Stronge rule, e = 0)", MethodName::Tsit5, &r, t_rigid);
+    let mut limit = Params::table1();
+    limit.contact = ContactLaw::StiffLimit;
+    let (r, secs) = timed(&limit, &SolverOptions::default(), go_on(&limit));
+    row("stiff_limit", MethodName::Tsit5, &r, secs);
+    for (k, method) in [(2e4, MethodName::Tsit5), (2e4, MethodName::Rodas4), (1e6, MethodName::Rodas4)] {
+        let p = lip(k);
+        let (r, secs) = timed(&p, &SolverOptions { method, ..SolverOptions::default() }, go_on(&p));
+        row(&format!("kelvin_voigt, k = {k:.0e}"), method, &r, secs);
+    }
+}
