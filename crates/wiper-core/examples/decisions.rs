@@ -12,6 +12,13 @@ use wiper_core::*;
 /// (the dynamic jam of Génot & Brogliato): the limit is reached only at far higher stiffness.
 const NEAR_SINGULAR: f64 = 0.05;
 
+/// Two tips off the glass at the probe's end are as high as each other within this share of the
+/// higher gap (and ten of the lip's indentations under the preload).
+const GAP_SHARE: f64 = 0.25;
+
+/// The lips each decision is taken up on (N/m).
+const STIFFNESSES: [f64; 4] = [1e6, 1e7, 1e8, 1e9];
+
 /// A decision of a rigid run: when, what, and the rigid state at its probe's start and end.
 struct Decision {
     t: f64,
@@ -126,7 +133,11 @@ fn main() {
             f.inconsistent,
             rigid.summary.error
         );
-        let (mut agree, mut total, mut unresolved, mut jams) = ([0usize; 3], [0usize; 3], [0usize; 3], [0usize; 3]);
+        let (mut agree, mut total, mut unresolved, mut jams) = ([0usize; 4], [0usize; 4], [0usize; 4], [0usize; 4]);
+        let mut same_gap = [0usize; 4];
+        // The gap extrapolated to k → ∞ from 1e8 and 1e9 at the rate 1/√k (tests/lip.rs): as
+        // high as the rigid tip's, of how many in flight both.
+        let (mut extrapolated, mut both_flying) = (0usize, 0usize);
         for d in &decisions {
             let (Some(z), Some(rigid_after)) = (d.z, d.rigid_after) else { continue };
             // How near Painlevé's singularity the tip slides at the probe's start.
@@ -142,7 +153,8 @@ fn main() {
             };
             let mut line =
                 format!("{:.6} {:>7}: rigid {:>6} {:+.2e}", d.t, d.kind.as_str(), tip_class(rigid_after), d.rigid_gap);
-            for (i, k) in [1e6, 1e7, 1e8].into_iter().enumerate() {
+            let mut gaps = [f64::NAN; 4];
+            for (i, k) in STIFFNESSES.into_iter().enumerate() {
                 let mut q = p.clone();
                 q.contact = ContactLaw::KelvinVoigt;
                 q.contact_stiffness = k;
@@ -159,18 +171,23 @@ fn main() {
                     z[4] += n / k / model.c0;
                 }
                 let o = SolverOptions { method: MethodName::Rodas4, ..SolverOptions::default() };
-                let r = simulate_from(
-                    &q,
-                    &o,
-                    Span { t_end: d.end, after_jump: AfterJump::Continue },
-                    Some((d.end - d.start) * 0.999),
-                    Start::At { t: d.start, z, tip },
-                );
+                // The lip's state at the probe's end, from the dense output of the step that holds it.
+                let lip_model = Model::new(&q);
+                let mut end: Option<(Tip, f64)> = None;
+                let mut at_end = |v: &StepView<'_>| {
+                    if d.end > v.t0 && d.end <= v.t1 {
+                        let z = v.flight.map_or_else(|| lip_model.lift(d.end, &(v.dense)(d.end)), |f| f(d.end));
+                        end = Some((v.mode.tip, lip_model.flight_rows(v.mode.contact, lip_model.holder(d.end), &z).gap));
+                    }
+                };
+                let span = Span { t_end: d.end, after_jump: AfterJump::Continue };
+                let r = simulate_observed(&q, &o, span, None, Start::At { t: d.start, z, tip }, &mut at_end);
                 let mut gap = f64::NAN;
                 let after = match r {
                     Ok(r) if r.summary.status != Status::Failed => {
-                        gap = r.trace.last().map_or(f64::NAN, |q| q.gap);
-                        r.trace.last().map(|q| tip_class(q.mode.tip)).unwrap_or("?")
+                        let (tip, g) = end.expect("a step holds the probe's end");
+                        gap = g;
+                        tip_class(tip)
                     }
                     Ok(r) => {
                         eprintln!("  failed: {:?}", r.summary.error);
@@ -186,21 +203,33 @@ fn main() {
                 let depth = p.k0 * p.h_d / k;
                 let resolved = tip_class(rigid_after) != "flight" || d.apex > 10.0 * depth;
                 let ok = (after == "flight") == (tip_class(rigid_after) == "flight");
+                // In flight both: as high as the rigid tip (a rebound is not a lift-off from rest).
+                let close = after != "flight"
+                    || (gap - d.rigid_gap).abs() <= GAP_SHARE * gap.abs().max(d.rigid_gap.abs()) + 10.0 * depth;
                 if !resolved {
                     unresolved[i] += 1;
                 } else {
                     total[i] += 1;
                     agree[i] += usize::from(ok);
+                    same_gap[i] += usize::from(ok && close);
+                    gaps[i] = if after == "flight" { gap } else { f64::NAN };
                     jams[i] += usize::from(!ok && near_singular);
                 }
-                line.push_str(&format!(" | k {k:.0e}: {after:>6} {gap:+.2e}{}", if ok { "" } else { " ✗" }));
+                line.push_str(&format!(" | k {k:.0e}: {after:>6} {gap:+.2e}{}", if !ok { " ✗" } else if !close { " ≠" } else { "" }));
             }
-            if std::env::var("VERBOSE").is_ok() || line.contains('✗') {
+            if tip_class(rigid_after) == "flight" && gaps[2].is_finite() && gaps[3].is_finite() {
+                let limit = gaps[3] - (gaps[2] - gaps[3]) / (10f64.sqrt() - 1.0);
+                both_flying += 1;
+                let near = (limit - d.rigid_gap).abs() <= GAP_SHARE * limit.abs().max(d.rigid_gap.abs());
+                extrapolated += usize::from(near);
+                line.push_str(&format!(" | ∞: {limit:+.2e}{}", if near { "" } else { " ≠" }));
+            }
+            if std::env::var("VERBOSE").is_ok() || line.contains('✗') || line.contains('≠') {
                 println!("{line}");
             }
         }
         println!(
-            "# agreement (on or off the glass) with the rigid rule at k = 1e6, 1e7, 1e8: {agree:?} of {total:?} resolved ({unresolved:?} flights lower than 10 indentations not counted; of the disagreements {jams:?} near Painlevé's singularity)"
+            "# agreement (on or off the glass) with the rigid rule at k = 1e6, 1e7, 1e8, 1e9: {agree:?}, and in the gap too {same_gap:?}, of {total:?} resolved; the gap extrapolated from 1e8 and 1e9: {extrapolated} of {both_flying} ({unresolved:?} flights lower than 10 indentations not counted; of the disagreements {jams:?} near Painlevé's singularity)"
         );
     }
 }

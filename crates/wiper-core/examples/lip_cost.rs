@@ -1,4 +1,5 @@
-//! What a compliant lip costs (MODEL.md, "A compliant lip"): at Table 1 (θ0 = 10°), for a
+//! What a compliant lip costs (MODEL.md, "A compliant lip"): at θ0 = 15° (Table 1 otherwise;
+//! at 10° a lip softer than 1e5 N/m does not jump), for a
 //! sequence of stiffnesses, the error in t_jump against a reference (the same k, RODAS4 at rtol
 //! 1e-11) and the cost (steps, right-hand sides, time) of the explicit default (Tsit5, where its
 //! steps are not limited by the lip's stability) and of RODAS4 at three tolerances; the steps per
@@ -12,6 +13,7 @@ use wiper_core::*;
 
 fn lip(k: f64) -> Params {
     let mut p = Params::table1();
+    p.theta0_deg = 15.0;
     (p.contact, p.contact_stiffness) = (ContactLaw::KelvinVoigt, k);
     p
 }
@@ -33,7 +35,7 @@ fn main() {
         let p = lip(k);
         let reference = SolverOptions { method: MethodName::Rodas4, rtol: 1e-11, ..SolverOptions::default() };
         let (r, _) = timed(&p, &reference, stop(&p));
-        let t_ref = r.summary.t_jump.expect("Table 1 jumps");
+        let t_ref = r.summary.t_jump.expect("15° jumps");
         // The tip's bounce period on the lip at the start, 2π √(m/k) with m = 1/w_NN.
         let m = Model::new(&p);
         let start = r.trace.first().map(|q| [q.x[0], q.x[1], q.x[2], q.x[3], q.head_r, q.head_r_dot]);
@@ -66,7 +68,8 @@ fn main() {
     println!();
     println!("| round trip, after_jump continue | method | lift-offs | steps | time (s) | × rigid |");
     println!("| --- | --- | --- | --- | --- | --- |");
-    let rigid = Params::table1();
+    let mut rigid = Params::table1();
+    rigid.theta0_deg = 15.0;
     let go_on = |p: &Params| Span { t_end: p.period(), after_jump: AfterJump::Continue };
     let (r, t_rigid) = timed(&rigid, &SolverOptions::default(), go_on(&rigid));
     let row = |label: &str, m: MethodName, r: &Run, secs: f64| {
@@ -80,7 +83,7 @@ fn main() {
         );
     };
     row("rigid (the Stronge rule, e = 0)", MethodName::Tsit5, &r, t_rigid);
-    let mut limit = Params::table1();
+    let mut limit = rigid.clone();
     limit.contact = ContactLaw::StiffLimit;
     let (r, secs) = timed(&limit, &SolverOptions::default(), go_on(&limit));
     row("stiff_limit", MethodName::Tsit5, &r, secs);
