@@ -50,5 +50,7 @@ pub use simulate::{Start, simulate, simulate_from, simulate_observed, simulate_s
 /// that no dataset mixes two schemas). It is part of every run id, and a dataset refuses runs
 /// of another version. 12: the values of 11, with the enum-like columns dictionary-encoded and
 /// the derived column `origin`. 13: the values of 12, with every solver option a column
-/// (`h_max`, `max_steps`, `max_events` had been kept only in the study).
-pub const RESULTS_VERSION: u32 = 13;
+/// (`h_max`, `max_steps`, `max_events` had been kept only in the study). 14: the values of 13
+/// on rigid glass, with the contact a run chooses (`contact` and the lip's parameters), the
+/// largest penetration and the decisions after a lift-off as columns.
+pub const RESULTS_VERSION: u32 = 14;

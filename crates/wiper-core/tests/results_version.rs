@@ -7,7 +7,7 @@
 use wiper_core::{AfterJump, Params, RESULTS_VERSION, SolverOptions, Span, simulate};
 
 /// (version, fingerprint) as last recorded.
-const RECORDED: (u32, u64) = (13, 0xcb89c92fb8f14d52);
+const RECORDED: (u32, u64) = (14, 0x6001b99c83636456);
 
 fn fingerprint() -> u64 {
     let mut text = String::new();
@@ -20,26 +20,10 @@ fn fingerprint() -> u64 {
         p.h_d = h_d;
         let span = Span { t_end: cycles * p.period(), after_jump };
         let s = simulate(&p, &SolverOptions::default(), span, None).unwrap().summary;
-        // Debug prints every float in its shortest exact form: equal text, equal bits. The
-        // fields added since version 13 (the largest penetration, on rigid glass None, and the
-        // decision counts, which do not steer a run) are left out, so that the fingerprint
-        // shows the values of these runs unchanged since then.
-        text.push_str(&without_decisions(&format!("{s:?}\n").replace(", max_penetration: None", "")));
+        // Debug prints every float in its shortest exact form: equal text, equal bits.
+        text.push_str(&format!("{s:?}\n"));
     }
     text.bytes().fold(0xcbf29ce484222325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x100000001b3))
-}
-
-/// `text` without the flight summaries' counts of decisions (`without_collision` to `inconsistent`).
-fn without_decisions(text: &str) -> String {
-    let mut out = String::new();
-    let mut rest = text;
-    while let Some(i) = rest.find(", without_collision: ") {
-        out.push_str(&rest[..i]);
-        let tail = &rest[i..];
-        let tail = &tail[tail.find(", inconsistent: ").unwrap() + ", inconsistent: ".len()..];
-        rest = tail.trim_start_matches(|c: char| c.is_ascii_digit());
-    }
-    out + rest
 }
 
 #[test]

@@ -54,10 +54,11 @@ impl<'a> Layout<'a> {
     /// [`Layout::key`] as it was at results version `version` (a stored study's).
     pub fn key_of(&self, version: u32) -> String {
         let b = self.spec.boundary.as_ref().expect("checked in new");
+        // The parameters of the version (the lip's came with 14, and with them the contact).
         let base: Vec<(String, f64)> =
-            wiper_core::PARAMS.iter().map(|p| (p.name.to_string(), p.get(&self.spec.base))).collect();
+            crate::id::params_of(version).map(|p| (p.name.to_string(), p.get(&self.spec.base))).collect();
         let outer: Vec<(Vec<&str>, &Vec<Vec<f64>>)> = self.outer.iter().map(|d| (d.names.clone(), &d.values)).collect();
-        let text = serde_json::json!({
+        let mut text = serde_json::json!({
             "results_version": version,
             "span": self.spec.span,
             "solver": crate::dataset::study::SolverRecord::from(&self.spec.solver),
@@ -69,6 +70,9 @@ impl<'a> Layout<'a> {
             "tol": b.tol,
             "scan_every": b.scan_every,
         });
+        if version >= 14 {
+            text["contact"] = self.spec.base.contact.as_str().into();
+        }
         short_hash(&text.to_string())
     }
 

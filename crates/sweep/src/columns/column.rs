@@ -100,7 +100,23 @@ pub(super) fn nullable_of<T: Cell>(_: fn(&RunRow) -> &T) -> bool {
 }
 
 /// The columns added since row checksums were introduced (results version 11), with the version
-/// that added each: `origin` (derived), and the solver options that had been kept only in the
-/// study (a row of version 12 is completed from its study's options). Row checksums leave
-/// them out, so that the parts of every version verify; the run id covers the options.
-pub const ADDED: &[(&str, u32)] = &[("origin", 12), ("h_max", 13), ("max_steps", 13), ("max_events", 13)];
+/// that added each: `origin` (derived), the solver options that had been kept only in the study
+/// (a row of version 12 is completed from its study's options), and the contact with the lip's
+/// parameters and the outputs of version 14 (a row of 12 or 13 reads as one on rigid glass).
+/// The parts of a version hold only the columns of their version, and their row checksums
+/// leave the later ones out, so that the parts of every version verify.
+pub const ADDED: &[(&str, u32)] = &[
+    ("origin", 12),
+    ("h_max", 13),
+    ("max_steps", 13),
+    ("max_events", 13),
+    ("contact_stiffness", 14),
+    ("contact_damping_ratio", 14),
+    ("contact_exponent", 14),
+    ("contact_dissipation", 14),
+    ("contact", 14),
+    ("max_penetration", 14),
+    ("without_collision", 14),
+    ("indeterminate", 14),
+    ("inconsistent", 14),
+];

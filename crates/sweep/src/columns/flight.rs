@@ -54,7 +54,7 @@ fn is_null(v: &Value) -> bool {
     matches!(v, Value::F64(None) | Value::I64(None) | Value::Bool(None) | Value::Str(None))
 }
 
-/// From `lift_offs` to `ends_in_contact`.
+/// From `lift_offs` to `inconsistent`.
 pub(super) fn flight() -> Vec<Column> {
     vec![
         flight!(
@@ -95,6 +95,24 @@ pub(super) fn flight() -> Vec<Column> {
             "",
             "whether the tip is on the glass at t_reached (null if the run failed)",
             ends_in_contact
+        ),
+        flight!(
+            "without_collision",
+            "",
+            "impacts without collision: impulses that the stiff limit of a lip gives a sliding tip rigid glass cannot hold (only with contact stiff_limit; MODEL.md, \"What the stiff limit decides\")",
+            without_collision
+        ),
+        flight!(
+            "indeterminate",
+            "",
+            "decisions of rigid glass after a lift-off (a landing's outcome, a lift-off) at which both contact and flight were consistent",
+            indeterminate
+        ),
+        flight!(
+            "inconsistent",
+            "",
+            "decisions of rigid glass after a lift-off at which neither contact nor flight was consistent",
+            inconsistent
         ),
     ]
 }

@@ -1,7 +1,7 @@
 //! The columns that say which run a row is: its id, its place in its plan and where it comes
-//! from, every parameter, the attack-angle profile and every solver option.
+//! from, every parameter, the contact, the attack-angle profile and every solver option.
 
-use wiper_core::{OPTIONS, OptionValue, PARAMS};
+use wiper_core::{AfterJump, ContactLaw, OPTIONS, OptionValue, PARAMS};
 
 use super::column::{Access, Column, field};
 use super::value::{Kind, Value};
@@ -35,7 +35,7 @@ pub(super) fn identity() -> Vec<Column> {
     ]
 }
 
-/// Every parameter, then the attack angle's profile.
+/// Every parameter, the contact, then the attack angle's profile.
 pub(super) fn parameters() -> Vec<Column> {
     let mut c: Vec<Column> = PARAMS
         .iter()
@@ -48,6 +48,22 @@ pub(super) fn parameters() -> Vec<Column> {
             access: Access::Param(p),
         })
         .collect();
+    c.push(Column {
+        name: "contact",
+        kind: Kind::Cat,
+        unit: "",
+        doc: "the contact of tip and glass as it acts on the run: rigid (the paper's rigid glass, the default), stiff_limit (rigid glass whose impacts follow the stiff limit of a lip; after_jump continue only), kelvin_voigt or hunt_crossley (a compliant lip, which the contact_* parameters set; MODEL.md, \"A compliant lip\")",
+        nullable: false,
+        // The stiff limit acts only after a lift-off: a run that stops at the jump is one on
+        // rigid glass, and has its id.
+        access: Access::Field {
+            get: |r| Value::Str(Some(r.params.acting_contact(r.after_jump == AfterJump::Continue).as_str().into())),
+            set: |r, v| {
+                r.params.contact = ContactLaw::parse(v.str()?)?;
+                Some(())
+            },
+        },
+    });
     c.push(field!(
         "theta0_profile",
         "deg",

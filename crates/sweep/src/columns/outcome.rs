@@ -100,6 +100,12 @@ pub(super) fn outcome() -> Vec<Column> {
         field!("contact_off", "", "shoulder-contact releases", summary.contact_off),
         field!("stick_fraction", "1", "fraction of t_reached spent in stick", summary.stick_fraction),
         field!("max_stick_drift", "m", "largest |v3 - α| in stick (Baumgarte drift)", summary.max_stick_drift),
+        field!(
+            "max_penetration",
+            "m",
+            "largest penetration of the tip into a compliant lip (the trace's -gap); null on rigid glass",
+            summary.max_penetration
+        ),
         field!("max_event_residual", "1", "largest |R|/scale at located events", summary.max_event_residual),
     ]
 }

@@ -33,6 +33,59 @@ fn the_row_checksum_is_the_one_parts_of_every_version_carry() {
     b.options.max_events += 1;
     assert_ne!(Digest::of([&a], 13).text(), Digest::of([&b], 13).text());
     assert_eq!(Digest::of([&a], 12).text(), Digest::of([&b], 12).text());
+    // Version 14 takes in the contact, the lip's parameters and the new outputs; 12 and 13 not
+    // (the digest of 13 as the build before the contact, 6bfe234, computed it).
+    assert_eq!(Digest::of([&a], 13).text(), "1:1b3c8b6e4497e524");
+    for change in [
+        |r: &mut RunRow| r.params.contact = wiper_core::ContactLaw::KelvinVoigt,
+        |r: &mut RunRow| r.params.contact_stiffness *= 2.0,
+        |r: &mut RunRow| r.summary.max_penetration = Some(1e-6),
+    ] {
+        let mut c = sample();
+        change(&mut c);
+        assert_ne!(Digest::of([&a], 14).text(), Digest::of([&c], 14).text());
+        assert_eq!(Digest::of([&a], 13).text(), Digest::of([&c], 13).text());
+    }
+}
+
+#[test]
+fn the_columns_added_are_columns_of_their_version() {
+    for (name, since) in ADDED {
+        let c = column(name).unwrap_or_else(|| panic!("{name} is no column"));
+        assert_eq!(c.since(), *since);
+        assert!(*since <= wiper_core::RESULTS_VERSION);
+    }
+    // Every parameter that results version 14 added is a column of 14.
+    for name in crate::id::CONTACT_PARAMS {
+        assert_eq!(column(name).map(Column::since), Some(14), "{name}");
+    }
+}
+
+#[test]
+fn the_contact_is_a_column_as_it_acts_and_rows_of_13_are_on_rigid_glass() {
+    let mut r = sample();
+    let contact = column("contact").unwrap();
+    assert_eq!((contact.kind, contact.nullable), (Kind::Cat, false));
+    assert_eq!(to_json(&r)["contact"], "rigid");
+    r.params.contact = wiper_core::ContactLaw::HuntCrossley;
+    r.summary.max_penetration = Some(2.5e-6);
+    let j = to_json(&r);
+    assert_eq!((j["contact"].as_str(), j["max_penetration"].as_f64()), (Some("hunt_crossley"), Some(2.5e-6)));
+    let back = from_json(&j, wiper_core::RESULTS_VERSION).unwrap();
+    assert_eq!((back.params.contact, back.summary.max_penetration), (r.params.contact, Some(2.5e-6)));
+    // Stopping at the jump, the stiff limit's rules never act: the row is one on rigid glass.
+    r.params.contact = wiper_core::ContactLaw::StiffLimit;
+    assert_eq!(to_json(&r)["contact"], "rigid");
+    r.after_jump = AfterJump::Continue;
+    assert_eq!(to_json(&r)["contact"], "stiff_limit");
+    // A journal line of results version 13 has none of the columns of 14.
+    let mut old = to_json(&sample());
+    for (k, _) in ADDED.iter().filter(|a| a.1 == 14) {
+        old.as_object_mut().unwrap().remove(*k);
+    }
+    let row = from_json(&old, 13).unwrap();
+    assert_eq!((row.params.contact, row.summary.max_penetration), (wiper_core::ContactLaw::Rigid, None));
+    assert!(from_json(&old, 14).unwrap_err().contains("is missing"));
 }
 
 #[test]
@@ -49,7 +102,7 @@ fn origin_tells_plan_runs_from_the_runs_a_search_added() {
 #[test]
 fn flight_columns_round_trip_and_are_null_when_stopped() {
     let mut r = sample();
-    assert!(["lift_offs", "max_gap", "ends_in_contact"].iter().all(|c| to_json(&r)[c].is_null()));
+    assert!(["lift_offs", "max_gap", "ends_in_contact", "indeterminate"].iter().all(|c| to_json(&r)[c].is_null()));
     r.after_jump = AfterJump::Continue;
     r.summary.flight = Some(FlightSummary {
         lift_offs: 3,
@@ -61,9 +114,16 @@ fn flight_columns_round_trip_and_are_null_when_stopped() {
         t_last_landing: None,
         chatter_rate: Some(58.0),
         ends_in_contact: Some(false),
+        without_collision: 4,
+        indeterminate: 2,
+        inconsistent: 1,
     });
     let j = to_json(&r);
     assert_eq!((j["lift_offs"].as_i64(), j["after_jump"].as_str()), (Some(3), Some("continue")));
+    assert_eq!(
+        (j["without_collision"].as_i64(), j["indeterminate"].as_i64(), j["inconsistent"].as_i64()),
+        (Some(4), Some(2), Some(1))
+    );
     assert!(j["t_last_landing"].is_null());
     assert_eq!(from_json(&j, wiper_core::RESULTS_VERSION).unwrap().summary.flight, r.summary.flight);
 }

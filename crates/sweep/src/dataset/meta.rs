@@ -1,5 +1,6 @@
 //! The metadata every part a writer writes carries: the tool and results version, the spec (or
-//! the specs of a study), the solver options, the command and the shard.
+//! the specs of a study), the solver options, the contact (from results version 14), the command
+//! and the shard.
 
 use parquet::file::metadata::KeyValue;
 
@@ -12,8 +13,14 @@ use crate::spec::Spec;
 /// The metadata of the parts that `command` writes for shard `shard` of `spec`.
 pub fn of_spec(spec: &Spec, command: WriterCommand, shard: Shard) -> Vec<KeyValue> {
     let solver = serde_json::to_string(&SolverRecord::from(&spec.solver)).expect("plain values");
-    with(base_metadata(), spec.source.to_string(), solver, command, shard.to_string())
+    let contact = spec.base.acting_contact(spec.span.after_jump == wiper_core::AfterJump::Continue);
+    let mut m = with(base_metadata(), spec.source.to_string(), solver, command, shard.to_string());
+    m.push(KeyValue::new(CONTACT_KEY.to_string(), contact.as_str().to_string()));
+    m
 }
+
+/// The key of the contact of a part's runs (`rigid`, `kelvin_voigt`, …), from results version 14.
+pub const CONTACT_KEY: &str = "wiper_jump.contact";
 
 /// The metadata of the parts that a maintenance `command` writes into a dataset of `study`:
 /// parts of the dataset's own results version (values, ids and schema), carrying its specs (one,
@@ -22,7 +29,11 @@ pub fn of_study(study: &Study, command: WriterCommand) -> Vec<KeyValue> {
     let specs: Vec<&serde_json::Value> = study.plans.iter().map(|p| &p.spec).collect();
     let spec = if specs.len() == 1 { specs[0].to_string() } else { serde_json::json!(specs).to_string() };
     let solver = serde_json::to_string(&study.solver).expect("plain values");
-    with(base_metadata_of(study.results_version), spec, solver, command, "all".to_string())
+    let mut m = with(base_metadata_of(study.results_version), spec, solver, command, "all".to_string());
+    if study.results_version >= 14 {
+        m.push(KeyValue::new(CONTACT_KEY.to_string(), study.contact.as_str().to_string()));
+    }
+    m
 }
 
 fn with(mut m: Vec<KeyValue>, spec: String, solver: String, command: WriterCommand, shard: String) -> Vec<KeyValue> {

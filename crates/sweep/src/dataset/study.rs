@@ -1,6 +1,6 @@
 //! What a dataset knows of its study (`_study.json`): what every run in it shares (results
-//! version, span, solver options, the parameters that no plan varies) and the plans run into it
-//! (each spec with its shard count), from which `sweep status` knows what to expect.
+//! version, span, solver options, contact, the parameters that no plan varies) and the plans
+//! run into it (each spec with its shard count), from which `sweep status` knows what to expect.
 //!
 //! A request whose runs would differ from the stored ones in anything but the values of swept
 //! parameters is refused, naming each difference. Extending a study stays possible: more axis
@@ -10,7 +10,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
-use wiper_core::{MethodName, OPTIONS, PARAMS, SolverOptions};
+use wiper_core::{AfterJump, ContactLaw, MethodName, OPTIONS, PARAMS, SolverOptions};
 
 use super::lock::WriterCommand;
 use super::names;
@@ -87,7 +87,27 @@ pub struct Study {
     /// shares.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub profile: Vec<(f64, f64)>,
+    /// The contact every run has, as it acts (from results version 14; rigid glass before, and
+    /// not written when rigid).
+    #[serde(default, skip_serializing_if = "is_rigid", with = "contact_text")]
+    pub contact: ContactLaw,
     pub plans: Vec<PlanRecord>,
+}
+
+fn is_rigid(c: &ContactLaw) -> bool {
+    *c == ContactLaw::Rigid
+}
+
+/// The contact as its name in JSON.
+mod contact_text {
+    use wiper_core::ContactLaw;
+    pub fn serialize<S: serde::Serializer>(c: &ContactLaw, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(c.as_str())
+    }
+    pub fn deserialize<'de, D: serde::Deserializer<'de>>(d: D) -> Result<ContactLaw, D::Error> {
+        let s = <String as serde::Deserialize>::deserialize(d)?;
+        ContactLaw::parse(&s).ok_or_else(|| serde::de::Error::custom(format!("contact `{s}` is not a contact law")))
+    }
 }
 
 /// The format of `_study.json`: 2 since computed axis values are exact decimals
@@ -106,10 +126,14 @@ pub fn spec_hash(spec: &Spec) -> String {
 
 impl Study {
     /// The fingerprint of what every run of the study shares and no extension changes (results
-    /// version, span, solver options, attack-angle table), carried by each of its parts
-    /// ([`crate::parquet_io::STUDY_KEY`]) so that every command refuses a part of another study.
+    /// version, span, solver options, attack-angle table and, from version 14, contact), carried
+    /// by each of its parts ([`crate::parquet_io::STUDY_KEY`]) so that every command refuses a
+    /// part of another study.
     pub fn fingerprint(&self) -> String {
-        let shared = serde_json::json!([self.results_version, self.span, self.solver, self.profile]);
+        let mut shared = serde_json::json!([self.results_version, self.span, self.solver, self.profile]);
+        if self.results_version >= 14 {
+            shared.as_array_mut().expect("a list").push(self.contact.as_str().into());
+        }
         format!("{:016x}", crate::id::fnv1a(shared.to_string().as_bytes()))
     }
 
@@ -126,6 +150,7 @@ impl Study {
             solver: SolverRecord::from(&spec.solver),
             fixed,
             profile: spec.base.profile.points().to_vec(),
+            contact: spec.base.acting_contact(spec.span.after_jump == AfterJump::Continue),
             plans: vec![PlanRecord {
                 command,
                 name: spec.name.clone(),
@@ -186,6 +211,13 @@ impl Study {
                 self.solver.method, new.solver.method
             )),
             _ => {}
+        }
+        if self.contact != new.contact {
+            d.push(format!(
+                "contact: the dataset's runs have {}, this spec {}",
+                self.contact.as_str(),
+                new.contact.as_str()
+            ));
         }
         let bits = |p: &[(f64, f64)]| p.iter().map(|(s, d)| (s.to_bits(), d.to_bits())).collect::<Vec<_>>();
         if bits(&self.profile) != bits(&new.profile) {

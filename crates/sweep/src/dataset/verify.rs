@@ -2,11 +2,11 @@
 //! row belongs to the dataset's study.
 //!
 //! Every part carries a checksum of its rows in its metadata ([`DIGEST_KEY`], written with the
-//! part); every row's `run_id` is the hash of its own inputs (parameters, solver options, span,
-//! results version); and every row belongs to the dataset's study (its fingerprint,
-//! [`STUDY_KEY`], and its span, solver options, fixed parameters and attack-angle table). A part
-//! that fails any of these is named, with the run where it is one, and no command carries its
-//! rows on.
+//! part); every row's `run_id` is the hash of its own inputs (parameters, contact, solver
+//! options, span, results version); and every row belongs to the dataset's study (its
+//! fingerprint, [`STUDY_KEY`], and its span, solver options, contact, fixed parameters and
+//! attack-angle table). A part that fails any of these is named, with the run where it is one,
+//! and no command carries its rows on.
 
 use std::path::Path;
 
@@ -96,6 +96,10 @@ pub fn check_row(r: &RunRow, study: &Study) -> Result<(), String> {
     }
     if SolverRecord::from(&r.options) != study.solver {
         return Err("its solver options are not the study's".into());
+    }
+    let contact = r.params.acting_contact(r.after_jump == wiper_core::AfterJump::Continue);
+    if contact != study.contact {
+        return Err(format!("its contact {} is not the study's {}", contact.as_str(), study.contact.as_str()));
     }
     for (name, v) in &study.fixed {
         let x = r.params.get(name).unwrap_or(f64::NAN);
