@@ -25,21 +25,35 @@ fn timed(p: &Params, o: &SolverOptions, span: Span) -> (Run, f64) {
     (r, clock.elapsed().as_secs_f64())
 }
 
+/// The largest |ΔN| (N) of `run` against `reference` at their common trace points (every 1 ms)
+/// before the first jump of either, 1 ms away from every event of either.
+fn n_error(run: &Run, reference: &Run) -> f64 {
+    let end = run.summary.t_jump.unwrap_or(f64::MAX).min(reference.summary.t_jump.unwrap_or(f64::MAX));
+    let events: Vec<f64> = run.events.iter().chain(&reference.events).map(|e| e.t).collect();
+    let quiet = |t: f64| t < end && events.iter().all(|e| (e - t).abs() > 1e-3);
+    let grid = |r: &Run| r.trace.iter().filter(|q| !q.event && quiet(q.t)).map(|q| (q.t, q.n)).collect::<Vec<_>>();
+    let (a, b) = (grid(run), grid(reference));
+    let mut worst = 0.0f64;
+    for (p, q) in a.iter().filter_map(|p| b.iter().find(|q| q.0 == p.0).map(|q| (p, q))) {
+        worst = worst.max((p.1 - q.1).abs());
+    }
+    worst
+}
+
 fn main() {
     let stop = |p: &Params| Span { t_end: p.period(), after_jump: AfterJump::Stop };
-    println!(
-        "| k (N/m) | bounce period | method | rtol | t_jump error (s) | steps | steps per bounce period | RHS (real + dual) | time (s) |"
-    );
-    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+    println!("| k (N/m) | bounce period | method | rtol | max |ΔN| (N) | t_jump error (s) | steps | steps per bounce period | RHS (real + dual) | time (s) |");
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     for k in [2e4, 1e5, 1e6, 1e7, 1e8] {
         let p = lip(k);
         let reference = SolverOptions { method: MethodName::Rodas4, rtol: 1e-11, ..SolverOptions::default() };
-        let (r, _) = timed(&p, &reference, stop(&p));
-        let t_ref = r.summary.t_jump.expect("15° jumps");
+        let clock = Instant::now();
+        let reference = simulate(&p, &reference, stop(&p), Some(1e-3)).unwrap();
+        eprintln!("reference at k = {k:e}: {:.1} s", clock.elapsed().as_secs_f64());
+        let t_ref = reference.summary.t_jump.expect("15° jumps");
         // The tip's bounce period on the lip at the start, 2π √(m/k) with m = 1/w_NN.
         let m = Model::new(&p);
-        let start = r.trace.first().map(|q| [q.x[0], q.x[1], q.x[2], q.x[3], q.head_r, q.head_r_dot]);
-        let z = start.unwrap_or_else(|| m.lift(0.0, &[0.0; 4]));
+        let z = wiper_core::model::equilibrium::press_lip(&p).unwrap().z;
         let contact = Contact::of(z[0] + m.attack_angle(0.0), m.theta_c);
         let rw = m.flight_rows(contact, m.holder(0.0), &z);
         let u = wiper_core::numeric::linalg::solve3(rw.m, rw.g).unwrap();
@@ -51,14 +65,17 @@ fn main() {
             }
             for rtol in [1e-6, 1e-8, 1e-10] {
                 let o = SolverOptions { method, rtol, ..SolverOptions::default() };
-                let (r, secs) = timed(&p, &o, stop(&p));
+                let clock = Instant::now();
+                let r = simulate(&p, &o, stop(&p), Some(1e-3)).unwrap();
+                let secs = clock.elapsed().as_secs_f64();
                 let s = &r.summary;
                 let steps = s.steps_accepted + s.steps_rejected;
                 let err = s.t_jump.map_or(f64::NAN, |t| (t - t_ref).abs());
                 let per = bounce / (t_ref / s.steps_accepted as f64);
                 println!(
-                    "| {k:.0e} | {bounce:.2e} s | {} | {rtol:.0e} | {err:.1e} | {steps} | {per:.2} | {} + {} | {secs:.2} |",
+                    "| {k:.0e} | {bounce:.2e} s | {} | {rtol:.0e} | {:.1e} | {err:.1e} | {steps} | {per:.1} | {} + {} | {secs:.2} |",
                     method.as_str(),
+                    n_error(&r, &reference),
                     s.rhs_evals,
                     s.dual_evals
                 );

@@ -6,9 +6,8 @@ use crate::error::ParamError;
 /// An interval of allowed values: `(min, max)` with inclusive or exclusive ends.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Range {
-    /// Lower end.
+    /// The lower and the upper end.
     pub min: f64,
-    /// Upper end.
     pub max: f64,
     /// Whether `min` itself is allowed.
     pub min_inclusive: bool,
@@ -89,8 +88,7 @@ macro_rules! params {
             /// A tabulated shape Δθ0(y/(2a)) added to the attack angle along the stroke (none
             /// by default; not in the paper, MODEL.md "An attack angle along the stroke").
             pub profile: crate::model::profile::Profile,
-            /// The contact of tip and glass: rigid (the paper's, the default) or a compliant lip
-            /// whose law the `contact_*` parameters set (MODEL.md, "A compliant lip").
+            /// The contact of tip and glass (rigid, the paper's, by default; MODEL.md "A compliant lip").
             pub contact: crate::model::lip::ContactLaw,
         }
 
@@ -100,7 +98,7 @@ macro_rules! params {
                 Params {
                     $( $field: $default, )*
                     profile: crate::model::profile::Profile::none(),
-                    contact: crate::model::lip::ContactLaw::Rigid,
+                    contact: Default::default(),
                 }
             }
         }
@@ -176,24 +174,19 @@ params! {
     /// position, so θ0 + swing at the far end (degrees, default 0: constant; not in the paper,
     /// MODEL.md "An attack angle along the stroke").
     theta0_swing_deg: "theta0_swing_deg", "deg", 0.0, Range::closed(-120.0, 120.0);
-    /// Coefficient of restitution e of the tip at an impact on the glass, energetic: the rebound
-    /// returns e² of the normal work of compression, so without friction the gap's rate after is
-    /// −e times the rate before (1, default 0: a rubber lip that does not bounce; acts only with
-    /// `after_jump: continue`; not in the paper, MODEL.md "Landing").
+    /// Coefficient of restitution e of the tip at an impact on rigid glass, energetic: the rebound
+    /// returns e² of the normal work of compression (1, default 0: a rubber lip that does not
+    /// bounce; only with `after_jump: continue` and `contact` rigid; MODEL.md "Landing").
     restitution: "restitution", "1", 0.0, Range::closed(0.0, 1.0);
-    /// Stiffness k of a compliant lip (N/m for kelvin_voigt, N/m^n for hunt_crossley; default
-    /// 2e4: the tip sinks 10 µm into the glass under the 0.2 N of Table 1's preload; acts only
-    /// with a compliant `contact`; not in the paper, MODEL.md "A compliant lip").
+    /// Stiffness k of a compliant lip (N/m for kelvin_voigt, N/m^n for hunt_crossley; default 2e4:
+    /// the tip sinks 10 µm under Table 1's preload of 0.2 N; MODEL.md "A compliant lip").
     contact_stiffness: "contact_stiffness", "N/m^n", 2e4, Range::closed(1e2, 1e10);
-    /// Damping ratio ζ of a Kelvin-Voigt lip, N = k δ + 2 ζ √(k m) δ̇ with m the tip's effective
-    /// mass normal to the glass (1, default 0.15: half a loss factor tan δ = 0.3 of wiper rubber;
-    /// kelvin_voigt, and stiff_limit's impacts).
+    /// Damping ratio ζ of a Kelvin-Voigt lip, N = k δ + 2 ζ √(k m) δ̇, m the tip's effective normal
+    /// mass (1, default 0.15: half the loss factor 0.3 of wiper rubber; also stiff_limit's impacts).
     contact_damping_ratio: "contact_damping_ratio", "1", 0.15, Range::closed(0.0, 100.0);
-    /// Exponent n of a Hunt-Crossley lip, N = k δ^n (1 + d δ̇) (1, default 1.5: Hertz's;
-    /// hunt_crossley only).
+    /// Exponent n of a Hunt-Crossley lip, N = k δ^n (1 + d δ̇) (1, default 1.5: Hertz's).
     contact_exponent: "contact_exponent", "1", 1.5, Range::closed(1.0, 3.0);
-    /// Dissipation d of a Hunt-Crossley lip (s/m, default 2: the same share of the spring's force
-    /// as Kelvin-Voigt's at 0.1 m/s; hunt_crossley only).
+    /// Dissipation d of a Hunt-Crossley lip (s/m, default 2: restitution ≈ 1 − 2 d v/3 = 0.93 at 5 cm/s).
     contact_dissipation: "contact_dissipation", "s/m", 2.0, Range::closed(0.0, 1e3);
 }
 
@@ -395,6 +388,8 @@ mod tests {
             ("omega", 0.0),
             ("theta0_swing_deg", 61.0),
             ("theta0_swing_deg", f64::NAN),
+            ("contact_stiffness", 1.0),
+            ("contact_damping_ratio", -0.1),
         ] {
             let mut p = Params::table1();
             p.set(name, v).unwrap();
