@@ -8,14 +8,40 @@ use wiper_core::{Contact, Mode, Params, Tip};
 mod common;
 use common::Rng;
 
-/// Largest relative imbalance of A1, A2, A8, A9 and of the closing relation (Eq. 11 in slip,
-/// Eq. 47 in stick) at one state.
-fn imbalance(p: &Params, mode: Mode, t: f64, x: [f64; 4]) -> f64 {
-    let m = Model::new(p);
-    let e = m.eval(mode, t, &x).expect("regular state");
+/// Second derivative of l cos(q), of l sin(q).
+fn dd_cos(l: f64, q: f64, qd: f64, qdd: f64) -> f64 {
+    -l * (q.sin() * qdd + q.cos() * qd * qd)
+}
+fn dd_sin(l: f64, q: f64, qd: f64, qdd: f64) -> f64 {
+    l * (q.cos() * qdd - q.sin() * qd * qd)
+}
+
+/// The kinematics of A14-A20 at one state, differentiated here independently.
+struct Kinematics {
+    y: f64,
+    /// The attack angle q, its rate and sin q, cos q.
+    th0: f64,
+    q_d: f64,
+    s0: f64,
+    c0: f64,
+    /// The head's accelerations (ü, v̈), v̇, and g = C − S with tan q.
+    udd: f64,
+    vd: f64,
+    vdd: f64,
+    g: f64,
+    tan: f64,
+    /// S = l1 cos θ + l2 cos φ and its rate.
+    s_: f64,
+    s_d: f64,
+    /// The links' centres of gravity's accelerations.
+    u1dd: f64,
+    v1dd: f64,
+    u2dd: f64,
+    v2dd: f64,
+}
+
+fn kinematics(p: &Params, m: &Model, t: f64, x: [f64; 4], thdd: f64, phdd: f64) -> Kinematics {
     let [th, thd, ph, phd] = x;
-    let (thdd, phdd) = (e.xdot[1], e.xdot[3]);
-    let (n, f) = (e.n, e.f);
     let (a, w) = (p.amplitude, p.omega);
     // A14 and its derivatives.
     let (y, yd, ydd) = (a * (1.0 - (w * t).cos()), a * w * (w * t).sin(), a * w * w * (w * t).cos());
@@ -28,9 +54,6 @@ fn imbalance(p: &Params, mode: Mode, t: f64, x: [f64; 4]) -> f64 {
         [th0, q_d, q_dd] = m.attack([y, yd, ydd]);
     }
     let (s0, c0) = th0.sin_cos();
-    // Second derivatives of l cos(q) and l sin(q).
-    let dd_cos = |l: f64, q: f64, qd: f64, qdd: f64| -l * (q.sin() * qdd + q.cos() * qd * qd);
-    let dd_sin = |l: f64, q: f64, qd: f64, qdd: f64| l * (q.cos() * qdd - q.sin() * qd * qd);
     // A15-A20, the head on v = y − g tan q with g = C − S, C = L cos q (a turning head axis,
     // MODEL.md) and S = l1 cos θ + l2 cos φ, differentiated here as a product.
     let udd = -dd_cos(p.l1, th, thd, thdd) - dd_cos(p.l2, ph, phd, phdd);
@@ -45,10 +68,37 @@ fn imbalance(p: &Params, mode: Mode, t: f64, x: [f64; 4]) -> f64 {
     let (tan_d, tan_dd) = (q_d * sec2, q_dd * sec2 + 2.0 * q_d * q_d * sec2 * tan);
     let vd = yd - (g_d * tan + g * tan_d);
     let vdd = ydd - (g_dd * tan + 2.0 * g_d * tan_d + g * tan_dd);
-    let u1dd = udd + dd_cos(p.l_g1, th, thd, thdd);
-    let v1dd = vdd + dd_sin(p.l_g1, th, thd, thdd);
-    let u2dd = -dd_cos(p.l2 - p.l_g2, ph, phd, phdd);
-    let v2dd = vdd + dd_sin(p.l1, th, thd, thdd) + dd_sin(p.l_g2, ph, phd, phdd);
+    Kinematics {
+        y,
+        th0,
+        q_d,
+        s0,
+        c0,
+        udd,
+        vd,
+        vdd,
+        g,
+        tan,
+        s_,
+        s_d,
+        u1dd: udd + dd_cos(p.l_g1, th, thd, thdd),
+        v1dd: vdd + dd_sin(p.l_g1, th, thd, thdd),
+        u2dd: -dd_cos(p.l2 - p.l_g2, ph, phd, phdd),
+        v2dd: vdd + dd_sin(p.l1, th, thd, thdd) + dd_sin(p.l_g2, ph, phd, phdd),
+    }
+}
+
+/// Largest relative imbalance of A1, A2, A8, A9 and of the closing relation (Eq. 11 in slip,
+/// Eq. 47 in stick) at one state.
+fn imbalance(p: &Params, mode: Mode, t: f64, x: [f64; 4]) -> f64 {
+    let m = Model::new(p);
+    let e = m.eval(mode, t, &x).expect("regular state");
+    let [th, thd, ph, phd] = x;
+    let (thdd, phdd) = (e.xdot[1], e.xdot[3]);
+    let (n, f) = (e.n, e.f);
+    let Kinematics { y, th0, q_d, s0, c0, udd, vd, vdd, g, tan, s_, s_d, u1dd, v1dd, u2dd, v2dd } =
+        kinematics(p, &m, t, x, thdd, phdd);
+    let sec2 = 1.0 / (c0 * c0);
     // A11-A13: Δl = L − l0 − S / cos q, and its rate.
     let dl = p.l1 * (1.0 - th.cos() / c0) + p.l2 * (1.0 - ph.cos() / c0) - p.h_d;
     let fs = p.k0 * dl;
