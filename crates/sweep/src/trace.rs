@@ -18,22 +18,24 @@ use wiper_core::TracePoint;
 use crate::error::SweepError;
 use crate::parquet_io::{base_metadata, sync_dir, temp_name};
 
-/// Trace columns: name, unit, value.
-type Extract = fn(&TracePoint) -> f64;
+/// Trace columns: name, unit, value at a point (`lip`: on a compliant lip).
+type Extract = fn(&TracePoint, bool) -> f64;
 const NUMERIC: &[(&str, &str, Extract)] = &[
-    ("t", "s", |p| p.t),
-    ("theta_deg", "deg", |p| p.x[0].to_degrees()),
-    ("phi_deg", "deg", |p| p.x[2].to_degrees()),
-    ("theta_dot", "rad/s", |p| p.x[1]),
-    ("phi_dot", "rad/s", |p| p.x[3]),
-    ("n", "N", |p| p.n),
-    ("f", "N", |p| p.f),
-    ("v3", "m", |p| p.v3),
-    ("v3_dot", "m/s", |p| p.v3d),
-    ("v3_ddot", "m/s^2", |p| p.v3dd),
-    ("gap", "m", |p| p.gap),
-    ("head_r", "m", |p| p.head_r),
-    ("head_r_dot", "m/s", |p| p.head_r_dot),
+    ("t", "s", |p, _| p.t),
+    ("theta_deg", "deg", |p, _| p.x[0].to_degrees()),
+    ("phi_deg", "deg", |p, _| p.x[2].to_degrees()),
+    ("theta_dot", "rad/s", |p, _| p.x[1]),
+    ("phi_dot", "rad/s", |p, _| p.x[3]),
+    ("n", "N", |p, _| p.n),
+    ("f", "N", |p, _| p.f),
+    ("v3", "m", |p, _| p.v3),
+    ("v3_dot", "m/s", |p, _| p.v3d),
+    ("v3_ddot", "m/s^2", |p, _| p.v3dd),
+    ("gap", "m", |p, _| p.gap),
+    // How deep the tip is in a compliant lip (where the gap is negative); 0 on rigid glass.
+    ("penetration", "m", |p, lip| if lip { (-p.gap).max(0.0) } else { 0.0 }),
+    ("head_r", "m", |p, _| p.head_r),
+    ("head_r_dot", "m/s", |p, _| p.head_r_dot),
 ];
 
 /// Points per row group: what the writer holds in memory at most (about 10 MB).
@@ -68,9 +70,12 @@ fn schema() -> Arc<Schema> {
     Arc::new(Schema::new(fields))
 }
 
-fn batch(pts: &[TracePoint]) -> Result<RecordBatch, arrow_schema::ArrowError> {
-    let mut arrays: Vec<ArrayRef> =
-        NUMERIC.iter().map(|(_, _, f)| Arc::new(pts.iter().map(f).collect::<Float64Array>()) as ArrayRef).collect();
+/// The batch of `pts`, of a run on a compliant lip (`lip`) or on rigid glass.
+fn batch(pts: &[TracePoint], lip: bool) -> Result<RecordBatch, arrow_schema::ArrowError> {
+    let mut arrays: Vec<ArrayRef> = NUMERIC
+        .iter()
+        .map(|(_, _, f)| Arc::new(pts.iter().map(|p| f(p, lip)).collect::<Float64Array>()) as ArrayRef)
+        .collect();
     arrays.push(Arc::new(pts.iter().map(|p| p.mode.tip.as_str()).collect::<DictionaryArray<Int32Type>>()));
     arrays.push(Arc::new(pts.iter().map(|p| p.mode.contact.as_str()).collect::<DictionaryArray<Int32Type>>()));
     arrays.push(Arc::new(pts.iter().map(|p| Some(p.event)).collect::<BooleanArray>()));
@@ -78,14 +83,20 @@ fn batch(pts: &[TracePoint]) -> Result<RecordBatch, arrow_schema::ArrowError> {
 }
 
 /// A trace kept in memory as record batches of [`ROWS`] points, built as the run makes them.
-#[derive(Default)]
 pub struct TraceBatches {
     buf: Vec<TracePoint>,
     batches: Vec<RecordBatch>,
     err: Option<arrow_schema::ArrowError>,
+    /// Whether the run is on a compliant lip.
+    lip: bool,
 }
 
 impl TraceBatches {
+    /// No points yet, of a run on a compliant lip (`lip`) or on rigid glass.
+    pub fn new(lip: bool) -> TraceBatches {
+        TraceBatches { buf: Vec::new(), batches: Vec::new(), err: None, lip }
+    }
+
     /// Takes one point.
     pub fn push(&mut self, p: &TracePoint) {
         self.buf.push(*p);
@@ -96,7 +107,7 @@ impl TraceBatches {
 
     fn flush(&mut self) {
         if self.err.is_none() && !self.buf.is_empty() {
-            match batch(&self.buf) {
+            match batch(&self.buf, self.lip) {
                 Ok(b) => self.batches.push(b),
                 Err(e) => self.err = Some(e),
             }
@@ -143,11 +154,14 @@ pub struct TraceWriter {
     /// The first error on the way (the run goes on; it is reported by `finish`).
     err: Option<SweepError>,
     points: u64,
+    /// Whether the run is on a compliant lip.
+    lip: bool,
 }
 
 impl TraceWriter {
-    /// Starts writing the trace to `path` (refused unless new or a regular file).
-    pub fn create(path: &Path) -> Result<TraceWriter, SweepError> {
+    /// Starts writing the trace to `path` (refused unless new or a regular file), of a run on a
+    /// compliant lip (`lip`) or on rigid glass.
+    pub fn create(path: &Path, lip: bool) -> Result<TraceWriter, SweepError> {
         let (dir, name) = output_path(path)?;
         std::fs::create_dir_all(dir).map_err(SweepError::io(dir))?;
         let (tmp, dst) = (dir.join(temp_name(name)), dir.join(name));
@@ -166,6 +180,7 @@ impl TraceWriter {
             buf: Vec::with_capacity(ROWS),
             err: None,
             points: 0,
+            lip,
         })
     }
 
@@ -182,7 +197,7 @@ impl TraceWriter {
         if self.err.is_none()
             && !self.buf.is_empty()
             && let Some(w) = &mut self.writer
-            && let Err(e) = batch(&self.buf)
+            && let Err(e) = batch(&self.buf, self.lip)
                 .map_err(SweepError::file(&self.tmp))
                 .and_then(|b| w.write(&b).map_err(SweepError::file(&self.tmp)))
         {

@@ -15,7 +15,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyCapsule;
 use sweep::SweepError;
 use sweep::commands::{self, Output, Request, Simulate};
-use wiper_core::{AfterJump, MethodName};
+use wiper_core::{AfterJump, ContactLaw, MethodName};
 
 pyo3::create_exception!(
     _wiperjump,
@@ -85,9 +85,10 @@ fn params_json() -> String {
 /// One run, as `sweep simulate` runs it: its summary as JSON text (the CLI's output); with
 /// `memory`, also its trace as an Arrow C stream (a PyCapsule named `arrow_array_stream`, the
 /// Arrow PyCapsule interface) whose record batches pyarrow takes over without a copy; else its
-/// trace is written to `trace` if given. `solver`: `NAME=VALUE` texts, as the CLI's `--solver`.
+/// trace is written to `trace` if given. `solver`: `NAME=VALUE` texts, as the CLI's `--solver`;
+/// `contact`: a law's name, as the CLI's `--contact`.
 #[pyfunction]
-#[pyo3(signature = (sets, profile=None, t_end=None, cycles=None, after_jump="stop", method=None, rtol=None, atol=None, trace=None, dt=1e-3, solver=Vec::new(), memory=false))]
+#[pyo3(signature = (sets, profile=None, t_end=None, cycles=None, after_jump="stop", method=None, rtol=None, atol=None, trace=None, dt=1e-3, solver=Vec::new(), memory=false, contact="rigid"))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -103,6 +104,7 @@ fn simulate<'py>(
     dt: f64,
     solver: Vec<String>,
     memory: bool,
+    contact: &str,
 ) -> PyResult<(String, Option<Bound<'py, PyCapsule>>)> {
     use arrow_array::ffi_stream::FFI_ArrowArrayStream;
     let after_jump = AfterJump::parse(after_jump).ok_or_else(|| {
@@ -116,8 +118,11 @@ fn simulate<'py>(
             PyValueError::new_err(format!("method must be one of {}, got {m:?}", names.join(", ")))
         })?,
     };
+    let contact = ContactLaw::parse(contact).ok_or_else(|| {
+        PyValueError::new_err(format!("contact must be one of {}, got {contact:?}", sweep::spec::law_names()))
+    })?;
     let (rtol, atol) = (rtol.unwrap_or(d.rtol), atol.unwrap_or(d.atol));
-    let a = Simulate { set: sets, profile, t_end, cycles, after_jump, trace, dt, rtol, atol, method, solver };
+    let a = Simulate { set: sets, profile, t_end, cycles, after_jump, contact, trace, dt, rtol, atol, method, solver };
     if !memory {
         return Ok((interruptible(py, false, move |_| commands::simulate(&a))?, None));
     }

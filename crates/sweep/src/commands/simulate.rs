@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use wiper_core::{AfterJump, MethodName, Params, SolverOptions};
+use wiper_core::{AfterJump, ContactLaw, MethodName, PARAMS, Params, SolverOptions};
 
 use super::output::pretty;
 use crate::columns::{RunRow, to_json};
@@ -28,9 +28,15 @@ pub struct Simulate {
     #[arg(long)]
     pub cycles: Option<f64>,
     /// What happens when the blade lifts off: stop (the paper's mode) or continue (free
-    /// flight, landing and chatter, with the parameter `restitution`).
+    /// flight, landing and chatter, with the parameter `restitution` on rigid glass).
     #[arg(long, default_value = "stop", value_parser = parse_after_jump)]
     pub after_jump: AfterJump,
+    /// The contact of tip and glass: rigid (the paper's rigid glass), stiff_limit (rigid glass
+    /// whose impacts follow the stiff limit of a lip; with --after-jump continue), kelvin_voigt
+    /// (or compliant) or hunt_crossley (a compliant lip, set by --set contact_stiffness=... and
+    /// the other contact_* parameters; a stiff one wants --method rodas4).
+    #[arg(long, value_name = "LAW", default_value = "rigid", value_parser = contact_parser())]
+    pub contact: ContactLaw,
     /// Write the trace (every --dt and every event) to this Parquet file.
     #[arg(long, value_name = "FILE.parquet")]
     pub trace: Option<PathBuf>,
@@ -43,7 +49,8 @@ pub struct Simulate {
     /// Absolute tolerance on the angles (rad); the rates use atol/T.
     #[arg(long, default_value = "1e-9")]
     pub atol: f64,
-    /// The Runge-Kutta pair: dp5, tsit5, vern6 or dop853.
+    /// The integrator: the Runge-Kutta pairs dp5, tsit5, vern6, dop853, or the stiff
+    /// Rosenbrock method rodas4 (for a stiff compliant lip).
     #[arg(long, default_value = SolverOptions::default().method.as_str(), value_parser = parse_method)]
     pub method: MethodName,
     /// Any solver option of a spec's `solver` section, e.g. --solver h_max=1e-4 (`none`: the
@@ -63,6 +70,7 @@ impl Default for Simulate {
             t_end: None,
             cycles: None,
             after_jump: AfterJump::Stop,
+            contact: ContactLaw::Rigid,
             trace: None,
             dt: 1e-3,
             rtol: o.rtol,
@@ -75,6 +83,17 @@ impl Default for Simulate {
 
 fn parse_after_jump(s: &str) -> Result<AfterJump, String> {
     AfterJump::parse(s).ok_or_else(|| "not a choice; one of stop, continue".to_string())
+}
+
+/// The contact laws by name (`compliant` is Kelvin-Voigt), each listed in --help and in the
+/// error for any other name.
+fn contact_parser() -> impl clap::builder::TypedValueParser<Value = ContactLaw> {
+    use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+    let names = ContactLaw::ALL.into_iter().map(|l| match l {
+        ContactLaw::KelvinVoigt => PossibleValue::new(l.as_str()).alias("compliant"),
+        _ => PossibleValue::new(l.as_str()),
+    });
+    PossibleValuesParser::new(names).map(|s| ContactLaw::parse(&s).expect("a listed law"))
 }
 
 fn parse_method(s: &str) -> Result<MethodName, String> {
@@ -114,6 +133,22 @@ pub fn solver_options(base: SolverOptions, sets: &[String]) -> Result<SolverOpti
     Ok(o)
 }
 
+/// The contact can be run with the span, and every parameter `--set` away from its default
+/// acts on the run (as a spec's are checked: [`crate::spec::inert`]).
+fn check_acting(p: &Params, continued: bool) -> Result<(), SweepError> {
+    use crate::spec::{Front, contact_inert, inert};
+    if let Some(why) = contact_inert(p, continued, Front::Cli) {
+        return Err(SweepError::Usage(format!("--contact {why}")));
+    }
+    let table1 = Params::table1();
+    for info in PARAMS.iter().filter(|i| i.get(p) != i.get(&table1)) {
+        if let Some(why) = inert(p, info.name, continued, Front::Cli) {
+            return Err(SweepError::Usage(format!("--set {} {why}", info.name)));
+        }
+    }
+    Ok(())
+}
+
 /// `sweep simulate`: one run; the summary as pretty JSON, and the trace if asked.
 pub fn simulate(a: &Simulate) -> Result<String, SweepError> {
     Ok(simulate_into(a, false)?.0)
@@ -129,7 +164,7 @@ pub fn simulate_traced(a: &Simulate) -> Result<(String, TraceTable), SweepError>
 }
 
 fn simulate_into(a: &Simulate, memory: bool) -> Result<(String, Option<TraceTable>), SweepError> {
-    let Simulate { set: sets, profile, t_end, cycles, after_jump, trace, dt, rtol, atol, method, solver } = a;
+    let Simulate { set: sets, profile, t_end, cycles, after_jump, contact, trace, dt, rtol, atol, method, solver } = a;
     let (t_end, cycles, after_jump, dt) = (*t_end, *cycles, *after_jump, *dt);
     let opts = solver_options(
         SolverOptions { method: *method, rtol: *rtol, atol: *atol, ..SolverOptions::default() },
@@ -137,6 +172,7 @@ fn simulate_into(a: &Simulate, memory: bool) -> Result<(String, Option<TraceTabl
     )?;
     let trace = if memory { None } else { trace.as_deref() };
     let mut p = Params::table1();
+    p.contact = *contact;
     crate::overrides::apply(&mut p, sets)?;
     if let Some(text) = profile {
         let v: serde_json::Value = serde_json::from_str(text).map_err(|e| {
@@ -145,9 +181,7 @@ fn simulate_into(a: &Simulate, memory: bool) -> Result<(String, Option<TraceTabl
         p.profile = crate::spec::parse_profile(&v, "--profile")?;
     }
     p.validate()?;
-    if p.restitution != 0.0 && after_jump == AfterJump::Stop {
-        return Err(SweepError::Usage("restitution acts only after a lift-off: add --after-jump continue".into()));
-    }
+    check_acting(&p, after_jump == AfterJump::Continue)?;
     if let Some(path) = trace {
         crate::trace::output_path(path)?;
     }
@@ -161,8 +195,9 @@ fn simulate_into(a: &Simulate, memory: bool) -> Result<(String, Option<TraceTabl
     if memory || trace.is_some() {
         crate::trace::check_size(t_end, dt)?;
     }
-    let mut writer = trace.map(crate::trace::TraceWriter::create).transpose()?;
-    let mut batches = memory.then(crate::trace::TraceBatches::default);
+    let lip = p.contact.is_compliant();
+    let mut writer = trace.map(|path| crate::trace::TraceWriter::create(path, lip)).transpose()?;
+    let mut batches = memory.then(|| crate::trace::TraceBatches::new(lip));
     let run = match (&mut writer, &mut batches) {
         (Some(w), _) => wiper_core::simulate_streamed(&p, &opts, span, dt, &mut |point| w.push(point))?,
         (_, Some(b)) => wiper_core::simulate_streamed(&p, &opts, span, dt, &mut |point| b.push(point))?,

@@ -4,7 +4,8 @@ use std::fmt::Write as _;
 
 use wiper_core::PARAMS;
 
-/// `sweep params`: every parameter with unit, default and range, in aligned columns.
+/// `sweep params`: every parameter with unit, default and range, in aligned columns; then the
+/// contact laws.
 pub fn params() -> String {
     let rows: Vec<[String; 5]> = PARAMS
         .iter()
@@ -39,5 +40,10 @@ pub fn params() -> String {
             d = w[3]
         );
     }
+    let _ = writeln!(
+        s,
+        "\nThe contact law (a spec's `contact`, simulate's --contact; rigid by default) is one of {}; the contact_* parameters set its lip.",
+        crate::spec::law_names()
+    );
     s
 }

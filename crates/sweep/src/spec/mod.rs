@@ -2,12 +2,14 @@
 //! and an optional boundary search. Parsed by hand from `serde_json::Value` so that every error
 //! names its JSON path (`axes.h_d.linspace.num must be ≥ 1`).
 //!
-//! Modules, one a section: `base` (base and profile), `axes` (axes and zip), `span`, `solver`,
-//! `boundary`, `sample` (and `dist`, its distributions); `read` holds what they all read.
+//! Modules, one a section: `base` (base and profile), `contact` (and the check that what a spec
+//! sets acts), `axes` (axes and zip), `span`, `solver`, `boundary`, `sample` (and `dist`, its
+//! distributions); `read` holds what they all read.
 
 mod axes;
 mod base;
 mod boundary;
+mod contact;
 pub(crate) mod dist;
 mod read;
 mod sample;
@@ -17,10 +19,11 @@ mod span;
 pub use axes::{Axis, AxisValues, MAX_AXIS_VALUES, decimal};
 pub use base::parse_profile;
 pub use boundary::{BoundarySpec, MAX_SCAN_EVERY, SCAN_EVERY};
+pub use contact::{Front, contact_inert, inert, law_names};
 pub use span::{Length, SpanSpec};
 
 use serde_json::{Map, Value};
-use wiper_core::{Params, SolverOptions};
+use wiper_core::{AfterJump, Params, SolverOptions};
 
 use crate::error::SweepError;
 use read::{SpecResult, check_keys, err, object};
@@ -80,11 +83,27 @@ impl Spec {
         check_keys(
             m,
             "spec",
-            &["name", "description", "base", "profile", "axes", "zip", "span", "solver", "boundary", "sample"],
+            &[
+                "name",
+                "description",
+                "base",
+                "contact",
+                "profile",
+                "axes",
+                "zip",
+                "span",
+                "solver",
+                "boundary",
+                "sample",
+            ],
         )?;
         let name = name(m)?;
         let description = description(m)?;
-        let base = base::parse_base(m.get("base"), m.get("profile"))?;
+        let mut base = base::parse_base(m.get("base"), m.get("profile"))?;
+        let in_contact = match m.get("contact") {
+            None => Vec::new(),
+            Some(c) => contact::parse_contact(c, m.get("base"), &mut base)?,
+        };
         let axes = axes::parse_axes(m.get("axes"))?;
         let zip = match m.get("zip") {
             None => Vec::new(),
@@ -97,13 +116,17 @@ impl Spec {
         };
         let swept: Vec<&str> = axes.iter().map(|a| a.name).collect();
         let sample = m.get("sample").map(|d| sample::parse(d, &swept)).transpose()?;
-        span::check_restitution(&base, &axes, sample.as_ref(), &span)?;
+        let continued = span.after_jump == AfterJump::Continue;
+        contact::check_acting(&base, &in_contact, &axes, sample.as_ref(), continued)?;
         let solver = match m.get("solver") {
             None => SolverOptions::default(),
             Some(s) => solver::parse_solver(s, "solver")?,
         };
         let boundary =
             m.get("boundary").map(|b| boundary::parse_boundary(b, "boundary", &axes, &zip, exact)).transpose()?;
+        if let Some(b) = &boundary {
+            contact::check_searched(&base, b.axis, continued)?;
+        }
         if boundary.is_some() && sample.is_some() {
             return err(
                 "sample",

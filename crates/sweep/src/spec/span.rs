@@ -1,10 +1,8 @@
-//! The `span` section: how long each run is and what happens after a lift-off; and the check
-//! that `restitution` is only set where runs continue after a jump.
+//! The `span` section: how long each run is and what happens after a lift-off.
 
 use serde_json::Value;
 use wiper_core::{AfterJump, Params};
 
-use super::axes::Axis;
 use super::read::{SpecResult, check_keys, err, num, object};
 use crate::error::SweepError;
 
@@ -102,30 +100,4 @@ pub(super) fn parse_span(v: &Value, path: &str) -> SpecResult<SpanSpec> {
         })?,
     };
     Ok(SpanSpec { length, after_jump })
-}
-
-/// `restitution` acts only after a lift-off, so a spec that sets or sweeps it must continue
-/// after the jump (in the paper's mode it would only split identical runs).
-pub(super) fn check_restitution(
-    base: &Params,
-    axes: &[Axis],
-    sample: Option<&crate::design::Design>,
-    span: &SpanSpec,
-) -> SpecResult<()> {
-    if span.after_jump == AfterJump::Continue {
-        return Ok(());
-    }
-    let swept = axes.iter().any(|a| a.name == "restitution");
-    let sampled = sample.is_some_and(|d| d.params.iter().any(|(n, _)| *n == "restitution"));
-    if swept || sampled || base.restitution != 0.0 {
-        let path = if swept {
-            "axes.restitution"
-        } else if sampled {
-            "sample.params.restitution"
-        } else {
-            "base.restitution"
-        };
-        return err(path, "acts only after a lift-off: set span.after_jump to \"continue\"");
-    }
-    Ok(())
 }

@@ -5,6 +5,7 @@ mod boundary_runs;
 mod common;
 mod compaction;
 mod concurrency;
+mod contact;
 mod faults;
 mod maintenance;
 mod readme;

@@ -126,8 +126,11 @@ fn every_spec_error_names_its_path() {
         (json!({"span": {"cycles": 1, "seconds": 2}}), "exactly one"),
         (json!({"span": {"cycles": 1, "after_jump": "fly"}}), "span.after_jump must be \"stop\" or \"continue\""),
         (json!({"span": {"cycles": 1, "after": "stop"}}), "did you mean `after_jump`"),
-        (json!({"base": {"restitution": 0.3}}), "base.restitution acts only after a lift-off"),
-        (json!({"axes": {"restitution": {"values": [0, 0.5]}}}), "axes.restitution acts only after a lift-off"),
+        (
+            json!({"base": {"restitution": 0.3}}),
+            "base.restitution acts only on rigid glass (contact rigid) after a lift-off (after_jump continue); this spec's runs have contact rigid and after_jump stop: set span.after_jump to \"continue\"",
+        ),
+        (json!({"axes": {"restitution": {"values": [0, 0.5]}}}), "axes.restitution acts only on rigid glass"),
         (json!({"base": {"restitution": 1.5}, "span": {"cycles": 1, "after_jump": "continue"}}), "base.restitution"),
         (json!({"solver": {"rtol": 1.0}}), "rtol"),
         (json!({"solver": {"rtl": 1e-6}}), "did you mean `rtol`"),

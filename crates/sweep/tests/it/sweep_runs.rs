@@ -142,7 +142,7 @@ fn bad_input_exits_non_zero_and_writes_nothing() {
         (vec!["simulate", "--solver", "rtol"], "NAME=VALUE"),
         (
             vec!["simulate", "--set", "restitution=0.3"],
-            "restitution acts only after a lift-off: add --after-jump continue",
+            "--set restitution acts only on rigid glass (contact rigid) after a lift-off (after_jump continue); this run has contact rigid and after_jump stop: add --after-jump continue",
         ),
         (vec!["simulate", "--after-jump", "fly"], "one of stop, continue"),
         (vec!["simulate", "--set", "h_d=0.004", "--set", "h_d=0.005"], "--set h_d is given twice"),
