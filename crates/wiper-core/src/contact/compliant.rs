@@ -134,6 +134,85 @@ mod tests {
         }
     }
 
+    /// With the holder at rest and the blade's dampers off, along a solution on the lip the
+    /// energy T + V + V_c (V_c the lip's spring's) changes by the work of friction f v̇3 less the
+    /// lip's dissipation (c δ̇² with Kelvin-Voigt's c = 2 ζ √(k/w_NN), k d δ^n δ̇² for
+    /// Hunt-Crossley): integrated with DOP853 in fixed steps, the balance holds to 1e-9 of the
+    /// kinetic and the lip's energy in slip and in stick, on both laws (through a shoulder
+    /// contact, whose branch each evaluation takes where the blade is), while friction and the
+    /// lip's damping do work; half Kelvin-Voigt's dissipation breaks it.
+    #[test]
+    fn on_the_lip_energy_changes_by_the_work_of_friction_and_damping() {
+        use crate::integrate::dop853::DOP853;
+        use crate::model::flight::tests::{kinetic, potential};
+        for (law, k) in [(ContactLaw::KelvinVoigt, 2e5), (ContactLaw::HuntCrossley, 3e8)] {
+            let mut p = Params::table1();
+            (p.theta0_deg, p.contact, p.contact_stiffness, p.contact_damping_ratio) = (12.0, law, k, 0.3);
+            (p.amplitude, p.c0, p.c1, p.c2) = (0.0, 0.0, 0.0, 0.0);
+            // Friction low enough that neither slide jams the lip or pulls the tip out of it.
+            (p.mu_a, p.mu_e) = (0.1, 0.1);
+            let m = Model::new(&p);
+            let lip = m.lip.unwrap();
+            // From the static equilibrium on the lip, set moving: the tip pressed in, the lip turning.
+            let mut z0 = crate::model::equilibrium::press_lip(&p).unwrap().z;
+            (z0[1], z0[3], z0[5]) = (z0[1] - 2.0, z0[3] - 2.0, z0[5] + 0.1);
+            let contact = Contact::of(z0[0] + m.attack_angle(0.0), m.theta_c);
+            let rw0 = m.flight_rows(contact, m.holder(0.0), &z0);
+            let dir = if rw0.v3d > 0.0 { 1 } else { -1 };
+            let slip = Tip::Slip { dir };
+            for (tip, half) in [(slip, false), (Tip::Stick { alpha: rw0.v3 }, false), (slip, true)] {
+                // The shoulder's branch where the blade is (the run switches it at an event).
+                let mode_at = |z: &[f64; 6]| Mode { tip, contact: Contact::of(z[0] + m.attack_angle(0.0), m.theta_c) };
+                // [z, the work of friction so far, the lip's dissipation so far].
+                let f = |t: f64, y: &[f64; 8]| -> Result<[f64; 8], SolveError> {
+                    let z = [y[0], y[1], y[2], y[3], y[4], y[5]];
+                    let e = m.lip_eval(mode_at(&z), t, &z)?;
+                    let rw = m.flight_rows(contact, m.holder(t), &z);
+                    let loss = lip.dissipation(-rw.gap, -rw.gap_dot, e.w_nn) * if half { 0.5 } else { 1.0 };
+                    let mut d = [0.0; 8];
+                    d[..6].copy_from_slice(&e.zdot);
+                    (d[6], d[7]) = (e.f * rw.v3d, loss);
+                    Ok(d)
+                };
+                let energy = |y: &[f64; 8]| {
+                    let z = [y[0], y[1], y[2], y[3], y[4], y[5]];
+                    kinetic(&m, &z) + potential(&m, &z) + lip.potential(-m.flight_rows(contact, m.holder(0.0), &z).gap)
+                };
+                let mut y = [z0[0], z0[1], z0[2], z0[3], z0[4], z0[5], 0.0, 0.0];
+                let (e0, h) = (energy(&y), 2e-7);
+                // What friction and damping can take: the kinetic energy and the lip's spring's.
+                let free = kinetic(&m, &z0) + lip.potential(-rw0.gap);
+                // Until the lip lets go (N continues below zero smoothly; V_c does not).
+                let (mut worst, mut steps) = (0.0f64, 0);
+                while steps < 1000 {
+                    let t = steps as f64 * h;
+                    let k1 = f(t, &y).unwrap();
+                    let next = DOP853.step(&mut |t, y: &[f64; 8]| f(t, y), t, &y, &k1, h).unwrap().y1;
+                    let z = [next[0], next[1], next[2], next[3], next[4], next[5]];
+                    if m.lip_eval(mode_at(&z), t + h, &z).unwrap().n <= 0.0 {
+                        break;
+                    }
+                    (y, steps) = (next, steps + 1);
+                    worst = worst.max((energy(&y) - e0 - y[6] + y[7]).abs());
+                }
+                assert!(steps > 100, "{law:?} {tip:?}: the tip left the lip after {steps} steps");
+                assert!(y[7] > 1e-5 * free, "{law:?} {tip:?}: the lip's damping took only {:e} of {free:e}", y[7]);
+                if !tip.is_stick() {
+                    assert!(y[6].abs() > 1e-5 * free, "{law:?}: friction worked only {:e} of {free:e}", y[6]);
+                }
+                if half {
+                    assert!(
+                        worst > 0.4 * y[7],
+                        "{law:?}: half the dissipation balances too: {worst:e}, dissipated {:e}",
+                        y[7]
+                    );
+                } else {
+                    assert!(worst < 1e-9 * free, "{law:?} {tip:?}: the balance is off by {worst:e} of {free:e}");
+                }
+            }
+        }
+    }
+
     /// In flight the lip's equations are free flight's, bit for bit, and a rigid model has none.
     #[test]
     fn off_the_glass_the_lip_is_free_flight() {

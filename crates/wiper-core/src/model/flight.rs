@@ -257,7 +257,7 @@ pub(crate) mod tests {
 
     /// Potential energy of the springs (J): head spring, shoulder (Eq. 1 integrated, continuous
     /// at ±θ_c), and lip.
-    fn potential(m: &Model, z: &FlightState) -> f64 {
+    pub(crate) fn potential(m: &Model, z: &FlightState) -> f64 {
         let p = &m.p;
         let rel = z[0] + p.theta0();
         let tc = m.theta_c;
