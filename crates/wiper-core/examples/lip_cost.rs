@@ -42,7 +42,9 @@ fn n_error(run: &Run, reference: &Run) -> f64 {
 
 fn main() {
     let stop = |p: &Params| Span { t_end: p.period(), after_jump: AfterJump::Stop };
-    println!("| k (N/m) | bounce period | method | rtol | max |ΔN| (N) | t_jump error (s) | steps | steps per bounce period | RHS (real + dual) | time (s) |");
+    println!(
+        "| k (N/m) | bounce period | method | rtol | max |ΔN| (N) | t_jump error (s) | steps | steps per bounce period | RHS (real + dual) | time (s) |"
+    );
     println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     for k in [2e4, 1e5, 1e6, 1e7, 1e8] {
         let p = lip(k);

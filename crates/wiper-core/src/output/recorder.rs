@@ -8,8 +8,8 @@ use crate::model::flight::{FlightEval, FlightState};
 use crate::model::glass::Eval;
 use crate::model::glass::State;
 use crate::model::mode::{Mode, Tip};
-use crate::output::record::{Event, EventKind, TracePoint};
 use crate::output::chatter::{CHATTER_WINDOW, chatter_rate};
+use crate::output::record::{Event, EventKind, TracePoint};
 use crate::output::summary::{FlightSummary, Summary};
 
 /// What an observer sees of each accepted step (or of the part of it before an event).
