@@ -32,6 +32,22 @@ pub fn plan(plan: &Plan, e: &Estimate) -> String {
     if !plan.spec.description.is_empty() {
         let _ = writeln!(s, "  {}", plan.spec.description);
     }
+    // Off rigid glass, the contact and the values of the lip's parameters that act and no
+    // axis or sample varies.
+    let (base, continued) = (&plan.spec.base, plan.spec.span.after_jump == wiper_core::AfterJump::Continue);
+    let varied = |n: &str| {
+        plan.dims.iter().any(|d| d.names.contains(&n))
+            || plan.spec.sample.as_ref().is_some_and(|d| d.params.iter().any(|(p, _)| *p == n))
+    };
+    if base.contact != wiper_core::ContactLaw::Rigid {
+        let lip: Vec<String> = crate::id::CONTACT_PARAMS
+            .iter()
+            .filter(|n| base.acts(n, continued) && !varied(n))
+            .map(|n| format!("{n} = {}", base.get(n).expect("a parameter")))
+            .collect();
+        let lip = if lip.is_empty() { String::new() } else { format!(" ({})", lip.join(", ")) };
+        let _ = writeln!(s, "  contact {}{lip}", base.contact.as_str());
+    }
     for d in &plan.dims {
         for (n, v) in d.names.iter().zip(&d.values) {
             let shown: Vec<String> = v.iter().take(8).map(|x| format!("{x}")).collect();

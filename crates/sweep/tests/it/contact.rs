@@ -24,6 +24,12 @@ fn a_spec_on_a_compliant_lip_runs_and_stores_its_contact_and_penetration() {
     let s = write_spec(t.path(), "lip", &lip_spec("lip"));
     let out = t.path().join("lip");
     let o = out.to_str().unwrap();
+    let plan = sweep(&["plan", s.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&plan.stdout);
+    assert!(
+        text.contains("contact kelvin_voigt (contact_stiffness = 1000000, contact_damping_ratio = 0.15)"),
+        "{text}"
+    );
     ok(&["run", s.to_str().unwrap(), "--out", o, "--quiet"]);
     let got = rows(&out.join("runs"));
     assert_eq!(got.len(), 2);
