@@ -33,7 +33,10 @@ def cli(*args, check=True):
 
 def test_params_are_the_clis():
     p = wj.params()
-    names = [line.split()[0] for line in cli("params").stdout.splitlines()[1:]]
+    # The table of parameters, then (after a blank line) the contact laws, which are no parameter.
+    table, laws = cli("params").stdout.split("\n\n")
+    names = [line.split()[0] for line in table.splitlines()[1:]]
+    assert "kelvin_voigt" in laws
     assert [x["name"] for x in p] == names
     h = next(x for x in p if x["name"] == "h_d")
     assert (h["unit"], h["default"], h["min"], h["max"]) == ("m", 0.005, 1e-5, 0.5)
@@ -68,6 +71,24 @@ def test_trace_is_a_pyarrow_table_of_the_clis_trace(tmp_path):
         assert t.column(c).to_pylist() == want.column(c).to_pylist(), c
     assert t.schema.field("n").metadata[b"unit"] == b"N"
     assert pa.types.is_dictionary(t.schema.field("state").type)
+
+
+def test_the_contact_is_the_clis():
+    lip = ["--contact", "kelvin_voigt", "--set", "contact_stiffness=1e6", "--method", "rodas4", "--t-end", "0.3"]
+    want = json.loads(cli("simulate", *lip).stdout)
+    got = wj.simulate(contact={"law": "kelvin_voigt", "stiffness": 1e6}, method="rodas4", t_end=0.3)
+    assert got == want and got["contact"] == "kelvin_voigt" and got["max_penetration"] > 0
+    assert wj.simulate(contact="compliant", contact_stiffness=1e6, method="rodas4", t_end=0.3) == want
+    t = wj.trace(contact="kelvin_voigt", contact_stiffness=1e6, method="rodas4", t_end=0.3)
+    assert max(t.column("penetration").to_pylist()) <= got["max_penetration"]
+    assert t.schema.field("penetration").metadata[b"unit"] == b"m"
+    assert set(wj.trace(t_end=0.3).column("penetration").to_pylist()) == {0.0}
+    with pytest.raises(ValueError, match="contact must be one of rigid, stiff_limit, kelvin_voigt, hunt_crossley"):
+        wj.simulate(contact="soft")
+    with pytest.raises(ValueError, match="--set contact_stiffness acts only on a compliant lip"):
+        wj.simulate(contact_stiffness=1e6)
+    with pytest.raises(ValueError, match="contact.stiffness and contact_stiffness both set"):
+        wj.simulate(contact={"law": "kelvin_voigt", "stiffness": 1e6}, contact_stiffness=1e7)
 
 
 def test_trace_is_handed_over_without_a_copy():
@@ -269,7 +290,7 @@ def test_parts_are_self_describing_and_enum_columns_categorical(tmp_path):
     meta = t.schema.metadata
     assert json.loads(meta[b"wiper_jump.spec"])["name"] == "s" and meta[b"wiper_jump.study"]
     cats = {c for c, k in wj._core.runs_columns() if k == "cat"}
-    assert cats == {"origin", "method", "after_jump", "status", "error_kind"}
+    assert cats == {"origin", "contact", "method", "after_jump", "status", "error_kind"}
     for c in cats:
         assert pa.types.is_dictionary(t.schema.field(c).type), (c, t.schema.field(c).type)
     assert sorted(t.column("status").to_pylist()) == ["jumped", "no_jump"]

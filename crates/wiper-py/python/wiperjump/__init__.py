@@ -87,24 +87,54 @@ def _solver(solver) -> list[str]:
     return [f"{k}={text(k, v)}" for k, v in solver.items()]
 
 
+_LIP = ("stiffness", "damping_ratio", "exponent", "dissipation")
+
+
+def _contact(contact, values: dict[str, Any]) -> tuple[str, dict[str, Any]]:
+    """A `contact` as a spec's (a law's name, or {"law": ..., "stiffness": ..., ...}) as the
+    law's name and `values` with the lip's parameters it sets (contact_stiffness, ...)."""
+    if contact is None:
+        return "rigid", values
+    if isinstance(contact, str):
+        return contact, values
+    if not isinstance(contact, dict):
+        raise ValueError(f"contact must be a law's name or a dict with `law`, got {contact!r}")
+    extra = sorted(set(contact) - {"law", *_LIP})
+    if extra:
+        raise ValueError(f"contact.{extra[0]} is not a known key (allowed: law, {', '.join(_LIP)})")
+    if "law" not in contact:
+        raise ValueError("contact.law is required")
+    values = dict(values)
+    for k in _LIP:
+        if k in contact:
+            if f"contact_{k}" in values:
+                raise ValueError(f"contact.{k} and contact_{k} both set contact_{k}: give it once")
+            values[f"contact_{k}"] = contact[k]
+    return contact["law"], values
+
+
 def simulate(*, t_end: Optional[float] = None, cycles: Optional[float] = None, after_jump: str = "stop",
              method: Optional[str] = None, rtol: Optional[float] = None, atol: Optional[float] = None,
-             profile=None, solver: Optional[dict[str, Any]] = None, **values: float) -> dict[str, Any]:
+             profile=None, solver: Optional[dict[str, Any]] = None, contact=None, **values: float) -> dict[str, Any]:
     """One run from the static equilibrium; its summary as `sweep simulate` prints it.
 
     `values` are parameters by name (theta0_deg=10, h_d=0.005, ...; the rest Table 1); the span
     is `t_end` seconds or `cycles` round trips (default one); `after_jump` is "stop" (the
     paper's mode) or "continue"; `profile` an attack-angle table [[s, dtheta0_deg], ...];
-    `solver` any solver options by name ({"h_max": 1e-4}: docs/spec.md), over method, rtol, atol."""
+    `solver` any solver options by name ({"h_max": 1e-4}: docs/spec.md), over method, rtol, atol;
+    `contact` a law's name ("rigid", the default, "stiff_limit", "kelvin_voigt" or "compliant",
+    "hunt_crossley") or, as a spec's, {"law": ..., "stiffness": ..., ...}."""
     t_end, cycles = _span(t_end, cycles)
+    law, values = _contact(contact, values)
     text, _ = _core.simulate(_sets(values), _profile(profile), t_end, cycles, after_jump, method, rtol, atol,
-                             None, 1e-3, _solver(solver))
+                             None, 1e-3, _solver(solver), False, law)
     return json.loads(text)
 
 
 def trace(*, dt: float = 1e-3, t_end: Optional[float] = None, cycles: Optional[float] = None,
           after_jump: str = "stop", method: Optional[str] = None, rtol: Optional[float] = None,
-          atol: Optional[float] = None, profile=None, solver: Optional[dict[str, Any]] = None, **values: float):
+          atol: Optional[float] = None, profile=None, solver: Optional[dict[str, Any]] = None, contact=None,
+          **values: float):
     """One run's trace (a point every `dt` seconds and at every event) as a `pyarrow.Table`,
     with the run's summary in `table.schema.metadata[b"wiper_jump.summary"]` and each column's
     unit in its field metadata. The record batches are handed over through the Arrow C stream
@@ -112,8 +142,9 @@ def trace(*, dt: float = 1e-3, t_end: Optional[float] = None, cycles: Optional[f
     import pyarrow as pa
 
     t_end, cycles = _span(t_end, cycles)
+    law, values = _contact(contact, values)
     _, capsule = _core.simulate(_sets(values), _profile(profile), t_end, cycles, after_jump, method, rtol, atol,
-                                None, dt, _solver(solver), True)
+                                None, dt, _solver(solver), True, law)
     return pa.RecordBatchReader.from_stream(_ArrowStream(capsule)).read_all()
 
 
