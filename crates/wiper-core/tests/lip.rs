@@ -95,7 +95,7 @@ fn on_the_lip_n_is_never_negative_and_every_event_is_located() {
     }
 }
 
-/// A lip as soft as the default (a 10 µm indentation under the preload) at 10° runs the paper's
+/// A lip as soft as the default (a 9 µm indentation under the preload) at 10° runs the paper's
 /// mode with the explicit default method; its start is the static equilibrium on the lip, whose
 /// N differs from rigid glass's start only by the holder's starting acceleration the rigid N
 /// feels at once (0.2 %).

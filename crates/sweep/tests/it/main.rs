@@ -13,3 +13,4 @@ mod sampled;
 mod spec_and_plan;
 mod studies;
 mod sweep_runs;
+mod versions;
