@@ -7,7 +7,7 @@
 //! six stages E k_i = f(t + α_i h, y + Σ_j a_ij k_j) + Σ_j (c_ij/h) k_j + h γ_i ∂f/∂t, and gives
 //! y1 = y + Σ_j a_6j k_j + k_6, the embedded solution y + Σ_j a_6j k_j (so k_6 is the error
 //! estimate). Its interpolant is y0 + θ (y1 − y0) + θ(1−θ) Σ d2_j k_j + θ²(1−θ) Σ d3_j k_j. In the
-//! generic [`Step`] the stage array holds f(t0, y0) (for the cubic Hermite of the ends) and k_i/h,
+//! generic [`Step`](crate::integrate::rk::Step) the stage array holds f(t0, y0) (for the cubic Hermite of the ends) and k_i/h,
 //! so that the interpolant has the explicit methods' form y0 + h Σ w_i(θ) k_i. f(t1, y1), which
 //! the method does not need, is evaluated for the ends' observation and the next step.
 //!

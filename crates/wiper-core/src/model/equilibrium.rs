@@ -162,7 +162,7 @@ fn lip_residual<T: Real>(m: &Model, u: &[T; 4], alpha: f64, slide: Option<f64>) 
     [row(0) / T::c(ms), row(1) / T::c(ms), row(2) / T::c(fs), last]
 }
 
-/// Presses the blade onto a compliant lip: Newton's method on [`lip_residual`] from the rigid
+/// Presses the blade onto a compliant lip: Newton's method on `lip_residual` from the rigid
 /// equilibrium (the tip sunk in by the depth that carries its normal force), with the tip held
 /// where the rigid one is, or sliding at the friction bound where holding it would need more.
 pub fn press_lip(p: &Params) -> Result<LipEquilibrium, SolveError> {

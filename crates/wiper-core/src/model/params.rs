@@ -179,7 +179,7 @@ params! {
     /// bounce; only with `after_jump: continue` and `contact` rigid; MODEL.md "Landing").
     restitution: "restitution", "1", 0.0, Range::closed(0.0, 1.0);
     /// Stiffness k of a compliant lip (N/m for kelvin_voigt, N/m^n for hunt_crossley; default 2e4:
-    /// the tip sinks 10 µm under Table 1's preload of 0.2 N; MODEL.md "A compliant lip").
+    /// the tip sinks 9.8 µm under Table 1's preload k0 h_d = 0.196 N; MODEL.md "A compliant lip").
     contact_stiffness: "contact_stiffness", "N/m^n", 2e4, Range::closed(1e2, 1e10);
     /// Damping ratio ζ of a Kelvin-Voigt lip, N = k δ + 2 ζ √(k m) δ̇, m the tip's effective normal
     /// mass (1, default 0.15: half the loss factor 0.3 of wiper rubber; also stiff_limit's impacts).
