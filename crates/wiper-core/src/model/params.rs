@@ -20,7 +20,7 @@ impl Range {
         Range { min, max, min_inclusive: true, max_inclusive: true }
     }
     /// Two decades either side of a Table 1 value: the envelope the property tests cover
-    /// (`tests/properties.rs`), where the two-link model and its numerics were checked.
+    /// (`tests/properties/`), where the two-link model and its numerics were checked.
     const fn around(v: f64) -> Self {
         Range::closed(v / 100.0, v * 100.0)
     }
