@@ -179,3 +179,35 @@ fn flight_metrics_agree_with_the_events_and_the_trace() {
     }
     assert!((f.chatter_rate.unwrap() - intervals / span).abs() < 1e-9 * f.chatter_rate.unwrap());
 }
+
+/// A lift-off that the free tip follows only by 1e-18 m, landing 3e-10 s later with no speed:
+/// on the glass N would be −3.4e-6 N, so the tip does not land there for no time and lift off
+/// again (issue 26's case, a drawn run at t = 0.898569 s); it grazes the glass and flies on (a
+/// bounce), and no state on the glass has N < 0.
+#[test]
+fn a_graze_is_a_bounce_not_a_contact_of_no_duration_with_n_below_zero() {
+    let mut p = Params::table1();
+    for (name, v) in [
+        ("theta0_deg", 14.60374745231653),
+        ("h_d", 0.004097620487231897),
+        ("A", 0.37391044860474754),
+        ("B", 6.822367920551047),
+        ("E", 0.34965035099089),
+        ("theta_c_deg", 10.542064191405032),
+        ("omega", 3.852966287864471),
+        ("restitution", 0.5340769663227863),
+    ] {
+        p.set(name, v).unwrap();
+    }
+    let r = simulate(&p, &SolverOptions::default(), Span { t_end: 0.9, after_jump: AfterJump::Continue }, Some(5e-5))
+        .unwrap();
+    let near: Vec<_> = r.events.iter().filter(|e| (e.t - 0.898569079).abs() < 1e-9).collect();
+    assert_eq!(near.iter().map(|e| e.kind).collect::<Vec<_>>(), [EventKind::Jump, EventKind::Bounce], "{near:?}");
+    let below = r.trace.iter().filter(|q| !q.mode.tip.is_flight() && q.n < -1e-9 * p.k0 * p.h_d).count();
+    assert_eq!(below, 0, "trace points on the glass with N < 0");
+    let instant = r
+        .events
+        .windows(2)
+        .filter(|w| w[0].kind == EventKind::Landing && w[1].kind == EventKind::Jump && w[0].t == w[1].t);
+    assert_eq!(instant.count(), 0, "a landing lifted off at the same instant");
+}

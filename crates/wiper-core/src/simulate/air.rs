@@ -126,6 +126,14 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
         if !after.tip.is_stick() {
             compliance::check_exclusive(self.model(), after, t, &x, "landing")?;
         }
+        // A landing with no speed to take where the glass would have to pull (N < 0 in the
+        // state it lands in) is a graze: with D > 0 the free tip accelerates away (g̈_free =
+        // −D N > 0), so it flies on, a bounce, instead of a contact of zero duration.
+        if self.model().eval(after, t, &x)?.n < 0.0 {
+            self.air.x = impact.after;
+            self.record(Event { kind: EventKind::Bounce, ..event })?;
+            return self.settle_in_flight(count);
+        }
         self.glass = Stepper::carry_on(&self.air, self.glass.limits, x);
         self.mode = after;
         event.kind = EventKind::Landing;
