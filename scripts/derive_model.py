@@ -397,27 +397,27 @@ law_cq = kc * delta + cq_ * delta_dot
 check("compliant lip (Kelvin-Voigt, c = c(q)): d(T + V + V_c)/dt = -c(q) delta'^2 + f v3' on a solution",
       sp.simplify(sp.expand_trig(sp.expand((Edot_kv - (qdot.T * compact)[0].subs(N, law_cq)
                                             + cq_ * delta_dot**2 - f * v3_rate).subs(fixed_c)))))
-# The rigid limit. Along the normal, g'' = a + D N with a the free tip's g'' and D = w_NN - mu_d w_NT
-# in slip (w_NN in stick, the tangential row held): the rigid N is the root of a + D N = 0. On a
-# Kelvin-Voigt lip delta = -g obeys delta'' + D c delta' + D k delta = -a (slow forces frozen): its
-# rest point carries N = k delta* = -a/D, the rigid reaction, for every k; it is stable (both roots
-# in the left half-plane) iff D > 0, its transient decaying in a time ~ 1/(zeta sqrt(k w_NN)), so
-# that N -> the rigid N as k -> oo where rigid contact is unique; where D < 0 (Painleve) the
-# penetration grows: no limit, the case the stiff limit's impacts take up (contact/limit.rs).
-a_, D_, lam = sp.symbols("a D lambda", real=True)
-dstar = sp.solve(sp.Eq(D_ * kc * sp.Symbol("x") + a_, 0), sp.Symbol("x"))[0]
-check("compliant lip: the lip's rest point carries the rigid N = -a/D for every k",
-      sp.simplify(kc * dstar - sp.solve(sp.Eq(a_ + D_ * N, 0), N)[0]))
-roots = sp.solve(lam**2 + D_ * cc * lam + D_ * kc, lam)
-stable = all(sp.re(r.subs({D_: 2.0, cc: 0.3, kc: 1e6})) < 0 for r in roots)
-unstable = any(sp.re(r.subs({D_: -2.0, cc: 0.3, kc: 1e6})) > 0 for r in roots)
-check("compliant lip: that rest point is stable for D > 0 and unstable for D < 0 (Painleve)",
-      0 if stable and unstable else 1)
+Mi = sp.MatrixSymbol("Minv", 3, 3)
+Rs, Gs, Ts = sp.MatrixSymbol("Rv", 3, 1), sp.MatrixSymbol("Gv", 3, 1), sp.MatrixSymbol("Tv", 3, 1)
+# The rigid limit. Along the normal, with q'' = M^-1 (R + G N + T f) and f = -mu N in slip,
+# g'' = G q'' + gap_acc_rest = a + D N with a the free tip's g'' (N = 0) and D = w_NN - mu w_NT
+# (w_NN = G M^-1 G^T, w_NT = G M^-1 T^T): checked here with M^-1 a symbolic matrix. So the rigid N
+# (g'' = 0) is -a/D; on a Kelvin-Voigt lip (slow forces frozen) delta = -g obeys
+# delta'' + D c delta' + D k delta = -a, whose rest point carries N = k delta = -a/D for every k and
+# is stable iff D > 0 (both coefficients positive), its transient decaying in ~1/(zeta sqrt(k w_NN)):
+# where rigid contact is unique the lip tends to it, and the rigid rows are the flight equations with
+# the gap held at zero (the free-flight checks above); where D < 0 (Painleve) the penetration grows:
+# no limit, the case the stiff limit's impacts take up (contact/limit.rs).
+mu_s, rest_s = sp.symbols("mu g_rest", real=True)
+qdd_slip = Mi * (Rs + Gs * N - Ts * mu_s * N)
+g_acc = (Gs.T * qdd_slip)[0, 0] + rest_s
+a_free = (Gs.T * Mi * Rs)[0, 0] + rest_s
+D_slip = (Gs.T * Mi * Gs)[0, 0] - mu_s * (Gs.T * Mi * Ts)[0, 0]
+check("compliant lip: along the normal in slip, g'' = a + D N with D = w_NN - mu w_NT",
+      sp.simplify(sp.expand(g_acc - a_free - D_slip * N)))
 # In stick the tip is held along the glass by the Baumgarte row (Eq. 47 on Phi = v3 - alpha):
 # T q'' = b with b = -v3_acc_rest - beta1 v3' - beta2 Phi, f its unknown reaction. With
 # q'' = M^-1 (R + G N + T f) that gives f = (b - T M^-1 (R + G N)) / (T M^-1 T^T) (contact/compliant.rs).
-Mi = sp.MatrixSymbol("Minv", 3, 3)
-Rs, Gs, Ts = sp.MatrixSymbol("Rv", 3, 1), sp.MatrixSymbol("Gv", 3, 1), sp.MatrixSymbol("Tv", 3, 1)
 bsym = sp.symbols("b", real=True)
 f_stick = (bsym - (Ts.T * Mi * (Rs + Gs * N))[0, 0]) / (Ts.T * Mi * Ts)[0, 0]
 qdd_stick = Mi * (Rs + Gs * N + Ts * f_stick)

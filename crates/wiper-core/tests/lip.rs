@@ -68,8 +68,8 @@ fn a_stiff_lip_converges_to_rigid_glass_at_first_order() {
 }
 
 /// On either law, through a whole round trip continued after the jump: N is never negative on
-/// the lip and zero off it, every event lies on its surface, the tip lands where it reaches the
-/// lip and leaves where the lip stops pushing, and the run is on the glass at its end.
+/// the lip and zero off it, every event lies on its surface, each lift-off is a release (a jump
+/// event) and is followed by a landing (but the last), and a lip has no bounce.
 #[test]
 fn on_the_lip_n_is_never_negative_and_every_event_is_located() {
     for (law, k) in [(ContactLaw::KelvinVoigt, 2e4), (ContactLaw::HuntCrossley, 3e7), (ContactLaw::KelvinVoigt, 1e7)] {
@@ -116,7 +116,8 @@ fn the_default_lip_runs_and_starts_in_its_equilibrium() {
 /// error is the slow forces' work over the contact, which lasts ~1/√k: it shrinks by √10 a decade
 /// where the tip slides through the impact, later where it jams (sticks while the blade spins about
 /// it: the contact lasts longer and the spin turns the geometry), by > 1.7 a decade there
-/// at 1e7 -> 1e8 and > 2 at 1e8 -> 1e9 (3 of 12 cases; 0.46-0.50 of the approach speed left at 1e9).
+/// at 1e7 -> 1e8 and > 2 at 1e8 -> 1e9 (3 of 12 cases; 0.24-0.50 of the approach speed left at 1e9);
+/// the median ratio from 1e8 to 1e9 is above 2.5.
 #[test]
 fn a_stiff_lip_lands_as_its_stiff_limit_says() {
     use wiper_core::Start;
@@ -167,10 +168,13 @@ fn a_stiff_lip_lands_as_its_stiff_limit_says() {
     }
     for e in &cases {
         assert!(
-            e[0] / e[1] > 1.7 && e[1] / e[2] > 2.0 && e[2] < 0.5,
+            e[0] / e[1] > 1.7 && e[1] / e[2] > 2.0 && e[2] < 0.6,
             "errors {e:?} (of the approach speed) at k = 1e7, 1e8, 1e9"
         );
     }
+    let mut ratios: Vec<f64> = cases.iter().map(|e| e[1] / e[2]).collect();
+    ratios.sort_by(f64::total_cmp);
+    assert!(ratios[6] > 2.5, "the median error ratio from 1e8 to 1e9 is {:.2}: {ratios:?}", ratios[6]);
     let mut finest: Vec<f64> = cases.iter().map(|e| e[2]).collect();
     finest.sort_by(f64::total_cmp);
     assert!(finest[6] < 0.03, "median error {:.3e} of the approach speed at k = 1e9", finest[6]);

@@ -108,7 +108,15 @@ mod tests {
                     let e = m.lip_eval(mode, t, &z).unwrap();
                     let u_g = solve3(rw.m, rw.g).unwrap();
                     let w_nn: f64 = (0..3).map(|i| rw.g[i] * u_g[i]).sum();
-                    assert!((e.n - lip.force(-rw.gap, -rw.gap_dot, w_nn)).abs() <= 1e-15 * e.n.abs());
+                    // The law written out here (not through `Lip::force`).
+                    let (delta, rate) = (-rw.gap, -rw.gap_dot);
+                    let want = match law {
+                        ContactLaw::HuntCrossley => {
+                            lip.k * delta.abs().powf(lip.n) * delta.signum() * (1.0 + lip.damping * rate)
+                        }
+                        _ => lip.k * delta + 2.0 * lip.damping * (lip.k / w_nn).sqrt() * rate,
+                    };
+                    assert!((e.n - want).abs() <= 1e-13 * want.abs(), "{law:?}: N {} vs {want}", e.n);
                     assert_eq!((e.w_nn, e.release > 0.0), (w_nn, e.n > 0.0));
                     let acc = [e.zdot[1], e.zdot[3], e.zdot[5]];
                     let scale = rw.rhs.iter().chain(&[e.n, e.f]).fold(1e-9f64, |a, v| a.max(v.abs()));
@@ -145,9 +153,14 @@ mod tests {
     fn on_the_lip_energy_changes_by_the_work_of_friction_and_damping() {
         use crate::integrate::dop853::DOP853;
         use crate::model::flight::tests::{kinetic, potential};
-        for (law, k) in [(ContactLaw::KelvinVoigt, 2e5), (ContactLaw::HuntCrossley, 3e8)] {
+        for (law, k, theta0) in [
+            (ContactLaw::KelvinVoigt, 2e5, 12.0),
+            (ContactLaw::HuntCrossley, 3e8, 12.0),
+            (ContactLaw::KelvinVoigt, 3e6, 6.0),
+            (ContactLaw::HuntCrossley, 1e9, 16.0),
+        ] {
             let mut p = Params::table1();
-            (p.theta0_deg, p.contact, p.contact_stiffness, p.contact_damping_ratio) = (12.0, law, k, 0.3);
+            (p.theta0_deg, p.contact, p.contact_stiffness, p.contact_damping_ratio) = (theta0, law, k, 0.3);
             (p.amplitude, p.c0, p.c1, p.c2) = (0.0, 0.0, 0.0, 0.0);
             // Friction low enough that neither slide jams the lip or pulls the tip out of it.
             (p.mu_a, p.mu_e) = (0.1, 0.1);

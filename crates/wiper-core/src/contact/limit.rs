@@ -222,6 +222,7 @@ mod tests {
 
     #[test]
     fn without_friction_a_landing_rebounds_with_the_lips_restitution() {
+        let mut checked = 0;
         let mut m = model(10.0, 0.0);
         (m.p.mu_a, m.p.mu_e, m.mu_max) = (0.0, 0.0, 0.0);
         let mode = Mode { tip: Tip::Flight, contact: Contact::Free };
@@ -233,6 +234,7 @@ mod tests {
             if rw.gap_dot >= 0.0 {
                 continue;
             }
+            checked += 1;
             for zeta in [0.05, 0.15, 0.3, 0.6] {
                 let im = lip_limit(&m, mode, 0.0, &z, zeta, false).unwrap();
                 let e = -im.gap_dot_after / im.gap_dot_before;
@@ -240,6 +242,7 @@ mod tests {
                 assert!(im.tangential.abs() < 1e-15 * im.normal);
             }
         }
+        assert!(checked > 30, "{checked} landings");
     }
 
     /// With friction: the impulse balances momentum, |P_T| ≤ μ_max P_N, kinetic energy does not
@@ -289,5 +292,53 @@ mod tests {
         assert!(checked > 100 && jams > 20, "{checked} landings, {jams} jams");
         gains.sort_by(f64::total_cmp);
         assert!(gains[gains.len() / 2] > 3.0, "jams rebound about as fast as frictionless landings: {gains:?}");
+    }
+
+    /// An impact without collision: a tip sliding on the glass (ġ = 0) in Painlevé's case, taken
+    /// up from a seed penetration, jams (the slide stops) and the lip's spring throws it off the
+    /// glass; the impulse balances momentum, |P_T| ≤ μ_max P_N, kinetic energy does not grow (the
+    /// holder at rest), and the outcome is that of the fast system, not of the seed: a landing
+    /// that approaches at 1e-7 of the tip's speed ends within 1e-5 of it.
+    #[test]
+    fn an_impact_without_collision_jams_and_throws_the_tip_off() {
+        let mut p = crate::model::params::Params::table1();
+        (p.theta0_deg, p.mu_a, p.mu_e) = (15.0, 1.2, 0.4);
+        let m = Model::new(&p);
+        let mut seed = 0x2545f4914f6cdd1d;
+        let mut found = 0;
+        for _ in 0..400 {
+            let z = m.lift(0.0, &state(&mut seed));
+            let contact = Contact::of(z[0] + m.attack_angle(0.0), m.theta_c);
+            let rw = m.flight_rows(contact, m.holder(0.0), &z);
+            let u_n = solve3(rw.m, rw.g).unwrap();
+            let dot = |a: &[f64; 3], b: &[f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+            let (w_nn, w_nt) = (dot(&rw.g, &u_n), dot(&rw.tng, &u_n));
+            let sigma = rw.v3d.signum();
+            let mu = mu_dynamic(&m.p, if sigma > 0.0 { 1 } else { -1 }, rw.v3d).abs();
+            if w_nn - sigma * mu * w_nt >= 0.0 || rw.v3d.abs() < 1e-3 {
+                continue;
+            }
+            let slip = Mode { tip: Tip::Slip { dir: if sigma > 0.0 { 1 } else { -1 } }, contact };
+            let im = lip_limit(&m, slip, 0.0, &z, 0.15, true).unwrap();
+            found += 1;
+            let dv = [im.after[1] - z[1], im.after[3] - z[3], im.after[5] - z[5]];
+            for i in 0..3 {
+                let mdv: f64 = (0..3).map(|j| rw.m[i][j] * dv[j]).sum();
+                let imp = rw.g[i] * im.normal + rw.tng[i] * im.tangential;
+                assert!((mdv - imp).abs() < 1e-11 * (rw.g[i] * im.normal).abs().max(1e-300) + 1e-18, "row {i}");
+            }
+            assert!(im.normal > 0.0 && im.tangential.abs() <= m.mu_max * im.normal * (1.0 + 1e-12), "{im:?}");
+            assert!(kinetic(&m, &im.after) <= kinetic(&m, &z) * (1.0 + 1e-12), "energy grows: {im:?}");
+            assert!(im.sticks || im.v3d_after * sigma <= 0.0, "the slide did not stop: {im:?}");
+            assert!(im.gap_dot_after > 0.0, "the tip is not thrown off: {im:?}");
+            // From a landing at 1e-7 of the speed instead of the seed: the same outcome.
+            let mut near = z;
+            let approach = 1e-7 * rw.v3d.abs();
+            near[5] += approach / m.c0;
+            let landing = lip_limit(&m, Mode { tip: Tip::Flight, contact }, 0.0, &near, 0.15, false).unwrap();
+            let scale = rw.v3d.abs();
+            assert!((landing.gap_dot_after - im.gap_dot_after).abs() < 1e-5 * scale, "{landing:?} vs {im:?}");
+        }
+        assert!(found > 20, "{found} slides in Painlevé's case");
     }
 }

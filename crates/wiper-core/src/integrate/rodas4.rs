@@ -110,7 +110,7 @@ mod tests {
         let (p, q) = ((e1 / e2).log2(), (d1 / d2).log2());
         assert!((3.8..4.4).contains(&p), "step order {p}");
         assert!((2.7..4.4).contains(&q), "interpolant order {q}");
-        // Stiff (λ = −1e6) with steps 1e4 times the time scale: L-stable and stiffly accurate, so
+        // Stiff (λ = −1e6) with steps 5e4 times the time scale: L-stable and stiffly accurate, so
         // the error stays small and does not grow (an explicit step would blow up at once).
         let (e, d) = run(-1e6, 20);
         assert!(e < 1e-8 && d < 1e-6, "stiff error {e:e}, interpolant {d:e}");

@@ -70,13 +70,16 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
             t_dense,
             slack_iterations: iterations,
         };
+        // A landing at rest that slides from rest arms its slip the way a slip from rest does.
+        let mut landed_from_rest = false;
         let (after, kind) = match guard {
             Guard::Landing => {
                 // The tip reaches the lip's surface: in contact, sliding the way it moves along
                 // the glass, or by the slip→stick rule where it arrives at rest.
                 self.flight.left.set(None);
                 self.rec.impact((-obs.ev.gap_dot).max(0.0));
-                let (after, _) = self.lip_contact(before.contact, t, &z, obs.ev.v3d)?;
+                let (after, from_rest) = self.lip_contact(before.contact, t, &z, obs.ev.v3d)?;
+                landed_from_rest = from_rest;
                 (after, EventKind::Landing)
             }
             Guard::Jump => {
@@ -106,7 +109,8 @@ impl<'a, 's, const S: usize> Sim<'a, 's, S> {
         };
         self.mode = after;
         self.record(event(kind, after))?;
-        Ok(Applied::Switched(matches!(kind, EventKind::StickToSlip | EventKind::SlipRest | EventKind::SlipReversal)))
+        let from_rest = matches!(kind, EventKind::StickToSlip | EventKind::SlipRest | EventKind::SlipReversal);
+        Ok(Applied::Switched(from_rest || landed_from_rest))
     }
 
     /// The tip coming into contact with the lip at (t, z), moving along the glass at `v3d`: a

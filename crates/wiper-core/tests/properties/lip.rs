@@ -3,8 +3,9 @@
 //! its jump through a round trip's first 0.7 (at most 200,000 steps: a run that needs more fails
 //! as `too_many_steps`, a status like any other) and scanned at [`SCAN`] points of every step on
 //! the dense output: no guard of the state past its surface before the event that ends the step
-//! (the lip's release and the landing on its relaxing surface included), N ≥ 0 on the lip, in
-//! stick |f| ≤ μ_max N, in slip f = −μ_d N with the tip moving its way; every event located.
+//! (the lip's release and the landing on its relaxing surface included; in slip the slip→stick
+//! guard: the tip moving its way), N ≥ 0 on the lip, in stick |f| ≤ μ_max N, in slip f = −μ_d N;
+//! every event located.
 
 use wiper_core::events::{functions::Inputs, guard::Guard};
 use wiper_core::model::blade::Model;
