@@ -28,6 +28,7 @@ pub mod signals;
 pub mod skip;
 pub mod spec;
 pub mod stats;
+pub mod stored;
 pub mod summary;
 pub mod trace;
 pub mod writer;

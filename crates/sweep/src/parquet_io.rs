@@ -21,6 +21,7 @@ use parquet::file::properties::WriterProperties;
 use crate::columns::{Column, Kind, RunRow, Value, columns};
 use crate::error::SweepError;
 use crate::id::RunId;
+use crate::stored::{same, stored_cell};
 
 /// The Arrow type of a column kind.
 pub fn data_type(kind: Kind) -> DataType {
@@ -154,15 +155,24 @@ pub fn write_file_via(
     let dst = dir.join(name);
     let result = (|| {
         let file = File::create(&tmp).map_err(SweepError::io(&tmp))?;
-        // The batch's fields, with this file's metadata (not what the batch was read with).
-        let schema = with_file_metadata(&Schema::new(batch.schema().fields().clone()), &meta);
+        // The batch's fields, with this file's metadata (not what the batch was read with; the
+        // seal is the footer's alone).
+        let sealed = crate::dataset::seal::wanted(&meta);
+        let in_schema: Vec<KeyValue> =
+            meta.iter().filter(|kv| kv.key != crate::dataset::seal::SEAL_KEY).cloned().collect();
+        let schema = with_file_metadata(&Schema::new(batch.schema().fields().clone()), &in_schema);
         let batch = RecordBatch::try_new(schema.clone(), batch.columns().to_vec()).map_err(SweepError::file(&tmp))?;
         let props =
             WriterProperties::builder().set_compression(Compression::SNAPPY).set_key_value_metadata(Some(meta)).build();
         let mut w = ArrowWriter::try_new(file, schema, Some(props)).map_err(SweepError::file(&tmp))?;
         w.write(&batch).map_err(SweepError::file(&tmp))?;
         let file = w.into_inner().map_err(SweepError::file(&tmp))?;
-        file.sync_all().map_err(SweepError::io(&tmp))?;
+        if sealed {
+            drop(file);
+            crate::dataset::seal::seal(&tmp)?;
+        } else {
+            file.sync_all().map_err(SweepError::io(&tmp))?;
+        }
         std::fs::rename(&tmp, &dst).map_err(SweepError::io(&dst))
     })();
     if let Err(e) = result {
@@ -244,7 +254,15 @@ fn read_ids_unguarded(path: &Path, study: &str) -> Result<Vec<RunId>, SweepError
 /// Every row of a part file, in file order. `keep(id)` selects the rows to decode (all others
 /// are skipped after their id is read).
 fn read_rows_unguarded(path: &Path, keep: impl Fn(RunId) -> bool) -> Result<Vec<RunRow>, SweepError> {
-    let b = open(path)?;
+    rows_of(path, open(path)?, keep)
+}
+
+/// The rows of the part at `path` read by `b` (see [`read_rows`]).
+fn rows_of<R: parquet::file::reader::ChunkReader + 'static>(
+    path: &Path,
+    b: ParquetRecordBatchReaderBuilder<R>,
+    keep: impl Fn(RunId) -> bool,
+) -> Result<Vec<RunRow>, SweepError> {
     // The file's results version: the columns added after it are absent.
     let version =
         b.metadata().file_metadata().key_value_metadata().map_or(wiper_core::RESULTS_VERSION, |m| version_in(m));
@@ -270,45 +288,34 @@ fn read_rows_unguarded(path: &Path, keep: impl Fn(RunId) -> bool) -> Result<Vec<
             continue;
         }
         let mut rows: Vec<RunRow> = vec![RunRow::blank(); wanted.len()];
-        for c in columns() {
-            let bad = || corrupt(path, format!("column {} is missing or of the wrong type", c.name));
-            let a = match batch.column_by_name(c.name) {
-                Some(a) => a,
-                None if c.derived() || c.since() > version => continue,
-                None => return Err(bad()),
-            };
+        let present: Vec<_> = columns()
+            .iter()
+            .filter_map(|c| match batch.column_by_name(c.name) {
+                Some(a) => Some(Ok((c, a))),
+                None if c.derived() || c.since() > version => None,
+                None => Some(Err(corrupt(path, format!("column {} is missing", c.name)))),
+            })
+            .collect::<Result<_, _>>()?;
+        for (c, a) in &present {
             for (row, &i) in rows.iter_mut().zip(&wanted) {
-                let v = match c.kind {
-                    Kind::F64 => {
-                        let a = a.as_primitive_opt::<arrow_array::types::Float64Type>().ok_or_else(bad)?;
-                        Value::F64(a.is_valid(i).then(|| a.value(i)))
-                    }
-                    Kind::I64 => {
-                        let a = a.as_primitive_opt::<arrow_array::types::Int64Type>().ok_or_else(bad)?;
-                        Value::I64(a.is_valid(i).then(|| a.value(i)))
-                    }
-                    Kind::Bool => {
-                        let a = a.as_boolean_opt().ok_or_else(bad)?;
-                        Value::Bool(a.is_valid(i).then(|| a.value(i)))
-                    }
-                    Kind::Str => {
-                        let a = a.as_string_opt::<i32>().ok_or_else(bad)?;
-                        Value::Str(a.is_valid(i).then(|| a.value(i).to_string()))
-                    }
-                    // Dictionary-encoded, or plain in parts of results version 11 and before.
-                    Kind::Cat => match a.as_dictionary_opt::<Int32Type>() {
-                        Some(a) => {
-                            let values = a.values().as_string_opt::<i32>().ok_or_else(bad)?;
-                            let key = a.is_valid(i).then(|| a.keys().value(i) as usize);
-                            Value::Str(key.map(|k| values.value(k).to_string()))
-                        }
-                        None => {
-                            let a = a.as_string_opt::<i32>().ok_or_else(bad)?;
-                            Value::Str(a.is_valid(i).then(|| a.value(i).to_string()))
-                        }
-                    },
-                };
+                let v = stored_cell(c, a, i)
+                    .ok_or_else(|| corrupt(path, format!("column {} is of the wrong type", c.name)))?;
                 c.set(row, &v).ok_or_else(|| corrupt(path, format!("column {} holds {v:?}", c.name)))?;
+            }
+        }
+        // What readers read is what the row says: each stored cell, derived ones included
+        // (`jumped`, `stroke_jump`, `origin`), is the row's own value.
+        for (c, a) in &present {
+            for (row, &i) in rows.iter().zip(&wanted) {
+                let stored = stored_cell(c, a, i)
+                    .ok_or_else(|| corrupt(path, format!("column {} is of the wrong type", c.name)))?;
+                let own = c.value(row);
+                if !same(&stored, &own) {
+                    return Err(corrupt(
+                        path,
+                        format!("column {} of run {} holds {stored:?}, but its row gives {own:?}", c.name, row.run_id),
+                    ));
+                }
             }
         }
         out.extend(rows);
@@ -362,4 +369,22 @@ pub fn read_ids(path: &Path, study: &str) -> Result<Vec<RunId>, SweepError> {
 /// are skipped after their id is read).
 pub fn read_rows(path: &Path, keep: impl Fn(RunId) -> bool) -> Result<Vec<RunRow>, SweepError> {
     guarded(path, || read_rows_unguarded(path, keep))
+}
+
+/// The key-value metadata and every row of the part at `path`, whose bytes are `data` (read
+/// once, and checked by the caller), as [`read_rows`] reads them.
+pub fn read_bytes(path: &Path, data: bytes::Bytes) -> Result<(Vec<KeyValue>, Vec<RunRow>), SweepError> {
+    guarded(path, || {
+        let b = ParquetRecordBatchReaderBuilder::try_new(data).map_err(|e| corrupt(path, e))?;
+        let meta = b.metadata().file_metadata().key_value_metadata().cloned().unwrap_or_default();
+        Ok((meta, rows_of(path, b, |_| true)?))
+    })
+}
+
+/// The key-value metadata of the Parquet file at `path` whose bytes are `data`.
+pub fn metadata_of_bytes(path: &Path, data: bytes::Bytes) -> Result<Vec<KeyValue>, SweepError> {
+    guarded(path, || {
+        let b = ParquetRecordBatchReaderBuilder::try_new(data).map_err(|e| corrupt(path, e))?;
+        Ok(b.metadata().file_metadata().key_value_metadata().cloned().unwrap_or_default())
+    })
 }

@@ -182,6 +182,21 @@ fn study(out: PathBuf) -> PyResult<(PathBuf, String, String)> {
     Ok((dir, s.fingerprint(), json))
 }
 
+/// Verifies every part of the runs dataset named by `out` as `sweep status` does (its seal, row
+/// checksum, run ids and study): each part that fails, with why.
+#[pyfunction]
+fn unverified_parts(out: PathBuf) -> PyResult<Vec<String>> {
+    let (_, dir) = sweep::dataset::names::dataset_dirs(&out);
+    let s = sweep::dataset::study::Study::require(&dir).map_err(to_py)?;
+    let mut bad = Vec::new();
+    for p in sweep::dataset::parts(&dir).map_err(to_py)? {
+        if let Err(e) = sweep::dataset::verify::verified_rows(&dir.join(&p), &s) {
+            bad.push(e.to_string());
+        }
+    }
+    Ok(bad)
+}
+
 /// The columns of a runs dataset: (name, kind) with kind one of f64, i64, bool, str, cat.
 #[pyfunction]
 fn runs_columns() -> Vec<(String, String)> {
@@ -213,5 +228,6 @@ fn _wiperjump(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(summary_json, m)?)?;
     m.add_function(wrap_pyfunction!(study, m)?)?;
     m.add_function(wrap_pyfunction!(runs_columns, m)?)?;
+    m.add_function(wrap_pyfunction!(unverified_parts, m)?)?;
     Ok(())
 }

@@ -129,10 +129,11 @@ impl Sink {
     fn close(&mut self) -> Result<(), SweepError> {
         let Some((mut w, name, _, digest)) = self.current.take() else { return Ok(()) };
         w.append_key_value_metadata(super::verify::digest_entry(&digest));
+        w.append_key_value_metadata(super::seal::placeholder());
         let tmp_name = temp_name(&name);
         let tmp = self.state.join(&tmp_name);
-        let file = w.into_inner().map_err(SweepError::file(&tmp))?;
-        file.sync_all().map_err(SweepError::io(&tmp))?;
+        drop(w.into_inner().map_err(SweepError::file(&tmp))?);
+        super::seal::seal(&tmp)?;
         if !self.hidden {
             let dst = self.dir.join(&name);
             std::fs::rename(&tmp, &dst).map_err(SweepError::io(&dst))?;

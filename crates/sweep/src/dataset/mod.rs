@@ -15,6 +15,7 @@ pub mod lock;
 pub mod meta;
 pub mod names;
 pub mod recover;
+pub mod seal;
 pub mod status;
 pub mod study;
 pub mod swap;
@@ -129,6 +130,12 @@ impl Dataset {
         }
         let mut recovery = recover::leftovers(dir)?;
         if req.resume {
+            // What a resumed writer of runs trusts is verified first: a part that fails is set
+            // aside and its runs are computed again (maintenance commands refuse it instead).
+            let computes = matches!(req.info.command, WriterCommand::Run | WriterCommand::Boundary);
+            if let Some(s) = study.as_ref().filter(|_| computes) {
+                recovery.set_aside = verify::set_aside_unverified(dir, s)?;
+            }
             recovery.add(recover::recover_dead(dir, &namer, &req.meta)?);
         }
         let parts_seen: HashSet<String> = parts(dir)?.into_iter().collect();

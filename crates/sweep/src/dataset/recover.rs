@@ -31,6 +31,9 @@ pub struct Recovery {
     pub temps_removed: usize,
     /// Compactions completed for a writer that died after committing them.
     pub compactions_completed: usize,
+    /// Parts that failed verification, moved to the state directory's `set-aside/` (never
+    /// deleted), with why: their runs are computed again.
+    pub set_aside: Vec<(String, String)>,
 }
 
 impl Recovery {
@@ -42,6 +45,7 @@ impl Recovery {
         self.duplicates += o.duplicates;
         self.temps_removed += o.temps_removed;
         self.compactions_completed += o.compactions_completed;
+        self.set_aside.extend(o.set_aside);
     }
 }
 

@@ -79,6 +79,9 @@ pub struct DatasetStatus {
     /// Parts that cannot be verified (checksum, run ids, study), and `.parquet` files in the
     /// runs directory that are no parts of it, each with why: their runs do not count.
     pub unverified: Vec<String>,
+    /// Parts that a resumed writer set aside (they failed verification), in
+    /// `runs.state/set-aside/`: not read.
+    pub set_aside: Vec<String>,
     /// Compactions killed in their swap (their runs visible twice meanwhile) that this status
     /// completed; and those it could not complete (a read-only copy), each with why.
     pub compactions_completed: usize,
@@ -179,6 +182,7 @@ pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<DatasetStatus, 
         boundaries,
         temp_files: w.temp_files,
         unverified: stored.unverified,
+        set_aside: super::files::list(&super::verify::set_aside_dir(dir))?,
         compactions_completed,
         compactions_pending,
     })

@@ -91,6 +91,11 @@ pub struct Study {
     /// not written when rigid).
     #[serde(default, skip_serializing_if = "is_rigid", with = "contact_text")]
     pub contact: ContactLaw,
+    /// Whether every part carries a seal of its bytes ([`super::seal`]): a dataset begun by a
+    /// build that seals its parts refuses an unsealed one; an older dataset's unsealed parts are
+    /// verified by their row checksum alone.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub sealed: bool,
     pub plans: Vec<PlanRecord>,
 }
 
@@ -151,6 +156,7 @@ impl Study {
             fixed,
             profile: spec.base.profile.points().to_vec(),
             contact: spec.base.acting_contact(spec.span.after_jump == AfterJump::Continue),
+            sealed: true,
             plans: vec![PlanRecord {
                 command,
                 name: spec.name.clone(),

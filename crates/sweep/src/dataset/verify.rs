@@ -1,8 +1,9 @@
 //! Verifying what a dataset stores: each part's row checksum, each row's run id, and that each
 //! row belongs to the dataset's study.
 //!
-//! Every part carries a checksum of its rows in its metadata ([`DIGEST_KEY`], written with the
-//! part); every row's `run_id` is the hash of its own inputs (parameters, contact, solver
+//! Every part carries a seal of its bytes ([`super::seal`]: every byte but the seal's own is
+//! hashed, so a part that passes is the file its writer wrote; parts of datasets begun before
+//! seals may lack it) and a checksum of its rows in its metadata ([`DIGEST_KEY`]); every row's `run_id` is the hash of its own inputs (parameters, contact, solver
 //! options, span, results version); and every row belongs to the dataset's study (its
 //! fingerprint, [`STUDY_KEY`], and its span, solver options, contact, fixed parameters and
 //! attack-angle table). A part that fails any of these is named, with the run where it is one,
@@ -12,23 +13,27 @@ use std::path::Path;
 
 use parquet::file::metadata::KeyValue;
 
+use super::seal::Seal;
 use super::study::{SolverRecord, Study};
 use crate::columns::{ADDED, Digest, RunRow};
 use crate::error::SweepError;
-use crate::parquet_io::{STUDY_KEY, foreign, metadata, metadata_value, read_rows};
+use crate::parquet_io::{STUDY_KEY, foreign, metadata_value, read_bytes};
 
 /// The key of a part's row checksum in its metadata: `ROWS:HASH` ([`Digest::text`]).
 pub const DIGEST_KEY: &str = "wiper_jump.rows_digest";
 
-/// The metadata entry of the checksum of `rows`.
+/// The metadata entry of the checksum `d` of a sealed part's rows.
 pub fn digest_entry(d: &Digest) -> KeyValue {
-    KeyValue::new(DIGEST_KEY.to_string(), d.text())
+    KeyValue::new(DIGEST_KEY.to_string(), d.text() + SEALED)
 }
 
-/// `meta` (a part's, naming its results version) with the checksum of `rows` added.
+/// `meta` (a part's, naming its results version) with the checksum of `rows` and the seal's
+/// placeholder in place of any it had ([`super::seal`]).
 pub fn with_digest(meta: &[KeyValue], rows: &[RunRow]) -> Vec<KeyValue> {
     let mut m = meta.to_vec();
+    m.retain(|kv| kv.key != DIGEST_KEY && kv.key != super::seal::SEAL_KEY);
     m.push(digest_entry(&Digest::of(rows, crate::parquet_io::version_in(meta))));
+    m.push(super::seal::placeholder());
     m
 }
 
@@ -41,22 +46,41 @@ fn refused(path: &Path, why: impl std::fmt::Display) -> SweepError {
     }
 }
 
+/// The marker that a part's row checksum carries when the part is sealed: a part whose seal
+/// is gone (its key damaged) is refused by its checksum's word, even in an older dataset.
+const SEALED: &str = " sealed";
+
 /// Every row of part `path` of a dataset with `study`, each verified (see the module docs);
 /// an error naming the part, and the run where one is wrong, otherwise.
 pub fn verified_rows(path: &Path, study: &Study) -> Result<Vec<RunRow>, SweepError> {
-    let meta = metadata(path)?;
+    let data = std::fs::read(path).map_err(SweepError::io(path))?;
+    verified_bytes(path, data.into(), study)
+}
+
+/// [`verified_rows`] of the part at `path` whose bytes are `data`.
+pub fn verified_bytes(path: &Path, data: bytes::Bytes, study: &Study) -> Result<Vec<RunRow>, SweepError> {
+    let seal = super::seal::check_bytes(&data).map_err(|why| refused(path, format!("{why} (a damaged file)")))?;
+    let (meta, mut rows) = read_bytes(path, data)?;
     let (found, want) = (metadata_value(&meta, STUDY_KEY), study.fingerprint());
     if found.as_deref() != Some(want.as_str()) {
         return Err(foreign(path, found.as_deref(), &want));
     }
     let stored = metadata_value(&meta, DIGEST_KEY)
         .ok_or_else(|| refused(path, "it has no checksum of its rows (not a part of this wiper-jump)"))?;
-    let mut rows = read_rows(path, |_| true)?;
+    let (digest, marked) = match stored.strip_suffix(SEALED) {
+        Some(d) => (d, true),
+        None => (stored.as_str(), false),
+    };
+    match seal {
+        Seal::Intact if marked => {}
+        Seal::Absent if !marked && !study.sealed => {}
+        _ => return Err(refused(path, "its seal is missing or damaged (a damaged file)")),
+    }
     let read = Digest::of(&rows, crate::parquet_io::version_in(&meta));
-    if read.text() != stored {
+    if read.text() != digest {
         return Err(refused(
             path,
-            format!("its rows do not match their checksum ({} stored, {} read)", stored, read.text()),
+            format!("its rows do not match their checksum ({digest} stored, {} read)", read.text()),
         ));
     }
     for r in &mut rows {
@@ -112,4 +136,51 @@ pub fn check_row(r: &RunRow, study: &Study) -> Result<(), String> {
         return Err("its attack-angle table is not the study's".into());
     }
     Ok(())
+}
+
+/// The directory, in the state directory of `dir`, where parts that fail verification are set
+/// aside.
+pub fn set_aside_dir(dir: &Path) -> std::path::PathBuf {
+    super::names::state_dir(dir).join("set-aside")
+}
+
+/// Whether the part at `path` may be trusted by a writer of `study`: a sealed part whose seal
+/// holds (every byte as its writer wrote it) and that carries the study's fingerprint; an
+/// unsealed one (of a dataset begun before seals) only once [`verified_rows`] passes.
+pub fn trusted(path: &Path, study: &Study) -> Result<(), SweepError> {
+    let data: bytes::Bytes = std::fs::read(path).map_err(SweepError::io(path))?.into();
+    match super::seal::check_bytes(&data) {
+        Ok(Seal::Intact) => {
+            let meta = crate::parquet_io::metadata_of_bytes(path, data)?;
+            let (found, want) = (metadata_value(&meta, STUDY_KEY), study.fingerprint());
+            match found.as_deref() == Some(want.as_str()) {
+                true => Ok(()),
+                false => Err(foreign(path, found.as_deref(), &want)),
+            }
+        }
+        Ok(Seal::Absent) => verified_bytes(path, data, study).map(|_| ()),
+        Err(why) => Err(refused(path, format!("{why} (a damaged file)"))),
+    }
+}
+
+/// Checks every part of `dir` ([`trusted`]) and moves each that fails to [`set_aside_dir`],
+/// returning its name and why; call it holding the dataset lock. The runs of a part set aside
+/// are no longer stored, so the resumed writer computes them again.
+pub fn set_aside_unverified(dir: &Path, study: &Study) -> Result<Vec<(String, String)>, SweepError> {
+    let mut out = Vec::new();
+    for name in super::files::parts(dir)? {
+        let path = dir.join(&name);
+        let why = match trusted(&path, study) {
+            Ok(_) => continue,
+            Err(SweepError::File { msg, .. }) => msg,
+            Err(e) => return Err(e),
+        };
+        let aside = set_aside_dir(dir);
+        std::fs::create_dir_all(&aside).map_err(SweepError::io(&aside))?;
+        std::fs::rename(&path, aside.join(&name)).map_err(SweepError::io(&path))?;
+        crate::parquet_io::sync_dir(dir)?;
+        crate::parquet_io::sync_dir(&aside)?;
+        out.push((name, why.split(": this part").next().unwrap_or(&why).to_string()));
+    }
+    Ok(out)
 }

@@ -25,6 +25,14 @@ fn state(o: &mut String, s: &DatasetStatus) {
     for u in &s.unverified {
         let _ = writeln!(o, "NOT VERIFIED: {u}");
     }
+    if !s.set_aside.is_empty() {
+        let _ = writeln!(
+            o,
+            "{} part(s) set aside by a resumed writer (they failed verification; not read, their runs computed again): {} in runs.state/set-aside/",
+            s.set_aside.len(),
+            s.set_aside.join(", ")
+        );
+    }
     if s.compactions_completed > 0 {
         let _ = writeln!(
             o,
@@ -111,7 +119,12 @@ fn others(o: &mut String, s: &DatasetStatus) {
 
 /// `complete`, or `incomplete` and why.
 fn verdict(s: &DatasetStatus) -> String {
-    if s.complete() {
+    if !s.unverified.is_empty() {
+        format!(
+            "not verified: {} file(s) fail verification (their runs do not count; `--resume` of the plan's command sets them aside and computes their runs again)",
+            s.unverified.len()
+        )
+    } else if s.complete() {
         "complete".to_string()
     } else {
         let mut why = Vec::new();

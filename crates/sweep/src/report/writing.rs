@@ -91,6 +91,9 @@ pub fn recovery(r: &Recovery) -> String {
     for note in &r.skipped {
         s += &format!("\nwarning: {note}");
     }
+    for (name, why) in &r.set_aside {
+        s += &format!("\nset aside {name} ({why}) in runs.state/set-aside/: its runs are computed again");
+    }
     if r.temps_removed > 0 {
         s += &format!("\nremoved {} temporary file(s) left by interrupted writers", r.temps_removed);
     }

@@ -53,15 +53,17 @@ fn torn_journals_leftovers_and_a_corrupt_part_are_reported_and_handled() {
     assert_same(&want, &rows(&dir), "recovered and completed");
     assert!(!sweep::dataset::state_files(&dir).unwrap().iter().any(|n| n.ends_with(".tmp") || n.ends_with(".jsonl")));
     assert!(sweep::dataset::list(&dir).unwrap().iter().all(|n| sweep::dataset::names::is_part(n)));
-    // A corrupt part is named, and nothing runs.
+    // A corrupt part is named by `status`; a resumed run sets it aside and is complete.
     let bad = dir.join("part-zzz-00000.parquet");
     std::fs::write(&bad, b"PAR1 garbage").unwrap();
-    let r = sweep(&["run", s.to_str().unwrap(), "--out", o, "--resume", "--quiet"]);
-    assert_eq!(r.status.code(), Some(2));
-    assert!(stderr(&r).contains(bad.to_str().unwrap()) && stderr(&r).contains("move it out"), "{}", stderr(&r));
     let r = sweep(&["status", o]);
     let text = String::from_utf8_lossy(&r.stdout);
     assert!(r.status.code() == Some(2) && text.contains(&format!("NOT VERIFIED: {}", bad.display())), "{text}");
+    let r = ok(&["run", s.to_str().unwrap(), "--out", o, "--resume", "--quiet"]);
+    assert!(r.contains("set aside part-zzz-00000.parquet (not a Parquet file"), "{r}");
+    assert!(!bad.exists() && sweep::dataset::verify::set_aside_dir(&dir).join("part-zzz-00000.parquet").exists());
+    let (code, text) = status(&out);
+    assert!(code == Some(0) && text.contains("1 part(s) set aside"), "{text}");
 }
 
 #[test]
@@ -145,10 +147,8 @@ fn a_full_disk_stops_the_sweep_early_naming_the_file_and_resume_finishes() {
     eprintln!("full disk: exit 2 after {took:?} (all runs: {whole:?}); then: {r}");
 }
 
-/// 1,000 random single-bit flips in a part: none passes as a complete dataset with changed
-/// values. Each is named by `sweep status` (a part that cannot be read, or whose rows do not
-/// match their checksum, ids or study), or leaves every row as it was (a flip in bytes that
-/// carry no value).
+/// 1,000 random single-bit flips in a part: each is named by `sweep status` (the part's seal
+/// covers every byte of it: data, page headers, footer, schema and metadata alike).
 #[test]
 fn no_flipped_bit_in_a_part_passes_as_complete() {
     let t = tempfile::tempdir().unwrap();
@@ -191,8 +191,34 @@ fn no_flipped_bit_in_a_part_passes_as_complete() {
         }
         std::fs::remove_dir_all(&copy).unwrap();
     }
-    eprintln!("1000 flips: {named} named, {harmless} left every value as it was");
-    assert!(named > 500, "{named} named");
+    eprintln!("1000 flips: {named} named, {harmless} passed");
+    assert_eq!((named, harmless), (1000, 0));
+}
+
+/// Every single-bit flip of every byte of a part (its column chunks, page headers, footer,
+/// schema and key-value metadata) fails verification, by the same code `status` runs.
+#[test]
+fn every_bit_of_a_part_is_verified() {
+    let t = tempfile::tempdir().unwrap();
+    let s = write_spec(t.path(), "e", &short_spec("e", 2));
+    let out = t.path().join("o");
+    ok(&["run", s.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    let dir = out.join("runs");
+    let study = sweep::dataset::study::Study::require(&dir).unwrap();
+    let part = dir.join(&sweep::dataset::parts(&dir).unwrap()[0]);
+    let bytes = std::fs::read(&part).unwrap();
+    let verify = |b: Vec<u8>| sweep::dataset::verify::verified_bytes(&part, b.into(), &study);
+    assert_eq!(verify(bytes.clone()).unwrap().len(), 2);
+    let mut passed = Vec::new();
+    for bit in 0..bytes.len() * 8 {
+        let mut b = bytes.clone();
+        b[bit / 8] ^= 1 << (bit % 8);
+        if verify(b).is_ok() {
+            passed.push(bit);
+        }
+    }
+    eprintln!("{} bits of a {}-byte part flipped: {} passed", bytes.len() * 8, bytes.len(), passed.len());
+    assert!(passed.is_empty(), "flips of bits {passed:?} passed");
 }
 
 /// A part of another study copied into a dataset is refused by name by every command: `status`
@@ -216,20 +242,20 @@ fn a_foreign_part_is_refused_by_name() {
     let text = String::from_utf8_lossy(&r.stdout);
     assert!(text.contains(&copied) && text.contains("a part of another study"), "{text}");
     let before = snapshot(&a);
-    for args in [
-        vec!["compact", a.to_str().unwrap()],
-        vec!["run", s.to_str().unwrap(), "--out", a.to_str().unwrap(), "--resume", "--quiet"],
-    ] {
-        let r = sweep(&args);
-        assert_eq!(r.status.code(), Some(2), "{args:?}: {}", stderr(&r));
-        assert!(stderr(&r).contains(&copied) && stderr(&r).contains("another study"), "{args:?}: {}", stderr(&r));
-        assert_eq!(snapshot(&a), before, "{args:?}");
-    }
+    let r = sweep(&["compact", a.to_str().unwrap()]);
+    assert_eq!(r.status.code(), Some(2), "compact: {}", stderr(&r));
+    assert!(stderr(&r).contains(&copied) && stderr(&r).contains("another study"), "compact: {}", stderr(&r));
+    assert_eq!(snapshot(&a), before, "compact");
     let c = t.path().join("c");
     let r = sweep(&["merge", c.to_str().unwrap(), a.to_str().unwrap()]);
     assert_ne!(r.status.code(), Some(0), "merge carried a foreign part: {}", stderr(&r));
     assert!(stderr(&r).contains(&copied), "{}", stderr(&r));
-    std::fs::remove_file(a.join("runs").join(&copied)).unwrap();
+    // A resumed run sets it aside (never deleting it) and is complete.
+    let r = ok(&["run", s.to_str().unwrap(), "--out", a.to_str().unwrap(), "--resume", "--quiet"]);
+    assert!(r.contains(&format!("set aside {copied}")) && r.contains("another study"), "{r}");
+    let aside = sweep::dataset::verify::set_aside_dir(&a.join("runs")).join(&copied);
+    assert_eq!(std::fs::read(&aside).unwrap(), std::fs::read(b.join("runs").join(&foreign)).unwrap());
+    assert_eq!(status(&a).0, Some(0));
     std::fs::write(a.join("runs").join("foreign.parquet"), b"not a part").unwrap();
     let r = sweep(&["status", a.to_str().unwrap()]);
     assert_eq!(r.status.code(), Some(2));
@@ -312,4 +338,42 @@ fn one_sigterm_stops_a_sweep_within_a_second_even_with_long_runs_in_flight() {
     // Nothing half-done: the dataset is consistent and the resume finishes it.
     let (code, text) = status(&out);
     assert!(matches!(code, Some(0 | 1)), "{text}");
+}
+
+/// A part rewritten with one row deleted and its metadata kept (as pyarrow would write it):
+/// `status` names it and exits 2; `run --resume` sets it aside (never deleting it), says so,
+/// computes its runs again, and `status` is then complete.
+#[test]
+fn resume_sets_an_unverified_part_aside_and_completes() {
+    let t = tempfile::tempdir().unwrap();
+    let s = write_spec(t.path(), "r", &short_spec("r", 4));
+    let out = t.path().join("o");
+    let (sp, o) = (s.to_str().unwrap(), out.to_str().unwrap());
+    ok(&["run", sp, "--out", o, "--quiet"]);
+    let dir = out.join("runs");
+    let want = rows(&dir);
+    let name = sweep::dataset::parts(&dir).unwrap()[0].clone();
+    let path = dir.join(&name);
+    let meta = sweep::parquet_io::metadata(&path).unwrap();
+    let mut kept = sweep::parquet_io::read_rows(&path, |_| true).unwrap();
+    kept.remove(1);
+    let batch = sweep::parquet_io::runs_batch(&kept).unwrap();
+    let props = parquet::file::properties::WriterProperties::builder().set_key_value_metadata(Some(meta)).build();
+    let mut w =
+        parquet::arrow::ArrowWriter::try_new(std::fs::File::create(&path).unwrap(), batch.schema(), Some(props))
+            .unwrap();
+    w.write(&batch).unwrap();
+    w.close().unwrap();
+    let (code, text) = status(&out);
+    assert_eq!(code, Some(2), "{text}");
+    assert!(text.contains(&name) && text.contains("status: not verified"), "{text}");
+    let r = sweep(&["run", sp, "--out", o, "--resume"]);
+    assert_eq!(r.status.code(), Some(0), "{}", stderr(&r));
+    let said = String::from_utf8_lossy(&r.stdout).into_owned() + &stderr(&r);
+    assert!(said.contains(&format!("set aside {name}")) && said.contains("seal"), "{said}");
+    assert!(sweep::dataset::verify::set_aside_dir(&dir).join(&name).exists());
+    let (code, text) = status(&out);
+    assert_eq!(code, Some(0), "{text}");
+    assert!(text.contains("1 part(s) set aside") && text.contains("status: complete"), "{text}");
+    assert_same(&rows(&dir), &want, "after the resume");
 }

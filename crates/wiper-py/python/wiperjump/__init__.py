@@ -227,15 +227,13 @@ def load(out: Union[str, os.PathLike]):
     kinds = {"f64": pl.Float64, "i64": pl.Int64, "bool": pl.Boolean, "str": pl.Utf8, "cat": pl.Categorical}
     schema = {name: kinds[k] for name, k in _core.runs_columns()}
     parts = sorted(runs.glob("part-*.parquet"))
-    for p in parts:
-        import pyarrow.parquet as pq
-
-        try:
-            found = (pq.ParquetFile(p).metadata.metadata or {}).get(b"wiper_jump.study")
-        except Exception as e:  # an unreadable file
-            raise WiperJumpError(f"{p}: not a readable part ({e}): `sweep status` names what is wrong") from e
-        if found != key:
-            raise WiperJumpError(f"{p}: a part of another study (or none): move it out of the dataset")
+    # Every part verified as `sweep status` verifies it (its seal covers every byte).
+    bad = _core.unverified_parts(str(out))
+    if bad:
+        raise WiperJumpError(
+            f"{len(bad)} part(s) fail verification, so nothing was loaded: " + "; ".join(bad)
+            + " (resume the plan with resume=True, or `sweep run SPEC --resume`, to set them aside and compute their runs again)"
+        )
     if not parts:
         return pl.DataFrame(schema=schema), study
     try:
