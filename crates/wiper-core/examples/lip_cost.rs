@@ -85,8 +85,10 @@ fn main() {
         }
     }
     println!();
-    println!("| round trip, after_jump continue | method | lift-offs | steps | time (s) | × rigid |");
-    println!("| --- | --- | --- | --- | --- | --- |");
+    println!(
+        "| round trip, after_jump continue | method | lift-offs | events | steps | µs per event | time (s) | × rigid |"
+    );
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- |");
     let mut rigid = Params::table1();
     rigid.theta0_deg = 15.0;
     let go_on = |p: &Params| Span { t_end: p.period(), after_jump: AfterJump::Continue };
@@ -94,10 +96,12 @@ fn main() {
     let row = |label: &str, m: MethodName, r: &Run, secs: f64| {
         let s = &r.summary;
         println!(
-            "| {label} | {} | {} | {} | {secs:.2} | {:.2} |",
+            "| {label} | {} | {} | {} | {} | {:.0} | {secs:.2} | {:.2} |",
             m.as_str(),
             s.flight.as_ref().map_or(0, |f| f.lift_offs),
+            r.events.len(),
             s.steps_accepted + s.steps_rejected,
+            secs / r.events.len() as f64 * 1e6,
             secs / t_rigid
         );
     };
@@ -110,5 +114,24 @@ fn main() {
         let p = lip(k);
         let (r, secs) = timed(&p, &SolverOptions { method, ..SolverOptions::default() }, go_on(&p));
         row(&format!("kelvin_voigt, k = {k:.0e}"), method, &r, secs);
+    }
+    // The events of a soft lip's round trip at 10° (where it does not jump) against the
+    // tolerances: the lip's stick-slip is resolved, not an artefact of the step.
+    println!();
+    println!("| θ0 = 10°, k = 2e4, round trip | rtol | atol | events | stick→slip | steps | n_min (N) |");
+    println!("| --- | --- | --- | --- | --- | --- | --- |");
+    let mut p = lip(2e4);
+    p.theta0_deg = 10.0;
+    for (rtol, atol) in [(1e-8, 1e-8), (1e-8, 1e-9), (1e-8, 1e-10), (1e-10, 1e-11), (1e-11, 1e-12)] {
+        let o = SolverOptions { rtol, atol, ..SolverOptions::default() };
+        let r = simulate(&p, &o, go_on(&p), None).unwrap();
+        let s = &r.summary;
+        println!(
+            "| | {rtol:.0e} | {atol:.0e} | {} | {} | {} | {:.7e} |",
+            r.events.len(),
+            s.stick_to_slip,
+            s.steps_accepted + s.steps_rejected,
+            s.n_min
+        );
     }
 }
