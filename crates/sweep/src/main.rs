@@ -89,6 +89,12 @@ enum Cmd {
         #[arg(long, default_value_t = 200_000, value_parser = clap::value_parser!(u64).range(1..))]
         max_rows: u64,
     },
+    /// Write a dataset's damaged (or missing) study file anew from the specs, commands and shards
+    /// its parts carry in their metadata; the damaged file is kept beside it.
+    RebuildStudy {
+        /// Output directory (holding runs/) or the runs dataset directory.
+        dir: PathBuf,
+    },
     /// Merge datasets written in separate directories (e.g. one per shard) into one.
     Merge {
         /// The dataset to merge into (created if missing).
@@ -125,6 +131,17 @@ fn stop_on_signal(stop: Arc<AtomicBool>) -> Result<(), SweepError> {
     .map_err(|e| SweepError::Usage(format!("cannot install the signal handler: {e}")))
 }
 
+/// Ctrl-C or SIGTERM for a command that writes no dataset (`simulate`, `plan`, `status`): exit 130 at
+/// once, after any critical section (a compaction `status` completes), removing a trace being
+/// written.
+fn exit_on_signal() -> Result<(), SweepError> {
+    ctrlc::set_handler(|| {
+        eprintln!("interrupted");
+        sweep::signals::exit_after_critical(exit::CUT.into());
+    })
+    .map_err(|e| SweepError::Usage(format!("cannot install the signal handler: {e}")))
+}
+
 /// How long an interrupted command may take to stop.
 const GRACE: std::time::Duration = std::time::Duration::from_secs(1);
 
@@ -152,9 +169,12 @@ fn run(cli: Cli) -> Result<ExitCode, SweepError> {
     let stop = Arc::new(AtomicBool::new(false));
     match cli.cmd {
         Cmd::Params => print_out(&commands::params(Output::Text)),
-        Cmd::Simulate { args } => print_out(&commands::simulate(&args)?),
+        Cmd::Simulate { args } => {
+            exit_on_signal()?;
+            print_out(&commands::simulate(&args)?)
+        }
         Cmd::Plan { spec, force, jobs } => {
-            stop_on_signal(stop.clone())?;
+            exit_on_signal()?;
             print_out(&commands::plan(&spec, force, jobs, &stop)?)
         }
         Cmd::Run { spec, data } => {
@@ -166,6 +186,7 @@ fn run(cli: Cli) -> Result<ExitCode, SweepError> {
             report(commands::boundary(&spec, &data, stop)?)
         }
         Cmd::Status { dir, json } => {
+            exit_on_signal()?;
             let s = commands::status(&dir, Output::json_if(json))?;
             print_out(&s.text)?;
             Ok(ExitCode::from(s.status))
@@ -175,6 +196,7 @@ fn run(cli: Cli) -> Result<ExitCode, SweepError> {
             stop_on_signal(stop.clone())?;
             report(commands::compact(&dir, max_rows as usize, &stop)?)
         }
+        Cmd::RebuildStudy { dir } => report(commands::rebuild_study(&dir)?),
         Cmd::Merge { into, sources, max_rows } => {
             stop_on_signal(stop.clone())?;
             report(commands::merge(&into, &sources, max_rows as usize, &stop)?)

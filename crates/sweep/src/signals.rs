@@ -3,10 +3,26 @@
 //! The binary's handler calls [`interrupt`]: lock waits then give up at once, and commands stop
 //! (their own stop flags). A section that readers must never see half-done (the swap of a
 //! compaction's parts) runs inside [`Critical`]; an exit forced by a signal waits for it with
-//! [`exit_after_critical`]. Only SIGKILL (or power loss) can cut one.
+//! [`exit_after_critical`]. Only SIGKILL (or power loss) can cut one. A file being written
+//! under a temporary name outside a dataset's state directory (a trace) is registered with
+//! [`track_temp`], and a forced exit removes it.
 
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Duration;
+
+static TEMPS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Registers a temporary file that a forced exit removes.
+pub fn track_temp(path: &Path) {
+    TEMPS.lock().unwrap_or_else(|e| e.into_inner()).push(path.to_path_buf());
+}
+
+/// Forgets a temporary file (renamed into place, or removed).
+pub fn untrack_temp(path: &Path) {
+    TEMPS.lock().unwrap_or_else(|e| e.into_inner()).retain(|p| p != path);
+}
 
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 static CRITICAL: AtomicUsize = AtomicUsize::new(0);
@@ -51,6 +67,9 @@ pub fn exit_after_critical(code: i32) -> ! {
     EXITING.store(true, Ordering::SeqCst);
     while CRITICAL.load(Ordering::SeqCst) > 0 {
         std::thread::sleep(Duration::from_micros(200));
+    }
+    for p in TEMPS.lock().unwrap_or_else(|e| e.into_inner()).iter() {
+        let _ = std::fs::remove_file(p);
     }
     std::process::exit(code)
 }

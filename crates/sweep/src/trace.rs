@@ -166,6 +166,7 @@ impl TraceWriter {
         std::fs::create_dir_all(dir).map_err(SweepError::io(dir))?;
         let (tmp, dst) = (dir.join(temp_name(name)), dir.join(name));
         let file = File::create(&tmp).map_err(SweepError::io(&tmp))?;
+        crate::signals::track_temp(&tmp);
         let props = WriterProperties::builder()
             .set_compression(Compression::SNAPPY)
             .set_max_row_group_row_count(Some(ROWS))
@@ -220,10 +221,11 @@ impl TraceWriter {
                 std::fs::rename(&self.tmp, &self.dst).map_err(SweepError::io(&self.dst))
             })(),
         };
-        if let Err(e) = result {
+        if result.is_err() {
             let _ = std::fs::remove_file(&self.tmp);
-            return Err(e);
         }
+        crate::signals::untrack_temp(&self.tmp);
+        result?;
         sync_dir(&self.dir)?;
         Ok(self.points)
     }

@@ -190,3 +190,26 @@ fn resolved(p: &Path) -> PathBuf {
         }
     }
 }
+
+/// `sweep rebuild-study`: writes the study file of a dataset whose study file is damaged (or
+/// missing) anew from its parts' metadata, keeping the damaged one beside it.
+pub fn rebuild_study(p: &Path) -> Result<Told, SweepError> {
+    let (_, dir) = dataset_dirs(p);
+    if let Ok(Some(_)) = Study::load(&dir) {
+        return Err(SweepError::dataset(
+            &dir,
+            "has an intact study file (its checksum holds): nothing to rebuild, and it is left as it is",
+        ));
+    }
+    let (study, parts) = crate::dataset::rebuild::rebuild(&dir)?;
+    let plans: Vec<String> =
+        study.plans.iter().map(|p| format!("{} `{}` ({} shard(s))", p.command, p.name, p.shards)).collect();
+    let text = format!(
+        "{}: rebuilt its study from {parts} part(s): results version {}, plans {}; the damaged file is kept as {}.damaged; `sweep status` checks the runs against it",
+        dir.display(),
+        study.results_version,
+        plans.join(", "),
+        crate::dataset::names::STUDY
+    );
+    Ok(Told::report(text, false))
+}

@@ -16,7 +16,7 @@ mod simulate;
 mod write;
 
 pub use inspect::{dataset_status, params, status, summary};
-pub use maintain::{compact, merge};
+pub use maintain::{compact, merge, rebuild_study};
 pub use output::{Output, Told};
 pub use plan::plan;
 pub use simulate::{Simulate, TraceTable, simulate, simulate_traced, solver_options, span};

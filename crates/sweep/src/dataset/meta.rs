@@ -19,6 +19,10 @@ pub fn of_spec(spec: &Spec, command: WriterCommand, shard: Shard) -> Vec<KeyValu
     m
 }
 
+/// The key of the plans (command, name, spec hash, shard count, spec) of the study whose runs a
+/// maintenance command's part holds.
+pub const PLANS_KEY: &str = "wiper_jump.plans";
+
 /// The key of the contact of a part's runs (`rigid`, `kelvin_voigt`, …), from results version 14.
 pub const CONTACT_KEY: &str = "wiper_jump.contact";
 
@@ -30,6 +34,8 @@ pub fn of_study(study: &Study, command: WriterCommand) -> Vec<KeyValue> {
     let spec = if specs.len() == 1 { specs[0].to_string() } else { serde_json::json!(specs).to_string() };
     let solver = serde_json::to_string(&study.solver).expect("plain values");
     let mut m = with(base_metadata_of(study.results_version), spec, solver, command, "all".to_string());
+    // The plans with their commands and shard counts, from which a damaged study is rebuilt.
+    m.push(KeyValue::new(PLANS_KEY.to_string(), serde_json::to_string(&study.plans).expect("plain values")));
     if study.results_version >= 14 {
         m.push(KeyValue::new(CONTACT_KEY.to_string(), study.contact.as_str().to_string()));
     }

@@ -14,6 +14,7 @@ pub mod journal;
 pub mod lock;
 pub mod meta;
 pub mod names;
+pub mod rebuild;
 pub mod recover;
 pub mod seal;
 pub mod status;

@@ -271,13 +271,31 @@ impl Study {
     pub fn load(dir: &Path) -> Result<Option<Study>, SweepError> {
         super::upgrade::upgrade(dir)?;
         let path = names::state_dir(dir).join(names::STUDY);
-        match std::fs::read_to_string(&path) {
-            Ok(s) => serde_json::from_str(&s)
-                .map(Some)
-                .map_err(|e| SweepError::dataset(dir, format!("{} is not a study file: {e}", path.display()))),
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-            Err(e) => Err(SweepError::io(&path)(e)),
+        let text = match std::fs::read_to_string(&path) {
+            Ok(s) => s,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(e) => return Err(SweepError::io(&path)(e)),
+        };
+        let damaged = |why: String| {
+            SweepError::dataset(
+                dir,
+                format!(
+                    "{} is damaged ({why}), so the study it describes cannot be trusted; nothing was read or written. `sweep rebuild-study {}` writes it anew from the specs its parts carry (keeping the damaged file), or restore it from a copy",
+                    path.display(),
+                    dir.display()
+                ),
+            )
+        };
+        let mut value: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| damaged(format!("not JSON: {e}")))?;
+        let stored = value.as_object_mut().and_then(|o| o.remove(CHECKSUM_KEY));
+        if let Some(stored) = stored {
+            let read = checksum(&value);
+            if stored.as_str() != Some(read.as_str()) {
+                return Err(damaged(format!("its checksum is {stored}, its content's {read}")));
+            }
         }
+        serde_json::from_value(value).map(Some).map_err(|e| damaged(format!("not a study: {e}")))
     }
 
     /// The study of dataset directory `dir`, which must have one.
@@ -298,7 +316,10 @@ impl Study {
         let state = names::state_dir(dir);
         let path = state.join(names::STUDY);
         let tmp = state.join(crate::parquet_io::temp_name(names::STUDY));
-        let text = serde_json::to_string_pretty(self).expect("plain values") + "\n";
+        let mut value = serde_json::to_value(self).expect("plain values");
+        let sum = checksum(&value);
+        value.as_object_mut().expect("a struct").insert(CHECKSUM_KEY.into(), sum.into());
+        let text = serde_json::to_string_pretty(&value).expect("plain values") + "\n";
         (|| {
             let mut f = std::fs::File::create(&tmp)?;
             std::io::Write::write_all(&mut f, text.as_bytes())?;
@@ -308,6 +329,16 @@ impl Study {
         .map_err(SweepError::io(&path))?;
         sync_dir(&state)
     }
+}
+
+/// The key of the study file's checksum: the XXH64 of the rest of it as compact JSON (its keys
+/// in their order), so that a changed value anywhere in it is found; study files written before
+/// it have none.
+const CHECKSUM_KEY: &str = "checksum";
+
+/// The checksum of a study's JSON `value` (without its checksum).
+fn checksum(value: &serde_json::Value) -> String {
+    format!("xxh64:{:016x}", twox_hash::XxHash64::oneshot(0, value.to_string().as_bytes()))
 }
 
 /// The refusal of a request with `diffs` against the study of `dir`.

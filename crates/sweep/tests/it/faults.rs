@@ -1,5 +1,5 @@
-//! Faults: torn journals, leftovers and a corrupt part, a vanished directory, a full disk,
-//! flipped bits, a foreign part, a lock wait and SIGTERM.
+//! Faults: torn journals, leftovers and a corrupt part, a vanished directory, a full disk, a
+//! foreign part, a lock wait and SIGTERM (flipped bits are in `integrity`).
 
 use std::path::Path;
 use std::process::Stdio;
@@ -147,80 +147,6 @@ fn a_full_disk_stops_the_sweep_early_naming_the_file_and_resume_finishes() {
     eprintln!("full disk: exit 2 after {took:?} (all runs: {whole:?}); then: {r}");
 }
 
-/// 1,000 random single-bit flips in a part: each is named by `sweep status` (the part's seal
-/// covers every byte of it: data, page headers, footer, schema and metadata alike).
-#[test]
-fn no_flipped_bit_in_a_part_passes_as_complete() {
-    let t = tempfile::tempdir().unwrap();
-    let s = write_spec(t.path(), "f", &short_spec("f", 6));
-    let good = t.path().join("good");
-    ok(&["run", s.to_str().unwrap(), "--out", good.to_str().unwrap(), "--quiet"]);
-    let dir = good.join("runs");
-    let part = sweep::dataset::parts(&dir).unwrap()[0].clone();
-    let bytes = std::fs::read(dir.join(&part)).unwrap();
-    let json = |rows: &[sweep::columns::RunRow]| {
-        rows.iter().map(|r| sweep::columns::to_json(r).to_string()).collect::<Vec<_>>()
-    };
-    let original = json(&sweep::parquet_io::read_rows(&dir.join(&part), |_| true).unwrap());
-    let (mut named, mut harmless) = (0, 0);
-    let mut state = 0x2545f4914f6cdd1du64;
-    for trial in 0..1000 {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        let k = (state >> 11) as usize % bytes.len();
-        let copy = t.path().join(format!("c{trial}"));
-        copy_dir(&dir, &copy);
-        let mut flipped = bytes.clone();
-        flipped[k] ^= 1 << (state % 8);
-        std::fs::write(copy.join(&part), &flipped).unwrap();
-        match sweep::commands::dataset_status(&copy) {
-            Err(e) => {
-                assert!(e.to_string().contains(&part), "trial {trial}: {e}");
-                named += 1;
-            }
-            Ok(st) if st.exit_code() != 0 => {
-                assert!(st.unverified.iter().any(|u| u.contains(&part)), "trial {trial}: {:?}", st.unverified);
-                named += 1;
-            }
-            Ok(_) => {
-                let rows = sweep::parquet_io::read_rows(&copy.join(&part), |_| true).unwrap();
-                assert_eq!(json(&rows), original, "trial {trial}: byte {k} changed values and passed");
-                harmless += 1;
-            }
-        }
-        std::fs::remove_dir_all(&copy).unwrap();
-    }
-    eprintln!("1000 flips: {named} named, {harmless} passed");
-    assert_eq!((named, harmless), (1000, 0));
-}
-
-/// Every single-bit flip of every byte of a part (its column chunks, page headers, footer,
-/// schema and key-value metadata) fails verification, by the same code `status` runs.
-#[test]
-fn every_bit_of_a_part_is_verified() {
-    let t = tempfile::tempdir().unwrap();
-    let s = write_spec(t.path(), "e", &short_spec("e", 2));
-    let out = t.path().join("o");
-    ok(&["run", s.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
-    let dir = out.join("runs");
-    let study = sweep::dataset::study::Study::require(&dir).unwrap();
-    let part = dir.join(&sweep::dataset::parts(&dir).unwrap()[0]);
-    let bytes = std::fs::read(&part).unwrap();
-    let verify = |b: Vec<u8>| sweep::dataset::verify::verified_bytes(&part, b.into(), &study);
-    assert_eq!(verify(bytes.clone()).unwrap().len(), 2);
-    let mut passed = Vec::new();
-    for bit in 0..bytes.len() * 8 {
-        let mut b = bytes.clone();
-        b[bit / 8] ^= 1 << (bit % 8);
-        if verify(b).is_ok() {
-            passed.push(bit);
-        }
-    }
-    eprintln!("{} bits of a {}-byte part flipped: {} passed", bytes.len() * 8, bytes.len(), passed.len());
-    assert!(passed.is_empty(), "flips of bits {passed:?} passed");
-}
-
 /// A part of another study copied into a dataset is refused by name by every command: `status`
 /// does not count it, `run --resume` and `compact` write nothing, `merge` does not carry its
 /// rows on. A stray `.parquet` file is named.
@@ -340,40 +266,32 @@ fn one_sigterm_stops_a_sweep_within_a_second_even_with_long_runs_in_flight() {
     assert!(matches!(code, Some(0 | 1)), "{text}");
 }
 
-/// A part rewritten with one row deleted and its metadata kept (as pyarrow would write it):
-/// `status` names it and exits 2; `run --resume` sets it aside (never deleting it), says so,
-/// computes its runs again, and `status` is then complete.
+/// SIGTERM to `simulate --trace` and to `plan` (commands that write no dataset): exit 130 at
+/// once, and no temporary file is left.
 #[test]
-fn resume_sets_an_unverified_part_aside_and_completes() {
+fn sigterm_ends_simulate_and_plan_with_130_and_no_temporary_file() {
     let t = tempfile::tempdir().unwrap();
-    let s = write_spec(t.path(), "r", &short_spec("r", 4));
-    let out = t.path().join("o");
-    let (sp, o) = (s.to_str().unwrap(), out.to_str().unwrap());
-    ok(&["run", sp, "--out", o, "--quiet"]);
-    let dir = out.join("runs");
-    let want = rows(&dir);
-    let name = sweep::dataset::parts(&dir).unwrap()[0].clone();
-    let path = dir.join(&name);
-    let meta = sweep::parquet_io::metadata(&path).unwrap();
-    let mut kept = sweep::parquet_io::read_rows(&path, |_| true).unwrap();
-    kept.remove(1);
-    let batch = sweep::parquet_io::runs_batch(&kept).unwrap();
-    let props = parquet::file::properties::WriterProperties::builder().set_key_value_metadata(Some(meta)).build();
-    let mut w =
-        parquet::arrow::ArrowWriter::try_new(std::fs::File::create(&path).unwrap(), batch.schema(), Some(props))
-            .unwrap();
-    w.write(&batch).unwrap();
-    w.close().unwrap();
-    let (code, text) = status(&out);
-    assert_eq!(code, Some(2), "{text}");
-    assert!(text.contains(&name) && text.contains("status: not verified"), "{text}");
-    let r = sweep(&["run", sp, "--out", o, "--resume"]);
-    assert_eq!(r.status.code(), Some(0), "{}", stderr(&r));
-    let said = String::from_utf8_lossy(&r.stdout).into_owned() + &stderr(&r);
-    assert!(said.contains(&format!("set aside {name}")) && said.contains("seal"), "{said}");
-    assert!(sweep::dataset::verify::set_aside_dir(&dir).join(&name).exists());
-    let (code, text) = status(&out);
-    assert_eq!(code, Some(0), "{text}");
-    assert!(text.contains("1 part(s) set aside") && text.contains("status: complete"), "{text}");
-    assert_same(&rows(&dir), &want, "after the resume");
+    let trace = t.path().join("tr").join("x.parquet");
+    let spec = write_spec(t.path(), "p", &grid("p", 400, serde_json::json!({"span": {"cycles": 2}})));
+    let cases: [Vec<String>; 2] = [
+        vec!["simulate".into(), "--cycles".into(), "400".into(), "--trace".into(), trace.display().to_string()],
+        vec!["plan".into(), spec.display().to_string()],
+    ];
+    for args in cases {
+        let mut c = bin().args(&args).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
+        let start = Instant::now();
+        // Until the trace's temporary file exists (simulate), or a moment (plan's sample runs).
+        while args[0] == "simulate" && std::fs::read_dir(trace.parent().unwrap()).map_or(true, |d| d.count() == 0) {
+            assert!(start.elapsed() < Duration::from_secs(20), "no trace file appeared");
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        std::thread::sleep(Duration::from_millis(300));
+        assert!(c.try_wait().unwrap().is_none(), "{args:?} ended before the signal: the test does not test");
+        std::process::Command::new("kill").args(["-TERM", &c.id().to_string()]).status().unwrap();
+        let o = c.wait_with_output().unwrap();
+        assert_eq!(o.status.code(), Some(130), "{args:?}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("--resume"), "{args:?}: {}", stderr(&o));
+    }
+    let left: Vec<_> = std::fs::read_dir(trace.parent().unwrap()).unwrap().flatten().map(|e| e.file_name()).collect();
+    assert!(left.is_empty(), "left {left:?}");
 }

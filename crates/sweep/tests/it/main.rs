@@ -7,6 +7,7 @@ mod compaction;
 mod concurrency;
 mod contact;
 mod faults;
+mod integrity;
 mod maintenance;
 mod readme;
 mod sampled;

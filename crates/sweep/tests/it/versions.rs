@@ -16,7 +16,10 @@ fn as_version(out: &Path, version: u32) {
     let study_file = runs.parent().unwrap().join("runs.state/study.json");
     let mut st: serde_json::Value = serde_json::from_slice(&std::fs::read(&study_file).unwrap()).unwrap();
     st["results_version"] = version.into();
-    st.as_object_mut().unwrap().remove("contact");
+    // As a build of that version wrote it: no contact, no checksum, no seals.
+    for key in ["contact", "checksum", "sealed"] {
+        st.as_object_mut().unwrap().remove(key);
+    }
     for name in sweep::id::CONTACT_PARAMS {
         st["fixed"].as_object_mut().unwrap().remove(name);
     }

@@ -1,0 +1,195 @@
+//! Every stored byte accounted for: each part's seal verified against single-bit flips of every
+//! byte, a part that fails set aside by a resumed writer, and the study file proving itself (a
+//! checksum over it, a damaged one named as such, `rebuild-study` writing it anew from what the
+//! parts carry).
+
+use crate::common::*;
+
+/// The study file of the runs directory of `out`.
+fn study_file(out: &std::path::Path) -> std::path::PathBuf {
+    out.join("runs.state").join("study.json")
+}
+
+/// Three studies (a grid run in two shards plus a second plan, a boundary search, a sampled
+/// design, then compacted): one changed byte in a plan of the study file is named as damage
+/// by `status` and refused by `run --resume`; `rebuild-study` writes the study that was there
+/// (equal in every field), and `status` is complete again.
+#[test]
+fn a_damaged_study_is_named_and_rebuilt_from_the_parts() {
+    let t = tempfile::tempdir().unwrap();
+    let grid_spec = write_spec(t.path(), "g", &short_spec("g", 4));
+    let more = write_spec(
+        t.path(),
+        "g2",
+        &serde_json::json!({"name": "g2", "axes": {"theta0_deg": {"values": [0.5, 1.7, 2.9]}}, "span": {"seconds": 0.3}}),
+    );
+    let search = write_spec(
+        t.path(),
+        "b",
+        &serde_json::json!({"name": "b", "axes": {"h_d": {"values": [0.005]}}, "span": {"seconds": 0.3},
+            "boundary": {"axis": "theta0_deg", "min": 6.0, "max": 10.0, "coarse": 3, "tol": 0.5}}),
+    );
+    let sampled = write_spec(
+        t.path(),
+        "s",
+        &serde_json::json!({"name": "s", "span": {"seconds": 0.2},
+            "sample": {"n": 8, "method": "lhs", "seed": 3, "params": {"theta0_deg": {"uniform": [1, 5]}}}}),
+    );
+    let cases: Vec<(std::path::PathBuf, Vec<Vec<&str>>)> = vec![
+        (grid_spec.clone(), vec![vec!["run", "--shard", "1/2"], vec!["run", "--shard", "2/2"]]),
+        (search.clone(), vec![vec!["boundary"]]),
+        (sampled.clone(), vec![vec!["run"]]),
+    ];
+    for (k, (spec, commands)) in cases.iter().enumerate() {
+        let out = t.path().join(format!("o{k}"));
+        let o = out.to_str().unwrap();
+        for c in commands {
+            let mut args = vec![c[0], spec.to_str().unwrap(), "--out", o, "--quiet"];
+            args.extend(&c[1..]);
+            ok(&args);
+        }
+        if k == 0 {
+            ok(&["run", more.to_str().unwrap(), "--out", o, "--quiet"]);
+            ok(&["compact", o]);
+        }
+        let runs = out.join("runs");
+        let original = sweep::dataset::study::Study::require(&runs).unwrap();
+        let text = std::fs::read_to_string(study_file(&out)).unwrap();
+        assert!(text.contains("\"checksum\": \"xxh64:"), "{text}");
+        // One changed byte in a plan: a parameter's name.
+        let damaged = text.replacen("theta0_deg", "theta0_deh", 1);
+        assert_ne!(damaged, text);
+        std::fs::write(study_file(&out), &damaged).unwrap();
+        let (code, said) = (sweep(&["status", o]).status.code(), stderr(&sweep(&["status", o])));
+        assert_eq!(code, Some(2), "{said}");
+        assert!(said.contains("study.json is damaged") && said.contains("sweep rebuild-study"), "{said}");
+        let r = sweep(&["run", grid_spec.to_str().unwrap(), "--out", o, "--resume", "--quiet"]);
+        assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
+        assert!(stderr(&r).contains("damaged"), "{}", stderr(&r));
+        let told = stderr(&sweep(&["rebuild-study", o]));
+        assert!(told.contains("rebuilt its study"), "{told}");
+        let rebuilt = sweep::dataset::study::Study::require(&runs).unwrap();
+        let mut want = original.clone();
+        let mut got = rebuilt.clone();
+        want.plans.sort_by(|a, b| a.spec_hash.cmp(&b.spec_hash));
+        got.plans.sort_by(|a, b| a.spec_hash.cmp(&b.spec_hash));
+        assert_eq!(got, want, "case {k}");
+        assert_eq!(std::fs::read_to_string(study_file(&out).with_extension("json.damaged")).unwrap(), damaged);
+        let (code, text) = status(&out);
+        assert_eq!(code, Some(0), "case {k}: {text}");
+        let again = sweep(&["rebuild-study", o]);
+        assert_eq!(again.status.code(), Some(2), "an intact study is left as it is");
+    }
+}
+
+/// 1,000 random single-bit flips in a part: each is named by `sweep status` (the part's seal
+/// covers every byte of it: data, page headers, footer, schema and metadata alike).
+#[test]
+fn no_flipped_bit_in_a_part_passes_as_complete() {
+    let t = tempfile::tempdir().unwrap();
+    let s = write_spec(t.path(), "f", &short_spec("f", 6));
+    let good = t.path().join("good");
+    ok(&["run", s.to_str().unwrap(), "--out", good.to_str().unwrap(), "--quiet"]);
+    let dir = good.join("runs");
+    let part = sweep::dataset::parts(&dir).unwrap()[0].clone();
+    let bytes = std::fs::read(dir.join(&part)).unwrap();
+    let json = |rows: &[sweep::columns::RunRow]| {
+        rows.iter().map(|r| sweep::columns::to_json(r).to_string()).collect::<Vec<_>>()
+    };
+    let original = json(&sweep::parquet_io::read_rows(&dir.join(&part), |_| true).unwrap());
+    let (mut named, mut harmless) = (0, 0);
+    let mut state = 0x2545f4914f6cdd1du64;
+    for trial in 0..1000 {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        let k = (state >> 11) as usize % bytes.len();
+        let copy = t.path().join(format!("c{trial}"));
+        copy_dir(&dir, &copy);
+        let mut flipped = bytes.clone();
+        flipped[k] ^= 1 << (state % 8);
+        std::fs::write(copy.join(&part), &flipped).unwrap();
+        match sweep::commands::dataset_status(&copy) {
+            Err(e) => {
+                assert!(e.to_string().contains(&part), "trial {trial}: {e}");
+                named += 1;
+            }
+            Ok(st) if st.exit_code() != 0 => {
+                assert!(st.unverified.iter().any(|u| u.contains(&part)), "trial {trial}: {:?}", st.unverified);
+                named += 1;
+            }
+            Ok(_) => {
+                let rows = sweep::parquet_io::read_rows(&copy.join(&part), |_| true).unwrap();
+                assert_eq!(json(&rows), original, "trial {trial}: byte {k} changed values and passed");
+                harmless += 1;
+            }
+        }
+        std::fs::remove_dir_all(&copy).unwrap();
+    }
+    eprintln!("1000 flips: {named} named, {harmless} passed");
+    assert_eq!((named, harmless), (1000, 0));
+}
+
+/// Every single-bit flip of every byte of a part (its column chunks, page headers, footer,
+/// schema and key-value metadata) fails verification, by the same code `status` runs.
+#[test]
+fn every_bit_of_a_part_is_verified() {
+    let t = tempfile::tempdir().unwrap();
+    let s = write_spec(t.path(), "e", &short_spec("e", 2));
+    let out = t.path().join("o");
+    ok(&["run", s.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    let dir = out.join("runs");
+    let study = sweep::dataset::study::Study::require(&dir).unwrap();
+    let part = dir.join(&sweep::dataset::parts(&dir).unwrap()[0]);
+    let bytes = std::fs::read(&part).unwrap();
+    let verify = |b: Vec<u8>| sweep::dataset::verify::verified_bytes(&part, b.into(), &study);
+    assert_eq!(verify(bytes.clone()).unwrap().len(), 2);
+    let mut passed = Vec::new();
+    for bit in 0..bytes.len() * 8 {
+        let mut b = bytes.clone();
+        b[bit / 8] ^= 1 << (bit % 8);
+        if verify(b).is_ok() {
+            passed.push(bit);
+        }
+    }
+    eprintln!("{} bits of a {}-byte part flipped: {} passed", bytes.len() * 8, bytes.len(), passed.len());
+    assert!(passed.is_empty(), "flips of bits {passed:?} passed");
+}
+
+/// A part rewritten with one row deleted and its metadata kept (as pyarrow would write it):
+/// `status` names it and exits 2; `run --resume` sets it aside (never deleting it), says so,
+/// computes its runs again, and `status` is then complete.
+#[test]
+fn resume_sets_an_unverified_part_aside_and_completes() {
+    let t = tempfile::tempdir().unwrap();
+    let s = write_spec(t.path(), "r", &short_spec("r", 4));
+    let out = t.path().join("o");
+    let (sp, o) = (s.to_str().unwrap(), out.to_str().unwrap());
+    ok(&["run", sp, "--out", o, "--quiet"]);
+    let dir = out.join("runs");
+    let want = rows(&dir);
+    let name = sweep::dataset::parts(&dir).unwrap()[0].clone();
+    let path = dir.join(&name);
+    let meta = sweep::parquet_io::metadata(&path).unwrap();
+    let mut kept = sweep::parquet_io::read_rows(&path, |_| true).unwrap();
+    kept.remove(1);
+    let batch = sweep::parquet_io::runs_batch(&kept).unwrap();
+    let props = parquet::file::properties::WriterProperties::builder().set_key_value_metadata(Some(meta)).build();
+    let mut w =
+        parquet::arrow::ArrowWriter::try_new(std::fs::File::create(&path).unwrap(), batch.schema(), Some(props))
+            .unwrap();
+    w.write(&batch).unwrap();
+    w.close().unwrap();
+    let (code, text) = status(&out);
+    assert_eq!(code, Some(2), "{text}");
+    assert!(text.contains(&name) && text.contains("status: not verified"), "{text}");
+    let r = sweep(&["run", sp, "--out", o, "--resume"]);
+    assert_eq!(r.status.code(), Some(0), "{}", stderr(&r));
+    let said = String::from_utf8_lossy(&r.stdout).into_owned() + &stderr(&r);
+    assert!(said.contains(&format!("set aside {name}")) && said.contains("seal"), "{said}");
+    assert!(sweep::dataset::verify::set_aside_dir(&dir).join(&name).exists());
+    let (code, text) = status(&out);
+    assert_eq!(code, Some(0), "{text}");
+    assert!(text.contains("1 part(s) set aside") && text.contains("status: complete"), "{text}");
+    assert_same(&rows(&dir), &want, "after the resume");
+}
