@@ -188,9 +188,17 @@ impl DatasetLock {
     fn holder(&self) -> String {
         let mut s = String::new();
         let _ = (&self.file).rewind().and_then(|_| (&self.file).read_to_string(&mut s));
-        if !s.trim().is_empty() {
-            return s.trim().to_string();
-        }
+        let signed = s.trim();
+        let stale = match signed_by(signed) {
+            _ if signed.is_empty() => String::new(),
+            Signer::Alive | Signer::Unknown => return signed.to_string(),
+            Signer::Dead => format!(
+                "; the signature in the lock file, {signed}, is stale: that process is dead (killed while it held the lock, which the system then released)"
+            ),
+            Signer::OtherHost => format!(
+                "; the signature in the lock file, {signed}, is of another host, whose processes this one cannot see: if that process is gone, it is stale"
+            ),
+        };
         let dir = &self.dir;
         let live: Vec<String> = writer_tags(dir)
             .unwrap_or_default()
@@ -201,10 +209,36 @@ impl DatasetLock {
             })
             .collect();
         if live.is_empty() {
-            "a reader that holds it shared (`sweep status`, or a merge reading this dataset as a source)".into()
+            format!(
+                "a reader that holds it shared (`sweep status`, or a merge reading this dataset as a source){stale}"
+            )
         } else {
-            format!("a reader that holds it shared (such as `sweep status`); live writers: {}", live.join(", "))
+            format!("a reader that holds it shared (such as `sweep status`); live writers: {}{stale}", live.join(", "))
         }
+    }
+}
+
+/// Who signed a lock file, as far as this host can tell.
+enum Signer {
+    Alive,
+    Dead,
+    OtherHost,
+    /// A signature without a pid and host.
+    Unknown,
+}
+
+/// The process that signed a lock file (`… (pid N on HOST) since …`).
+fn signed_by(signed: &str) -> Signer {
+    let parsed = (|| {
+        let (pid, rest) = signed.rsplit_once("(pid ")?.1.split_once(" on ")?;
+        Some((pid.trim().parse::<u32>().ok()?, rest.split_once(')')?.0.trim().to_string()))
+    })();
+    let Some((pid, host)) = parsed else { return Signer::Unknown };
+    let here = std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap_or_default();
+    match (here.trim() == host, Path::new(&format!("/proc/{pid}")).exists()) {
+        (false, _) => Signer::OtherHost,
+        (true, true) => Signer::Alive,
+        (true, false) => Signer::Dead,
     }
 }
 

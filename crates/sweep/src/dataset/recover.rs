@@ -31,6 +31,8 @@ pub struct Recovery {
     pub temps_removed: usize,
     /// Compactions completed for a writer that died after committing them.
     pub compactions_completed: usize,
+    /// Lock files of dead writers removed (a killed `compact`'s, say).
+    pub locks_removed: usize,
     /// Parts that failed verification, moved to the state directory's `set-aside/` (never
     /// deleted), with why: their runs are computed again.
     pub set_aside: Vec<(String, String)>,
@@ -46,6 +48,7 @@ impl Recovery {
         self.temps_removed += o.temps_removed;
         self.compactions_completed += o.compactions_completed;
         self.set_aside.extend(o.set_aside);
+        self.locks_removed += o.locks_removed;
     }
 }
 
@@ -66,7 +69,17 @@ pub fn leftovers(dir: &Path) -> Result<Recovery, SweepError> {
         std::fs::remove_file(&p).map_err(SweepError::io(&p))?;
         r.temps_removed += 1;
     }
-    if r.temps_removed + r.compactions_completed > 0 {
+    // The lock files of dead writers with no journals (a killed `compact`'s, say): removed
+    // while held, so that no writer of that tag can be alive.
+    let journals = journals_by_tag(dir, "")?;
+    for tag in lock::writer_tags(dir)?.into_iter().filter(|t| !journals.contains_key(t)) {
+        if let Liveness::Dead(Some(_held)) = lock::probe(dir, &tag)? {
+            let p = state.join(names::writer_lock(&tag));
+            std::fs::remove_file(&p).map_err(SweepError::io(&p))?;
+            r.locks_removed += 1;
+        }
+    }
+    if r.temps_removed + r.compactions_completed + r.locks_removed > 0 {
         sync_dir(&state)?;
     }
     Ok(r)
@@ -150,6 +163,7 @@ pub fn recover_dead(dir: &Path, namer: &Namer, meta: &[KeyValue]) -> Result<Reco
     for name in done_journals.iter().chain(&dead_locks) {
         let p = state.join(name);
         match std::fs::remove_file(&p) {
+            Ok(()) if names::writer_lock_tag(name).is_some() => r.locks_removed += 1,
             Ok(()) => {}
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
             Err(e) => return Err(SweepError::io(&p)(e)),

@@ -76,6 +76,8 @@ pub struct DatasetStatus {
     pub dead_journal_rows: usize,
     pub boundaries: Vec<BoundaryStatus>,
     pub temp_files: usize,
+    /// Lock files of dead writers that have no journals (a killed `compact`'s, say).
+    pub dead_locks: usize,
     /// Parts that cannot be verified (checksum, run ids, study), and `.parquet` files in the
     /// runs directory that are no parts of it, each with why: their runs do not count.
     pub unverified: Vec<String>,
@@ -181,6 +183,7 @@ pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<DatasetStatus, 
         dead_journal_rows: w.dead_journal_rows,
         boundaries,
         temp_files: w.temp_files,
+        dead_locks: w.dead_locks,
         unverified: stored.unverified,
         set_aside: super::files::list(&super::verify::set_aside_dir(dir))?,
         compactions_completed,
@@ -300,6 +303,7 @@ struct Writers {
     dead_journals: usize,
     dead_journal_rows: usize,
     temp_files: usize,
+    dead_locks: usize,
 }
 
 fn writers(dir: &Path, version: u32) -> Result<Writers, SweepError> {
@@ -316,17 +320,19 @@ fn writers(dir: &Path, version: u32) -> Result<Writers, SweepError> {
     tags.extend(journal_rows.keys().cloned());
     tags.sort();
     tags.dedup();
-    let (mut live, mut dead_journals, mut dead_journal_rows) = (Vec::new(), 0, 0);
+    let (mut live, mut dead_journals, mut dead_journal_rows, mut dead_locks) = (Vec::new(), 0, 0, 0);
     for tag in tags {
         let rows = journal_rows.get(&tag).copied().unwrap_or(0);
         match lock::probe(dir, &tag)? {
             Liveness::Alive(info) => live.push(LiveWriter { info, journal_rows: rows }),
-            Liveness::Dead(_) => {
-                dead_journals += names_now.iter().filter(|n| names::journal_tag(n) == Some(tag.as_str())).count();
+            Liveness::Dead(file) => {
+                let journals = names_now.iter().filter(|n| names::journal_tag(n) == Some(tag.as_str())).count();
+                dead_journals += journals;
                 dead_journal_rows += rows;
+                dead_locks += usize::from(file.is_some() && journals == 0);
             }
         }
     }
     let temp_files = names_now.iter().filter(|n| names::is_temp(n)).count();
-    Ok(Writers { live, dead_journals, dead_journal_rows, temp_files })
+    Ok(Writers { live, dead_journals, dead_journal_rows, temp_files, dead_locks })
 }

@@ -25,6 +25,13 @@ fn state(o: &mut String, s: &DatasetStatus) {
     for u in &s.unverified {
         let _ = writeln!(o, "NOT VERIFIED: {u}");
     }
+    if s.temp_files + s.dead_locks > 0 {
+        let _ = writeln!(
+            o,
+            "left by killed commands in runs.state/: {} temporary file(s) and {} lock file(s) of dead writers (the next `sweep` command that writes the dataset removes them)",
+            s.temp_files, s.dead_locks
+        );
+    }
     if !s.set_aside.is_empty() {
         let _ = writeln!(
             o,

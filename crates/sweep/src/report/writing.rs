@@ -100,6 +100,9 @@ pub fn recovery(r: &Recovery) -> String {
     if r.compactions_completed > 0 {
         s += &format!("\ncompleted {} compaction(s) of an interrupted `sweep compact`", r.compactions_completed);
     }
+    if r.locks_removed > 0 {
+        s += &format!("\nremoved {} lock file(s) of dead writers", r.locks_removed);
+    }
     s
 }
 

@@ -193,3 +193,46 @@ fn resume_sets_an_unverified_part_aside_and_completes() {
     assert!(text.contains("1 part(s) set aside") && text.contains("status: complete"), "{text}");
     assert_same(&rows(&dir), &want, "after the resume");
 }
+
+/// What a SIGKILLed compaction leaves (a temporary file, its writer lock, its signature in the
+/// dataset lock): `status` reports the leftovers; a later lock timeout names the signature as
+/// stale (its process is dead) instead of as the holder; the next writing command removes them
+/// and says so.
+#[test]
+fn a_killed_compactions_leftovers_are_reported_stale_and_cleaned() {
+    let t = tempfile::tempdir().unwrap();
+    let s = write_spec(t.path(), "k", &short_spec("k", 3));
+    let out = t.path().join("o");
+    let o = out.to_str().unwrap();
+    ok(&["run", s.to_str().unwrap(), "--out", o, "--quiet"]);
+    let runs = out.join("runs");
+    let state = sweep::dataset::names::state_dir(&runs);
+    let mut gone = std::process::Command::new("true").spawn().unwrap();
+    let dead_pid = gone.id();
+    gone.wait().unwrap();
+    let host = std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap();
+    let signature = format!("`sweep compact {o}` (pid {dead_pid} on {}) since unix time 1\n", host.trim());
+    std::fs::write(state.join("lock"), &signature).unwrap();
+    std::fs::write(state.join(".study.json.tmp"), b"{\"half\": ").unwrap();
+    std::fs::write(state.join("writer-compact-dead00000000.lock"), b"{}").unwrap();
+    let (code, text) = status(&out);
+    assert_eq!(code, Some(0), "{text}");
+    assert!(text.contains("1 temporary file(s) and 1 lock file(s) of dead writers"), "{text}");
+    let lock = sweep::dataset::lock::DatasetLock::open(&runs).unwrap();
+    let held = lock.shared().unwrap();
+    let r = bin().args(["compact", o]).env("WIPER_JUMP_LOCK_TIMEOUT", "0.3").output().unwrap();
+    drop(held);
+    let said = stderr(&r);
+    assert_eq!(r.status.code(), Some(2), "{said}");
+    assert!(said.contains("held by a reader that holds it shared"), "{said}");
+    assert!(said.contains(&format!("(pid {dead_pid} on")) && said.contains("is stale: that process is dead"), "{said}");
+    let r = sweep(&["run", s.to_str().unwrap(), "--out", o, "--resume"]);
+    let said = stderr(&r);
+    assert_eq!(r.status.code(), Some(0), "{said}");
+    assert!(
+        said.contains("removed 1 temporary file(s)") && said.contains("removed 1 lock file(s) of dead writers"),
+        "{said}"
+    );
+    let (code, text) = status(&out);
+    assert!(code == Some(0) && !text.contains("left by killed commands"), "{text}");
+}
