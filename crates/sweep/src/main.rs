@@ -39,7 +39,7 @@ enum Cmd {
         #[arg(long)]
         force: bool,
         /// Threads assumed for the estimate (default: all cores).
-        #[arg(long)]
+        #[arg(long, value_parser = commands::parse_jobs, allow_hyphen_values = true)]
         jobs: Option<usize>,
     },
     /// Run a sweep spec into a Parquet dataset (OUT/runs/part-*.parquet).

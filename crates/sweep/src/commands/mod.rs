@@ -20,4 +20,4 @@ pub use maintain::{compact, merge, rebuild_study};
 pub use output::{Output, Told};
 pub use plan::plan;
 pub use simulate::{Simulate, TraceTable, simulate, simulate_traced, solver_options, span};
-pub use write::{MAX_JOBS, Request, boundary, default_out, run};
+pub use write::{MAX_JOBS, Request, boundary, default_out, parse_jobs, run};

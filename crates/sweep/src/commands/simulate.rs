@@ -22,10 +22,10 @@ pub struct Simulate {
     #[arg(long, value_name = "JSON")]
     pub profile: Option<String>,
     /// End of the span in seconds (default: one round trip, 2π/ω).
-    #[arg(long, conflicts_with = "cycles")]
+    #[arg(long, conflicts_with = "cycles", allow_negative_numbers = true)]
     pub t_end: Option<f64>,
     /// Span in holder round trips.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub cycles: Option<f64>,
     /// What happens when the blade lifts off: stop (the paper's mode) or continue (free
     /// flight, landing and chatter, with the parameter `restitution` on rigid glass).
@@ -103,16 +103,17 @@ fn parse_method(s: &str) -> Result<MethodName, String> {
 
 /// Span of `simulate`: seconds, round trips, or one round trip.
 pub fn span(p: &Params, t_end: Option<f64>, cycles: Option<f64>) -> Result<f64, SweepError> {
-    let positive = |name: &str, v: f64| {
-        if v > 0.0 && v.is_finite() {
+    use crate::spec::{MAX_CYCLES, MAX_SECONDS};
+    let within = |name: &str, v: f64, max: f64, unit: &str| {
+        if v > 0.0 && v <= max {
             Ok(v)
         } else {
-            Err(SweepError::Usage(format!("{name} must be a positive number, got {v}")))
+            Err(SweepError::Usage(format!("{name} must be in (0, {max:e}] {unit}, got {v:?}")))
         }
     };
     Ok(match (t_end, cycles) {
-        (Some(t), _) => positive("--t-end", t)?,
-        (None, Some(c)) => positive("--cycles", c)? * p.period(),
+        (Some(t), _) => within("--t-end", t, MAX_SECONDS, "s")?,
+        (None, Some(c)) => within("--cycles", c, MAX_CYCLES, "round trips")? * p.period(),
         (None, None) => p.period(),
     })
 }

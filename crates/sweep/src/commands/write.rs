@@ -29,7 +29,7 @@ pub struct Request {
     #[arg(long, help = "Output directory (default: results/<name>)")]
     pub out: Option<PathBuf>,
     /// Worker threads (default: all cores).
-    #[arg(long)]
+    #[arg(long, value_parser = parse_jobs, allow_hyphen_values = true)]
     pub jobs: Option<usize>,
     /// Finish an interrupted sweep, or work alongside other writers: skip the runs already stored
     /// and recover the journals of interrupted writers.
@@ -44,6 +44,15 @@ pub struct Request {
     /// Allow plans above the run cap.
     #[arg(long)]
     pub force: bool,
+}
+
+/// `--jobs N`: a whole number from 1 to [`MAX_JOBS`], said so for anything else (`-1`, `two`).
+pub fn parse_jobs(s: &str) -> Result<usize, String> {
+    s.trim()
+        .parse::<usize>()
+        .ok()
+        .filter(|j| (1..=MAX_JOBS).contains(j))
+        .ok_or_else(|| format!("must be a whole number between 1 and {MAX_JOBS}, got {s}"))
 }
 
 impl Request {

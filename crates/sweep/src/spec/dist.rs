@@ -102,6 +102,9 @@ fn normal(o: &Map<String, Value>) -> Parsed<Dist> {
     Ok(Dist::Normal { mean, sd })
 }
 
+/// How far from its mean, in sd, a truncated normal's bounds may both lie on one side.
+const MAX_TAIL_SD: f64 = 10.0;
+
 fn truncnormal(o: &Map<String, Value>) -> Parsed<Dist> {
     keys(o, &["mean", "sd", "lo", "hi", "offset"])?;
     let sd = positive(o, "sd")?;
@@ -121,6 +124,17 @@ fn truncnormal(o: &Map<String, Value>) -> Parsed<Dist> {
     };
     if !relative && mean == Centre::Point {
         return Err(": with absolute lo and hi, give the mean too (or the bounds as offset from the grid point)".into());
+    }
+    // Bounds that hold no probability of the normal to speak of (a unit off, say): refused.
+    let (a, b) = match mean {
+        Centre::Given(m) if !relative => ((lo - m) / sd, (hi - m) / sd),
+        _ => (lo / sd, hi / sd),
+    };
+    if a > MAX_TAIL_SD || b < -MAX_TAIL_SD {
+        return Err(format!(
+            ": has its bounds {:.3e} to {:.3e} sd from the mean, where the normal holds a probability below 1e-23 (allowed are bounds that reach within {MAX_TAIL_SD} sd of the mean); is a unit off?",
+            a, b
+        ));
     }
     Ok(Dist::TruncNormal { mean, sd, lo, hi, relative })
 }

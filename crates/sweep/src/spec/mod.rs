@@ -20,7 +20,7 @@ pub use axes::{Axis, AxisValues, MAX_AXIS_VALUES, decimal};
 pub use base::parse_profile;
 pub use boundary::{BoundarySpec, MAX_SCAN_EVERY, SCAN_EVERY};
 pub use contact::{Front, contact_inert, inert, law_names};
-pub use span::{Length, SpanSpec};
+pub use span::{Length, MAX_CYCLES, MAX_SECONDS, SpanSpec};
 
 use serde_json::{Map, Value};
 use wiper_core::{AfterJump, Params, SolverOptions};

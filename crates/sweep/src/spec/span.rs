@@ -73,21 +73,30 @@ impl SpanSpec {
     }
 }
 
+/// The longest span in round trips (`cycles`, `--cycles`): a million, about 29 days of the
+/// wiper at Table 1's speed; beyond it the end time loses its meaning long before it overflows.
+pub const MAX_CYCLES: f64 = 1e6;
+/// The longest span in seconds (`seconds`, `--t-end`).
+pub const MAX_SECONDS: f64 = 1e7;
+
 pub(super) fn parse_span(v: &Value, path: &str) -> SpecResult<SpanSpec> {
     let m = object(v, path)?;
     check_keys(m, path, &["cycles", "seconds", "after_jump"])?;
     let length = match (m.get("cycles"), m.get("seconds")) {
         (Some(c), None) => {
             let c = num(c, &format!("{path}.cycles"))?;
-            if c <= 0.0 {
-                return err(&format!("{path}.cycles"), format!("must be > 0, got {c}"));
+            if !(c > 0.0 && c <= MAX_CYCLES) {
+                return err(
+                    &format!("{path}.cycles"),
+                    format!("must be in (0, {MAX_CYCLES:e}] round trips, got {c:?}"),
+                );
             }
             Length::Cycles(c)
         }
         (None, Some(s)) => {
             let s = num(s, &format!("{path}.seconds"))?;
-            if s <= 0.0 {
-                return err(&format!("{path}.seconds"), format!("must be > 0, got {s}"));
+            if !(s > 0.0 && s <= MAX_SECONDS) {
+                return err(&format!("{path}.seconds"), format!("must be in (0, {MAX_SECONDS:e}] s, got {s:?}"));
             }
             Length::Seconds(s)
         }

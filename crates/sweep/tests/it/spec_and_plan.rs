@@ -4,6 +4,8 @@ use serde_json::json;
 use sweep::plan::Plan;
 use sweep::spec::{AxisValues, Spec};
 
+use crate::common::{short_spec, stderr, sweep, write_spec};
+
 static NO_STOP: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
 fn plan(v: serde_json::Value) -> Plan {
@@ -124,6 +126,12 @@ fn every_spec_error_names_its_path() {
         (json!({"axes": {"A": {"values": [0.3]}}, "zip": [["A", "B"]]}), "not an axis"),
         (json!({"span": {"cycles": 0}}), "span.cycles"),
         (json!({"span": {"cycles": 1, "seconds": 2}}), "exactly one"),
+        (json!({"span": {"cycles": 1e308}}), "span.cycles must be in (0, 1e6] round trips, got 1e308"),
+        (json!({"span": {"seconds": 1e300}}), "span.seconds must be in (0, 1e7] s, got 1e300"),
+        (
+            json!({"sample": {"n": 4, "params": {"h_d": {"truncnormal": {"mean": 0.005, "sd": 1e-4, "lo": 4, "hi": 6}}}}}),
+            "sample.params.h_d.truncnormal has its bounds 3.995e4 to 5.995e4 sd from the mean",
+        ),
         (json!({"span": {"cycles": 1, "after_jump": "fly"}}), "span.after_jump must be \"stop\" or \"continue\""),
         (json!({"span": {"cycles": 1, "after": "stop"}}), "did you mean `after_jump`"),
         (
@@ -205,4 +213,27 @@ fn a_boundary_on_the_specs_own_grid_scans_every_line_by_default() {
     assert_eq!(scan_every(json!({"tol": 0.1, "scan_every": 4})), 4);
     let v = json!({"axes": {"h_d": {"values": [0.004, 0.005]}}, "boundary": {"tol": 0.1, "min": 0, "max": 10}});
     assert_eq!(Spec::from_value(v).unwrap().boundary.unwrap().scan_every, sweep::spec::SCAN_EVERY);
+}
+
+/// Bad command-line values are told with their allowed range, as in a spec: `--jobs` of any
+/// kind (a negative one too, not the parser's tip about `--`), `--cycles` and `--t-end` beyond
+/// the spec's span limits.
+#[test]
+fn bad_arguments_get_their_range() {
+    let t = tempfile::tempdir().unwrap();
+    let s = write_spec(t.path(), "a", &short_spec("a", 2));
+    let s = s.to_str().unwrap();
+    let cases: [(&[&str], &str); 6] = [
+        (&["run", s, "--jobs", "-1"], "--jobs <JOBS>': must be a whole number between 1 and 1024, got -1"),
+        (&["run", s, "--jobs", "0"], "between 1 and 1024, got 0"),
+        (&["plan", s, "--jobs", "two"], "between 1 and 1024, got two"),
+        (&["boundary", s, "--jobs", "5000"], "between 1 and 1024, got 5000"),
+        (&["simulate", "--cycles", "1e308"], "--cycles must be in (0, 1e6] round trips, got 1e308"),
+        (&["simulate", "--t-end", "-2"], "--t-end must be in (0, 1e7] s, got -2.0"),
+    ];
+    for (args, needle) in cases {
+        let r = sweep(args);
+        assert_eq!(r.status.code(), Some(2), "{args:?}");
+        assert!(stderr(&r).contains(needle) && !stderr(&r).contains("tip:"), "{args:?}: {}", stderr(&r));
+    }
 }
