@@ -13,7 +13,6 @@ use std::collections::HashSet;
 use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Duration;
 
 use parquet::arrow::ArrowWriter;
 use parquet::basic::Compression;
@@ -43,9 +42,9 @@ pub struct CompactReport {
     pub duplicates: usize,
     pub recovery: Recovery,
     pub interrupted: bool,
-    /// How long the swap of a compaction's parts took: the time in which a reader listing the
-    /// directory could see runs twice (see the module docs).
-    pub swap: Option<Duration>,
+    /// How the swap of a compaction's parts went: one exchange of directories, or the renames
+    /// in which a reader listing the directory could see runs twice ([`super::swap`]).
+    pub swap: Option<super::swap::Swap>,
 }
 
 /// Streams rows into part files of at most `max_rows` rows each, written in the state directory.

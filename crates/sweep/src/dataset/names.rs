@@ -13,6 +13,7 @@
 //! | `journal-{tag}-{seq}.jsonl` | state | a writer's runs not yet in a part |
 //! | `.{name}.tmp` | state | a file being written (renamed into place when complete), or a part compacted away |
 //! | `compact-{tag}.json` | state | a committed compaction, completed by the next lock holder if its writer died |
+//! | `next/` | state | a compaction's new runs directory, exchanged with `runs/` in one step (the old one, after) |
 //! | `set-aside/part-*.parquet` | state | a part that failed verification, set aside by a resumed writer (never deleted) |
 
 use std::path::{Path, PathBuf};

@@ -41,11 +41,7 @@ fn state(o: &mut String, s: &DatasetStatus) {
         );
     }
     if s.compactions_completed > 0 {
-        let _ = writeln!(
-            o,
-            "completed {} compaction(s) killed while swapping their parts (until now readers could see runs twice)",
-            s.compactions_completed
-        );
+        let _ = writeln!(o, "completed {} compaction(s) killed after their commit", s.compactions_completed);
     }
     for c in &s.compactions_pending {
         let _ = writeln!(

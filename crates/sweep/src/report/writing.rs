@@ -113,9 +113,13 @@ pub fn compaction(what: &str, r: &CompactReport) -> String {
         r.parts_before, r.rows_before, r.parts_after, r.rows_after, r.duplicates
     );
     let swap = match r.swap {
-        Some(d) => format!(
-            "\nthe new parts replaced the old in {:.0} µs (readers listing the directory then could see runs twice)",
-            d.as_secs_f64() * 1e6
+        Some(s) if s.exchanged => format!(
+            "\nthe new parts replaced the old in one exchange of directories ({:.0} µs; no reader could see a run twice)",
+            s.took.as_secs_f64() * 1e6
+        ),
+        Some(s) => format!(
+            "\nthe new parts replaced the old in {:.0} µs (this filesystem cannot exchange directories: readers listing the directory then could see runs twice)",
+            s.took.as_secs_f64() * 1e6
         ),
         None => String::new(),
     };

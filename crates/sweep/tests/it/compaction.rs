@@ -233,20 +233,22 @@ fn readers_never_miss_a_run_while_compactions_are_killed_and_never_see_one_twice
         }
         let done = c.wait_with_output().unwrap();
         let err = stderr(&done);
-        if let Some(us) = err.split("replaced the old in ").nth(1) {
+        if let Some(us) = err.split("replaced the old in one exchange of directories (").nth(1) {
             swaps.push(us.split(' ').next().unwrap().parse::<f64>().unwrap());
         }
         std::thread::sleep(Duration::from_millis(5));
         let (code, text) = status(&out);
         assert_eq!(code, Some(0), "after compaction {k}: {text}");
-        cut_swaps += usize::from(text.contains("killed while swapping"));
+        cut_swaps += usize::from(text.contains("killed after their commit"));
     }
     stop.store(true, std::sync::atomic::Ordering::Relaxed);
     let (reads, twice, wrong) = reader.join().unwrap();
     eprintln!(
-        "{reads} reads along 24 compactions ({kills} killed, {cut_swaps} in their swap): {twice} saw a run twice; swaps took {swaps:?} µs"
+        "{reads} reads along 24 compactions ({kills} killed, {cut_swaps} after their commit): {twice} saw a run twice; exchanges took {swaps:?} µs"
     );
     assert!(wrong.is_none(), "{}", wrong.unwrap());
+    assert_eq!(twice, 0, "a reader saw a run twice during a compaction");
+    assert!(!swaps.is_empty(), "no compaction exchanged its directories");
     assert!(kills >= 8 && reads >= 100, "{kills} kills, {reads} reads: the test does not test");
     assert_same(&values, &rows(&dir), "after the compactions");
 
@@ -296,6 +298,8 @@ fn readers_never_miss_a_run_while_compactions_are_killed_and_never_see_one_twice
     assert_same(&values, &rows(&into_runs), "merged");
 }
 
+/// Where the filesystem cannot exchange directories, the swap renames the parts one by one: a
+/// compaction killed in the middle of that is completed by `status` the same way.
 #[test]
 fn a_compaction_cut_in_its_swap_is_reported_and_completed_by_status() {
     let t = tempfile::tempdir().unwrap();
@@ -327,7 +331,7 @@ fn a_compaction_cut_in_its_swap_is_reported_and_completed_by_status() {
     assert_eq!(ids.len(), 18, "12 runs, 6 of them twice");
     let (code, text) = status(&out);
     assert_eq!(code, Some(0), "{text}");
-    assert!(text.contains("completed 1 compaction(s) killed while swapping their parts"), "{text}");
+    assert!(text.contains("completed 1 compaction(s) killed after their commit"), "{text}");
     assert_eq!(glob_read(&dir).unwrap().len(), 12);
     assert_eq!(sweep::dataset::parts(&dir).unwrap(), new);
     assert_same(&values, &rows(&dir), "after the completed compaction");
@@ -335,4 +339,50 @@ fn a_compaction_cut_in_its_swap_is_reported_and_completed_by_status() {
         sweep::dataset::state_files(&dir).unwrap().iter().all(|n| !n.ends_with(".tmp") && !n.starts_with("compact"))
     );
     assert!(sweep::dataset::list(&dir).unwrap().iter().all(|n| sweep::dataset::names::is_part(n)));
+}
+
+/// A compaction killed anywhere in its exchange of directories: while it staged the new parts
+/// beside the runs directory (some in `next/`, some still under their temporary names), or after
+/// the exchange with the old directory not yet removed. In each state a reader sees every run
+/// exactly once, and `status` completes it.
+#[test]
+fn a_compaction_killed_anywhere_in_its_exchange_leaves_each_run_once() {
+    let t = tempfile::tempdir().unwrap();
+    let out = one_run_per_part(t.path(), 12);
+    let dir = out.join("runs");
+    let values = rows(&dir);
+    let before = t.path().join("before");
+    copy_dir(&dir, &before);
+    ok(&["compact", out.to_str().unwrap(), "--max-rows", "3"]);
+    let after = t.path().join("after");
+    copy_dir(&dir, &after);
+    let (old, new) = (sweep::dataset::parts(&before).unwrap(), sweep::dataset::parts(&after).unwrap());
+    assert_eq!((old.len(), new.len()), (12, 4));
+    let temp = |n: &str| format!(".{n}.tmp");
+    let state = sweep::dataset::names::state_dir(&dir);
+    let next = state.join("next");
+    let log = serde_json::json!({"new": new.iter().map(|n| [temp(n), n.clone()]).collect::<Vec<_>>(), "old": old});
+    for staged in [0, 2, 4, 5] {
+        // 0, 2 or 4 new parts staged (the rest under their temporary names); 5: exchanged, the
+        // old directory still in `next/`.
+        let _ = std::fs::remove_dir_all(&dir);
+        let _ = std::fs::remove_dir_all(&next);
+        std::fs::create_dir_all(&next).unwrap();
+        let (inside, beside) = if staged == 5 { (&after, &before) } else { (&before, &after) };
+        copy_dir(inside, &dir);
+        for (i, n) in sweep::dataset::parts(beside).unwrap().iter().enumerate() {
+            let to = if staged == 5 || i < staged { next.join(n) } else { state.join(temp(n)) };
+            std::fs::copy(beside.join(n), to).unwrap();
+        }
+        std::fs::write(state.join("compact-compact-0123456789ab.json"), log.to_string()).unwrap();
+        assert_eq!(glob_read(&dir).unwrap().len(), 12, "staged {staged}: a reader sees each run once");
+        let (code, text) = status(&out);
+        assert_eq!(code, Some(0), "staged {staged}: {text}");
+        assert!(text.contains("completed 1 compaction(s) killed after their commit"), "{text}");
+        assert_eq!(sweep::dataset::parts(&dir).unwrap(), new, "staged {staged}");
+        assert_same(&values, &rows(&dir), "after the completed compaction");
+        assert!(!next.exists(), "staged {staged}: next/ left");
+        let left = sweep::dataset::state_files(&dir).unwrap();
+        assert!(left.iter().all(|n| !n.ends_with(".tmp") && !n.starts_with("compact")), "{left:?}");
+    }
 }

@@ -217,8 +217,8 @@ def summary(out: Union[str, os.PathLike], outputs: Union[str, tuple[str, ...]] =
 
 
 def load(out: Union[str, os.PathLike]):
-    """The runs of a dataset (`out` or `out/runs`) as a polars DataFrame, each run once (a
-    reader during a compaction's swap may see a part twice), sorted by run_index, and the study
+    """The runs of a dataset (`out` or `out/runs`) as a polars DataFrame, each run once, every
+    part verified first as `sweep status` verifies it, sorted by run_index, and the study
     (`runs.state/study.json`: results version, span, solver, fixed parameters, plans) as a dict."""
     import polars as pl
 
