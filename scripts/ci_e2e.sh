@@ -17,6 +17,8 @@ trap 'rm -rf "$out"' EXIT
 "$sweep" plan sweeps/smoke.json
 "$sweep" run sweeps/smoke.json --out "$out/smoke" --jobs 2
 "$PY" scripts/check_results.py "$out/smoke" --expect 6
+# 1,000 single-bit flips of a part: none passes verification with changed data or metadata.
+"$PY" scripts/check_flips.py "$out/smoke" --random 1000
 "$sweep" boundary sweeps/smoke.json --out "$out/smoke"
 "$PY" scripts/check_results.py "$out/smoke"
 "$sweep" status "$out/smoke"
