@@ -78,7 +78,7 @@ def main():
         if a.sweep is None:
             from wiperjump import _core
 
-            verified = lambda: not _core.unverified_parts(str(copy))
+            verified = lambda: not _core.unverified_parts(str(copy))[0]
         else:
             verified = lambda: subprocess.run([a.sweep, "status", str(copy)], capture_output=True).returncode == 0
         assert verified(), "the dataset does not verify before any flip"

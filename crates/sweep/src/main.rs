@@ -131,9 +131,9 @@ fn stop_on_signal(stop: Arc<AtomicBool>) -> Result<(), SweepError> {
     .map_err(|e| SweepError::Usage(format!("cannot install the signal handler: {e}")))
 }
 
-/// Ctrl-C or SIGTERM for a command that writes no dataset (`simulate`, `plan`, `status`): exit 130 at
-/// once, after any critical section (a compaction `status` completes), removing a trace being
-/// written.
+/// Ctrl-C or SIGTERM for a command that writes no runs (`simulate`, `plan`, `status`, `summary`,
+/// `rebuild-study`, `params`): exit 130 at once, after any critical section (a compaction `status`
+/// completes), removing the file being written under a temporary name (a trace, a summary).
 fn exit_on_signal() -> Result<(), SweepError> {
     ctrlc::set_handler(|| {
         eprintln!("interrupted");
@@ -168,7 +168,10 @@ fn main() -> ExitCode {
 fn run(cli: Cli) -> Result<ExitCode, SweepError> {
     let stop = Arc::new(AtomicBool::new(false));
     match cli.cmd {
-        Cmd::Params => print_out(&commands::params(Output::Text)),
+        Cmd::Params => {
+            exit_on_signal()?;
+            print_out(&commands::params(Output::Text))
+        }
         Cmd::Simulate { args } => {
             exit_on_signal()?;
             print_out(&commands::simulate(&args)?)
@@ -191,12 +194,18 @@ fn run(cli: Cli) -> Result<ExitCode, SweepError> {
             print_out(&s.text)?;
             Ok(ExitCode::from(s.status))
         }
-        Cmd::Summary { dir, json, outputs } => print_out(&commands::summary(&dir, &outputs, Output::json_if(json))?),
+        Cmd::Summary { dir, json, outputs } => {
+            exit_on_signal()?;
+            print_out(&commands::summary(&dir, &outputs, Output::json_if(json))?)
+        }
         Cmd::Compact { dir, max_rows } => {
             stop_on_signal(stop.clone())?;
             report(commands::compact(&dir, max_rows as usize, &stop)?)
         }
-        Cmd::RebuildStudy { dir } => report(commands::rebuild_study(&dir)?),
+        Cmd::RebuildStudy { dir } => {
+            exit_on_signal()?;
+            report(commands::rebuild_study(&dir)?)
+        }
         Cmd::Merge { into, sources, max_rows } => {
             stop_on_signal(stop.clone())?;
             report(commands::merge(&into, &sources, max_rows as usize, &stop)?)

@@ -153,6 +153,7 @@ pub fn write_file_via(
 ) -> Result<PathBuf, SweepError> {
     let tmp = tmp_dir.join(temp_name(name));
     let dst = dir.join(name);
+    crate::signals::track_temp(&tmp);
     let result = (|| {
         let file = File::create(&tmp).map_err(SweepError::io(&tmp))?;
         // The batch's fields, with this file's metadata (not what the batch was read with; the
@@ -175,10 +176,11 @@ pub fn write_file_via(
         }
         std::fs::rename(&tmp, &dst).map_err(SweepError::io(&dst))
     })();
-    if let Err(e) = result {
+    if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
-        return Err(e);
     }
+    crate::signals::untrack_temp(&tmp);
+    result?;
     sync_dir(dir)?;
     Ok(dst)
 }

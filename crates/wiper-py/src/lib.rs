@@ -183,18 +183,28 @@ fn study(out: PathBuf) -> PyResult<(PathBuf, String, String)> {
 }
 
 /// Verifies every part of the runs dataset named by `out` as `sweep status` does (its seal, row
-/// checksum, run ids and study): each part that fails, with why.
+/// checksum, run ids and study), or those of its parts named `names`: each part that fails,
+/// with why, and whether a part vanished while it was read (a compaction replaced it: read again).
 #[pyfunction]
-fn unverified_parts(out: PathBuf) -> PyResult<Vec<String>> {
+#[pyo3(signature = (out, names=None))]
+fn unverified_parts(out: PathBuf, names: Option<Vec<String>>) -> PyResult<(Vec<String>, bool)> {
     let (_, dir) = sweep::dataset::names::dataset_dirs(&out);
     let s = sweep::dataset::study::Study::require(&dir).map_err(to_py)?;
-    let mut bad = Vec::new();
-    for p in sweep::dataset::parts(&dir).map_err(to_py)? {
-        if let Err(e) = sweep::dataset::verify::verified_rows(&dir.join(&p), &s) {
-            bad.push(e.to_string());
+    let (mut bad, mut vanished) = (Vec::new(), false);
+    let names = match names {
+        Some(n) => n,
+        None => sweep::dataset::parts(&dir).map_err(to_py)?,
+    };
+    for p in names {
+        match sweep::dataset::verify::verified_rows(&dir.join(&p), &s) {
+            Ok(_) => {}
+            Err(sweep::error::SweepError::Io { source, .. }) if source.kind() == std::io::ErrorKind::NotFound => {
+                vanished = true
+            }
+            Err(e) => bad.push(e.to_string()),
         }
     }
-    Ok(bad)
+    Ok((bad, vanished))
 }
 
 /// The columns of a runs dataset: (name, kind) with kind one of f64, i64, bool, str, cat.

@@ -42,6 +42,14 @@ fn compact_dataset(p: &Path, max_rows: usize, stop: &AtomicBool) -> Result<Compa
     let _held = opened.ds.lock.exclusive()?;
     let mut r = compact::compact(&dir, &study, &opened.ds.namer, &opened.ds.meta, max_rows, stop)?;
     r.recovery = opened.recovery;
+    // Every part is now this compaction's, sealed: a dataset begun before seals refuses an
+    // unsealed part from now on.
+    if !r.interrupted && !study.sealed {
+        let mut s = Study::require(&dir)?;
+        s.sealed = true;
+        s.save(&dir)?;
+        r.sealed_now = true;
+    }
     Ok(r)
 }
 
@@ -64,6 +72,8 @@ fn merge_datasets(
     let merged = (|| {
         let opened = open_existing(&dir, WriterCommand::Merge, &study)?;
         let _held = opened.ds.lock.exclusive()?;
+        // The destination's runs decide what is a duplicate: its parts are verified first.
+        crate::dataset::verify::require_trusted(&dir, &study)?;
         let src_dirs: Vec<compact::MergeSource<'_>> =
             srcs.iter().map(|s| compact::MergeSource { runs: &s.runs, study: &s.study }).collect();
         let r = compact::merge(&dir, &src_dirs, &opened.ds.namer, &opened.ds.meta, max_rows, stop)?;
@@ -201,15 +211,19 @@ pub fn rebuild_study(p: &Path) -> Result<Told, SweepError> {
             "has an intact study file (its checksum holds): nothing to rebuild, and it is left as it is",
         ));
     }
-    let (study, parts) = crate::dataset::rebuild::rebuild(&dir)?;
+    let (study, parts, kept) = crate::dataset::rebuild::rebuild(&dir)?;
     let plans: Vec<String> =
         study.plans.iter().map(|p| format!("{} `{}` ({} shard(s))", p.command, p.name, p.shards)).collect();
+    let kept = if kept {
+        format!("; the damaged file is kept as {}.damaged", crate::dataset::names::STUDY)
+    } else {
+        String::new()
+    };
     let text = format!(
-        "{}: rebuilt its study from {parts} part(s): results version {}, plans {}; the damaged file is kept as {}.damaged; `sweep status` checks the runs against it",
+        "{}: rebuilt its study from {parts} part(s): results version {}, plans {}{kept}; `sweep status` checks the runs against it (a plan that stored no part of its own is not in it: run it again with --resume)",
         dir.display(),
         study.results_version,
         plans.join(", "),
-        crate::dataset::names::STUDY
     );
     Ok(Told::report(text, false))
 }

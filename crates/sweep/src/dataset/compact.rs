@@ -45,6 +45,8 @@ pub struct CompactReport {
     /// How the swap of a compaction's parts went: one exchange of directories, or the renames
     /// in which a reader listing the directory could see runs twice ([`super::swap`]).
     pub swap: Option<super::swap::Swap>,
+    /// Whether this compaction sealed a dataset begun before seals (every part rewritten).
+    pub sealed_now: bool,
 }
 
 /// Streams rows into part files of at most `max_rows` rows each, written in the state directory.
@@ -173,12 +175,15 @@ pub fn compact(
             let _ = std::fs::remove_file(state.join(temp_name(&name)));
         }
     };
+    // A part without a seal (of a dataset begun before seals) is rewritten, sealed, even alone.
+    let mut all_sealed = true;
     for p in &old {
         if stop.load(Ordering::Relaxed) {
             abort(sink);
             r.interrupted = true;
             return Ok(r);
         }
+        all_sealed &= matches!(super::seal::check(&dir.join(p)), Ok(super::seal::Seal::Intact));
         let rows = match super::verify::verified_rows(&dir.join(p), study) {
             Ok(rows) => rows,
             Err(e) => {
@@ -199,7 +204,7 @@ pub fn compact(
             }
         }
     }
-    if old.len() <= 1 && r.duplicates == 0 {
+    if old.len() <= 1 && r.duplicates == 0 && all_sealed {
         abort(sink);
         r.parts_after = old.len();
         return Ok(r);

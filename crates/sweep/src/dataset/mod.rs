@@ -115,8 +115,13 @@ impl Dataset {
         }
         let namer = Namer::new(names::new_tag(&role(&req.info)));
         // Refusals first, so that a refused request changes nothing.
+        let computes = matches!(req.info.command, WriterCommand::Run | WriterCommand::Boundary);
         if !req.resume {
             refuse_without_resume(dir, &namer.tag, &req.info)?;
+            // The stored runs this writer may read (a boundary search reuses them) are verified.
+            if let Some(s) = study.as_ref().filter(|_| computes) {
+                verify::require_trusted(dir, s)?;
+            }
             let stored = stored_among(dir, &study_key, req.wanted, |_| false)?;
             if !stored.is_empty() {
                 return Err(SweepError::dataset(
@@ -133,7 +138,6 @@ impl Dataset {
         if req.resume {
             // What a resumed writer of runs trusts is verified first: a part that fails is set
             // aside and its runs are computed again (maintenance commands refuse it instead).
-            let computes = matches!(req.info.command, WriterCommand::Run | WriterCommand::Boundary);
             if let Some(s) = study.as_ref().filter(|_| computes) {
                 recovery.set_aside = verify::set_aside_unverified(dir, s)?;
             }

@@ -95,21 +95,28 @@ pub fn rebuilt(dir: &Path) -> Result<(Study, usize), SweepError> {
     }
     let mut study = study.ok_or_else(|| SweepError::dataset(dir, "has no parts to rebuild its study from"))?;
     study.sealed = sealed;
+    // Before results version 14 the contact's parameters were no parameters of a run.
+    if study.results_version < 14 {
+        for name in crate::id::CONTACT_PARAMS {
+            study.fixed.remove(name);
+        }
+    }
     Ok((study, parts.len()))
 }
 
 /// Rebuilds the study file of `dir` from its parts ([`rebuilt`]), keeping the damaged one as
-/// `study.json.damaged` beside it; returns the rebuilt study and the number of parts read.
-pub fn rebuild(dir: &Path) -> Result<(Study, usize), SweepError> {
+/// `study.json.damaged` beside it; returns the rebuilt study, the number of parts read and
+/// whether there was a damaged file to keep.
+pub fn rebuild(dir: &Path) -> Result<(Study, usize, bool), SweepError> {
     let (study, n) = rebuilt(dir)?;
     let lock = super::lock::DatasetLock::open(dir)?;
     let _held = lock.exclusive()?;
     let state = names::state_dir(dir);
     let old = state.join(names::STUDY);
-    if old.exists() {
-        let kept = state.join(format!("{}.damaged", names::STUDY));
-        std::fs::rename(&old, &kept).map_err(SweepError::io(&old))?;
+    let kept = old.exists();
+    if kept {
+        std::fs::rename(&old, state.join(format!("{}.damaged", names::STUDY))).map_err(SweepError::io(&old))?;
     }
     study.save(dir)?;
-    Ok((study, n))
+    Ok((study, n, kept))
 }

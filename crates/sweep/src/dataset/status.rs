@@ -220,7 +220,8 @@ fn complete_compactions(dir: &Path, lock: &super::lock::DatasetLock) -> Result<(
             match super::swap::complete(dir, &log) {
                 Ok(_) => completed += 1,
                 Err(e) if log.exists() => pending.push(format!("{}: {e}", log.display())),
-                Err(e) => return Err(e),
+                // Completed by another command between the listing and the lock.
+                Err(_) => {}
             }
         }
     }

@@ -74,8 +74,10 @@ pub struct PlanRecord {
     pub spec: serde_json::Value,
 }
 
-/// The study of a dataset.
+/// The study of a dataset. A key it does not know is refused (a damaged study file: a
+/// changed letter in a key name is damage, not an extension).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Study {
     pub format: u32,
     pub results_version: u32,
@@ -289,11 +291,16 @@ impl Study {
         let mut value: serde_json::Value =
             serde_json::from_str(&text).map_err(|e| damaged(format!("not JSON: {e}")))?;
         let stored = value.as_object_mut().and_then(|o| o.remove(CHECKSUM_KEY));
-        if let Some(stored) = stored {
-            let read = checksum(&value);
-            if stored.as_str() != Some(read.as_str()) {
-                return Err(damaged(format!("its checksum is {stored}, its content's {read}")));
+        match stored {
+            Some(stored) => {
+                let read = checksum(&value);
+                if stored.as_str() != Some(read.as_str()) {
+                    return Err(damaged(format!("its checksum is {stored}, its content's {read}")));
+                }
             }
+            // Written by a build that seals parts, which also writes the checksum.
+            None if value.get("sealed").is_some() => return Err(damaged("its checksum is missing".into())),
+            None => {}
         }
         serde_json::from_value(value).map(Some).map_err(|e| damaged(format!("not a study: {e}")))
     }
@@ -301,13 +308,19 @@ impl Study {
     /// The study of dataset directory `dir`, which must have one.
     pub fn require(dir: &Path) -> Result<Study, SweepError> {
         Study::load(dir)?.ok_or_else(|| {
-            SweepError::dataset(
-                dir,
+            let file = names::state_dir(dir).join(names::STUDY);
+            let msg = if !dir.exists() {
+                "does not exist".to_string()
+            } else if super::files::parts(dir).is_ok_and(|p| !p.is_empty()) {
                 format!(
-                    "has no study ({}): not a runs dataset of this wiper-jump",
-                    names::state_dir(dir).join(names::STUDY).display()
-                ),
-            )
+                    "holds parts but no study ({}): `sweep rebuild-study {}` writes it from them",
+                    file.display(),
+                    dir.display()
+                )
+            } else {
+                format!("has no study ({}): not a runs dataset of this wiper-jump", file.display())
+            };
+            SweepError::dataset(dir, msg)
         })
     }
 

@@ -48,6 +48,13 @@ fn next_dir(dir: &Path) -> std::path::PathBuf {
     names::state_dir(dir).join("next")
 }
 
+/// The errors of `renameat2(RENAME_EXCHANGE)` that mean it cannot be done here.
+#[cfg(target_os = "linux")]
+const CANNOT: [rustix::io::Errno; 6] = {
+    use rustix::io::Errno;
+    [Errno::INVAL, Errno::NOSYS, Errno::OPNOTSUPP, Errno::BUSY, Errno::XDEV, Errno::PERM]
+};
+
 /// Exchanges the directories `a` and `b` in one step; `Ok(false)` where the filesystem cannot.
 fn exchange(a: &Path, b: &Path) -> Result<bool, SweepError> {
     #[cfg(target_os = "linux")]
@@ -55,11 +62,9 @@ fn exchange(a: &Path, b: &Path) -> Result<bool, SweepError> {
         use rustix::fs::{CWD, RenameFlags, renameat_with};
         match renameat_with(CWD, a, CWD, b, RenameFlags::EXCHANGE) {
             Ok(()) => Ok(true),
-            Err(e)
-                if [rustix::io::Errno::INVAL, rustix::io::Errno::NOSYS, rustix::io::Errno::OPNOTSUPP].contains(&e) =>
-            {
-                Ok(false)
-            }
+            // No support, a runs directory in use as a working directory or mount point, or
+            // another filesystem: the one-by-one swap.
+            Err(e) if CANNOT.contains(&e) => Ok(false),
             Err(e) => Err(SweepError::io(b)(e.into())),
         }
     }
@@ -95,24 +100,13 @@ pub fn complete(dir: &Path, log: &Path) -> Result<Swap, SweepError> {
         fallback(dir, &next, &l)?;
         swap.exchanged = false;
     } else if !new_in {
-        // The new directory: the new parts, and links to whatever else the old one holds.
-        std::fs::create_dir_all(&next).map_err(SweepError::io(&next))?;
-        // With the old directory's permissions (a group-writable dataset stays so).
-        let perms = std::fs::metadata(dir).map_err(SweepError::io(dir))?.permissions();
-        std::fs::set_permissions(&next, perms).map_err(SweepError::io(&next))?;
-        for (tmp, name) in &l.new {
-            rename_if_there(&state.join(tmp), &next.join(name))?;
-        }
-        let staged = list(&next)?;
-        for name in in_dir.iter().filter(|n| !l.old.contains(n) && !staged.contains(n)) {
-            std::fs::hard_link(dir.join(name), next.join(name)).map_err(SweepError::io(&next.join(name)))?;
-        }
-        sync_dir(&next)?;
+        // The new directory: the new parts, and links to whatever other files the old one holds.
+        // Where it cannot be the old one's twin (a link, a subdirectory in it, an owner or group
+        // this process cannot give), the parts are swapped one by one instead.
+        let twin = stage(dir, &next, &l, &in_dir)?;
         let _uncut = Critical::enter();
         let start = Instant::now();
-        // A runs directory that is a link is left in place: its parts are swapped one by one.
-        let linked = std::fs::symlink_metadata(dir).is_ok_and(|m| m.file_type().is_symlink());
-        swap.exchanged = !linked && exchange(&next, dir)?;
+        swap.exchanged = twin && exchange(&next, dir)?;
         if !swap.exchanged {
             fallback(dir, &next, &l)?;
         }
@@ -133,6 +127,36 @@ pub fn complete(dir: &Path, log: &Path) -> Result<Swap, SweepError> {
     sync_dir(dir)?;
     sync_dir(&state)?;
     Ok(swap)
+}
+
+/// Stages the new runs directory of `dir` in `next` ([`complete`]): whether it is the old one's
+/// twin (its owner, group and permissions, every file), so that the two may be exchanged.
+fn stage(dir: &Path, next: &Path, l: &Log, in_dir: &[String]) -> Result<bool, SweepError> {
+    use std::os::unix::fs::MetadataExt;
+    let state = names::state_dir(dir);
+    std::fs::create_dir_all(next).map_err(SweepError::io(next))?;
+    for (tmp, name) in &l.new {
+        rename_if_there(&state.join(tmp), &next.join(name))?;
+    }
+    let old = std::fs::symlink_metadata(dir).map_err(SweepError::io(dir))?;
+    let others: Vec<&String> = in_dir.iter().filter(|n| !l.old.contains(n)).collect();
+    let plain = others.iter().all(|n| std::fs::symlink_metadata(dir.join(n)).is_ok_and(|m| m.is_file()));
+    if old.file_type().is_symlink() || !plain {
+        return Ok(false);
+    }
+    let new = std::fs::metadata(next).map_err(SweepError::io(next))?;
+    if (new.uid(), new.gid()) != (old.uid(), old.gid())
+        && std::os::unix::fs::chown(next, Some(old.uid()), Some(old.gid())).is_err()
+    {
+        return Ok(false);
+    }
+    std::fs::set_permissions(next, old.permissions()).map_err(SweepError::io(next))?;
+    let staged = list(next)?;
+    for name in others.into_iter().filter(|n| !staged.contains(n)) {
+        std::fs::hard_link(dir.join(name), next.join(name)).map_err(SweepError::io(&next.join(name)))?;
+    }
+    sync_dir(next)?;
+    Ok(true)
 }
 
 /// The swap without an exchange: the new parts renamed into place (from `next`, or from their

@@ -184,3 +184,21 @@ pub fn set_aside_unverified(dir: &Path, study: &Study) -> Result<Vec<(String, St
     }
     Ok(out)
 }
+
+/// Every part of `dir` trusted ([`trusted`]), or an error naming the first that is not, with the
+/// way out: a resumed writer sets it aside. For commands that read stored runs without `--resume`.
+pub fn require_trusted(dir: &Path, study: &Study) -> Result<(), SweepError> {
+    for name in super::files::parts(dir)? {
+        let path = dir.join(&name);
+        if let Err(SweepError::File { msg, .. }) = trusted(&path, study) {
+            let why = msg.split(": this part").next().unwrap_or(&msg).to_string();
+            return Err(SweepError::File {
+                path,
+                msg: format!(
+                    "{why}: this request would read the dataset's runs, so it is refused and nothing was written; run it again with --resume to set the part aside and compute its runs again"
+                ),
+            });
+        }
+    }
+    Ok(())
+}

@@ -124,7 +124,7 @@ fn others(o: &mut String, s: &DatasetStatus) {
 fn verdict(s: &DatasetStatus) -> String {
     if !s.unverified.is_empty() {
         format!(
-            "not verified: {} file(s) fail verification (their runs do not count; `--resume` of the plan's command sets them aside and computes their runs again)",
+            "not verified: {} file(s) fail verification (their runs do not count; `--resume` of the plan's command sets a failing part aside and computes its runs again; a file that is no part: move it out)",
             s.unverified.len()
         )
     } else if s.complete() {

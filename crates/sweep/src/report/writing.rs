@@ -92,7 +92,9 @@ pub fn recovery(r: &Recovery) -> String {
         s += &format!("\nwarning: {note}");
     }
     for (name, why) in &r.set_aside {
-        s += &format!("\nset aside {name} ({why}) in runs.state/set-aside/: its runs are computed again");
+        s += &format!(
+            "\nset aside {name} ({why}) in runs.state/set-aside/: its runs are no longer stored, and the plans that hold them compute them again when they run (this one now)"
+        );
     }
     if r.temps_removed > 0 {
         s += &format!("\nremoved {} temporary file(s) left by interrupted writers", r.temps_removed);
@@ -118,7 +120,7 @@ pub fn compaction(what: &str, r: &CompactReport) -> String {
             s.took.as_secs_f64() * 1e6
         ),
         Some(s) => format!(
-            "\nthe new parts replaced the old in {:.0} µs (this filesystem cannot exchange directories: readers listing the directory then could see runs twice)",
+            "\nthe new parts replaced the old in {:.0} µs, one by one (the runs directory cannot exchange directories here: a link, a directory in it, in use, or a filesystem without the call; readers listing it then could see runs twice)",
             s.took.as_secs_f64() * 1e6
         ),
         None => String::new(),
@@ -132,7 +134,12 @@ pub fn compaction(what: &str, r: &CompactReport) -> String {
     } else {
         ""
     };
-    s + &swap + &recovery(&r.recovery) + stop
+    let sealed = if r.sealed_now {
+        "\nevery part now carries a seal of its bytes: the dataset, begun before seals, refuses an unsealed part from now on"
+    } else {
+        ""
+    };
+    s + &swap + sealed + &recovery(&r.recovery) + stop
 }
 
 /// Whether an interrupted compaction or merge left the dataset as it was.

@@ -189,17 +189,6 @@ fn read_along(
     })
 }
 
-/// A dataset `dir/o` of `n` short runs, each in a part of its own (run into `dir/src`, then
-/// merged with one row per part).
-fn one_run_per_part(dir: &Path, n: usize) -> std::path::PathBuf {
-    let src = dir.join("src");
-    let spec = write_spec(dir, "r", &short_spec("r", n));
-    ok(&["run", spec.to_str().unwrap(), "--out", src.to_str().unwrap(), "--quiet"]);
-    let out = dir.join("o");
-    ok(&["merge", out.to_str().unwrap(), src.to_str().unwrap(), "--max-rows", "1"]);
-    out
-}
-
 #[test]
 fn readers_never_miss_a_run_while_compactions_are_killed_and_never_see_one_twice_from_a_merge() {
     let t = tempfile::tempdir().unwrap();

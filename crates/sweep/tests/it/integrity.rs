@@ -236,3 +236,91 @@ fn a_killed_compactions_leftovers_are_reported_stale_and_cleaned() {
     let (code, text) = status(&out);
     assert!(code == Some(0) && !text.contains("left by killed commands"), "{text}");
 }
+
+/// A part rewritten keeping its metadata (a changed value that no seal vouches for) in `out`.
+fn damage_a_part(out: &std::path::Path) -> String {
+    let dir = out.join("runs");
+    let name = sweep::dataset::parts(&dir).unwrap()[0].clone();
+    let path = dir.join(&name);
+    let meta = sweep::parquet_io::metadata(&path).unwrap();
+    let mut kept = sweep::parquet_io::read_rows(&path, |_| true).unwrap();
+    kept[0].summary.n_min += 1.0;
+    let batch = sweep::parquet_io::runs_batch(&kept).unwrap();
+    let props = parquet::file::properties::WriterProperties::builder().set_key_value_metadata(Some(meta)).build();
+    let f = std::fs::File::create(&path).unwrap();
+    let mut w = parquet::arrow::ArrowWriter::try_new(f, batch.schema(), Some(props)).unwrap();
+    w.write(&batch).unwrap();
+    w.close().unwrap();
+    name
+}
+
+/// Commands that read stored runs without `--resume` verify them first: a boundary search that
+/// would reuse the runs of a damaged part, and a merge into a dataset with one (whose runs
+/// decide what is a duplicate), are refused naming the part, and write nothing.
+#[test]
+fn readers_of_stored_runs_refuse_a_damaged_part() {
+    let t = tempfile::tempdir().unwrap();
+    let v = serde_json::json!({"name": "d", "axes": {"h_d": {"values": [0.005]}, "theta0_deg": {"values": [6, 8, 10]}},
+        "span": {"seconds": 0.3}, "boundary": {"axis": "theta0_deg", "min": 6.0, "max": 10.0, "coarse": 3, "tol": 0.5}});
+    let s = write_spec(t.path(), "d", &v);
+    let (out, src) = (t.path().join("o"), t.path().join("src"));
+    ok(&["run", s.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    ok(&["run", s.to_str().unwrap(), "--out", src.to_str().unwrap(), "--quiet"]);
+    let name = damage_a_part(&out);
+    let before = snapshot(&out);
+    for args in [
+        vec!["boundary", s.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"],
+        vec!["merge", out.to_str().unwrap(), src.to_str().unwrap()],
+    ] {
+        let r = sweep(&args);
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {}", stderr(&r));
+        assert!(stderr(&r).contains(&name) && stderr(&r).contains("--resume"), "{args:?}: {}", stderr(&r));
+        assert_eq!(snapshot(&out), before, "{args:?} wrote");
+    }
+}
+
+/// A study file whose checksum key itself is damaged is damage too (an unknown key), and a
+/// dataset begun before seals is sealed by a compaction, even of a single part.
+#[test]
+fn a_damaged_checksum_key_is_damage_and_compact_seals_an_old_dataset() {
+    let t = tempfile::tempdir().unwrap();
+    let s = write_spec(t.path(), "c", &short_spec("c", 2));
+    let out = t.path().join("o");
+    ok(&["run", s.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    let text = std::fs::read_to_string(study_file(&out)).unwrap();
+    std::fs::write(study_file(&out), text.replace("\"checksum\"", "\"checksuo\"")).unwrap();
+    let r = sweep(&["status", out.to_str().unwrap()]);
+    assert!(r.status.code() == Some(2) && stderr(&r).contains("is damaged"), "{}", stderr(&r));
+    let old = t.path().join("v13");
+    let runs = old.join("runs");
+    copy_dir(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/v13/runs"), &runs);
+    let part = runs.join(&sweep::dataset::parts(&runs).unwrap()[0]);
+    assert_eq!(sweep::dataset::seal::check(&part).unwrap(), sweep::dataset::seal::Seal::Absent);
+    let said = stderr(&sweep(&["compact", old.to_str().unwrap()]));
+    assert!(said.contains("every part now carries a seal"), "{said}");
+    let part = runs.join(&sweep::dataset::parts(&runs).unwrap()[0]);
+    assert_eq!(sweep::dataset::seal::check(&part).unwrap(), sweep::dataset::seal::Seal::Intact);
+    assert!(sweep::dataset::study::Study::require(&runs).unwrap().sealed);
+    assert_eq!(status(&old).0, Some(0));
+}
+
+/// Where the runs directory cannot be exchanged (it holds a subdirectory, or is the working
+/// directory of the compaction), the compaction swaps its parts one by one, and says so.
+#[test]
+fn a_compaction_that_cannot_exchange_swaps_one_by_one() {
+    let t = tempfile::tempdir().unwrap();
+    let out = one_run_per_part(t.path(), 6);
+    let dir = out.join("runs");
+    let values = rows(&dir);
+    std::fs::create_dir(dir.join("notes")).unwrap();
+    let r = sweep(&["compact", out.to_str().unwrap(), "--max-rows", "2"]);
+    assert_eq!(r.status.code(), Some(0), "{}", stderr(&r));
+    assert!(stderr(&r).contains("cannot exchange directories"), "{}", stderr(&r));
+    assert!(dir.join("notes").is_dir());
+    std::fs::remove_dir(dir.join("notes")).unwrap();
+    let r = bin().args(["compact", ".", "--max-rows", "3"]).current_dir(&dir).output().unwrap();
+    assert_eq!(r.status.code(), Some(0), "{}", stderr(&r));
+    assert!(stderr(&r).contains("cannot exchange directories"), "{}", stderr(&r));
+    assert_eq!(status(&out).0, Some(0));
+    assert_same(&values, &rows(&dir), "after the compactions");
+}

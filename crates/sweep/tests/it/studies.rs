@@ -141,8 +141,9 @@ fn a_format_1_study_refuses_computed_axes_and_keeps_its_plans() {
     let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&study).unwrap()).unwrap();
     assert_eq!(v["format"], json!(2));
     v["format"] = json!(1);
-    // As a build of format 1 wrote it: no checksum.
+    // As a build of format 1 wrote it: no checksum, no seals.
     v.as_object_mut().unwrap().remove("checksum");
+    v.as_object_mut().unwrap().remove("sealed");
     std::fs::write(&study, v.to_string()).unwrap();
     let before = snapshot(&a);
     let r =

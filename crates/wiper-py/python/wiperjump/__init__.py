@@ -21,6 +21,7 @@ import json
 import numbers
 import os
 import tempfile
+import time
 from pathlib import Path
 from typing import Any, Optional, Union
 
@@ -222,22 +223,31 @@ def load(out: Union[str, os.PathLike]):
     (`runs.state/study.json`: results version, span, solver, fixed parameters, plans) as a dict."""
     import polars as pl
 
-    runs, key, study = _core.study(str(out))
-    runs, key, study = Path(runs), key.encode(), json.loads(study)
+    runs, _, study = _core.study(str(out))
+    runs, study = Path(runs), json.loads(study)
     kinds = {"f64": pl.Float64, "i64": pl.Int64, "bool": pl.Boolean, "str": pl.Utf8, "cat": pl.Categorical}
     schema = {name: kinds[k] for name, k in _core.runs_columns()}
-    parts = sorted(runs.glob("part-*.parquet"))
-    # Every part verified as `sweep status` verifies it (its seal covers every byte).
-    bad = _core.unverified_parts(str(out))
-    if bad:
-        raise WiperJumpError(
-            f"{len(bad)} part(s) fail verification, so nothing was loaded: " + "; ".join(bad)
-            + " (resume the plan with resume=True, or `sweep run SPEC --resume`, to set them aside and compute their runs again)"
-        )
-    if not parts:
-        return pl.DataFrame(schema=schema), study
-    try:
-        df = pl.read_parquet([str(p) for p in parts])
-    except Exception as e:
-        raise WiperJumpError(f"{runs}: its parts cannot be read together ({e}): `sweep status` names what is wrong") from e
+    # Every part verified as `sweep status` verifies it (its seal covers every byte); a part that
+    # vanishes meanwhile (a compaction replaced it) makes the read start again.
+    for attempt in range(50):
+        parts = sorted(runs.glob("part-*.parquet"))
+        bad, vanished = _core.unverified_parts(str(out), [p.name for p in parts])
+        if bad:
+            raise WiperJumpError(
+                f"{len(bad)} part(s) fail verification, so nothing was loaded: " + "; ".join(bad)
+                + " (resume the plan with resume=True, or `sweep run SPEC --resume`, to set them aside and compute their runs again)"
+            )
+        if not parts:
+            return pl.DataFrame(schema=schema), study
+        try:
+            df = pl.read_parquet([str(p) for p in parts])
+        except Exception as e:
+            if all(p.exists() for p in parts):
+                raise WiperJumpError(f"{runs}: its parts cannot be read together ({e}): `sweep status` names what is wrong") from e
+            vanished = True
+        if not vanished:
+            break
+        time.sleep(0.02)
+    else:
+        raise WiperJumpError(f"{runs}: its parts kept changing under 50 reads (compactions running?): read it again later")
     return df.unique(subset="run_id", keep="first", maintain_order=True).sort("run_index"), study
