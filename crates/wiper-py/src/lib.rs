@@ -135,9 +135,12 @@ fn simulate<'py>(
     Ok((json, Some(capsule)))
 }
 
-/// `sweep run SPEC` or `sweep boundary SPEC` (`command`): returns the CLI's report.
+/// `sweep run SPEC` or `sweep boundary SPEC` (`command`): returns the CLI's report. `resume`
+/// `None` resumes where the output dataset exists already (a notebook cell run again returns
+/// the runs the first run stored, computing only what is missing); the CLI's flags in messages
+/// are named as the Python keywords.
 #[pyfunction]
-#[pyo3(signature = (command, spec, out=None, jobs=None, shard=None, resume=false, force=false))]
+#[pyo3(signature = (command, spec, out=None, jobs=None, shard=None, resume=None, force=false))]
 #[allow(clippy::too_many_arguments)]
 fn write(
     py: Python<'_>,
@@ -146,7 +149,7 @@ fn write(
     out: Option<PathBuf>,
     jobs: Option<usize>,
     shard: Option<String>,
-    resume: bool,
+    resume: Option<bool>,
     force: bool,
 ) -> PyResult<String> {
     let write = match command {
@@ -154,8 +157,38 @@ fn write(
         "boundary" => commands::boundary,
         _ => return Err(PyValueError::new_err(format!("command must be \"run\" or \"boundary\", got {command:?}"))),
     };
+    let resume = match resume {
+        Some(r) => r,
+        None => {
+            let parsed = sweep::spec::Spec::load(&spec).map_err(to_py)?;
+            let out = out.clone().unwrap_or_else(|| commands::default_out(&parsed));
+            let runs = sweep::dataset::names::runs_dir(&out);
+            sweep::dataset::names::state_dir(&runs).join(sweep::dataset::names::STUDY).exists()
+        }
+    };
     let req = Request { out, jobs, resume, shard, quiet: true, force };
-    interruptible(py, true, move |stop| write(&spec, &req, stop).map(|told| told.text))
+    interruptible(py, true, move |stop| write(&spec, &req, stop).map(|told| told.text)).map_err(python_words)
+}
+
+/// An error whose message names the CLI's flags, with the Python keywords instead.
+fn python_words(e: PyErr) -> PyErr {
+    Python::attach(|py| {
+        let text = e.value(py).to_string();
+        let said = [("--resume", "resume=True"), ("--force", "force=True"), ("--jobs", "jobs="), ("--shard", "shard=")]
+            .iter()
+            .fold(text.clone(), |t, (flag, word)| t.replace(flag, word));
+        if said == text {
+            return e;
+        }
+        let ty = e.get_type(py);
+        if ty.is(py.get_type::<PyValueError>()) {
+            PyValueError::new_err(said)
+        } else if ty.is(py.get_type::<PyKeyboardInterrupt>()) {
+            PyKeyboardInterrupt::new_err(said)
+        } else {
+            WiperJumpError::new_err(said)
+        }
+    })
 }
 
 /// `sweep status DIR --json`: the status as JSON text, and the CLI's exit code.

@@ -299,3 +299,16 @@ def test_parts_are_self_describing_and_enum_columns_categorical(tmp_path):
     p = pl.read_parquet(runs)
     assert p.schema["status"] == pl.Categorical and p.filter(pl.col("status") == "jumped").height == 1
     assert wj.load(tmp_path / "o")[0].schema["status"] == pl.Categorical
+
+
+def test_a_cell_run_again_returns_the_same_runs_and_messages_name_python_keywords(tmp_path):
+    spec = {"name": "again", "span": {"seconds": 0.05}, "axes": {"theta0_deg": {"values": [1, 2, 3]}}}
+    wj.run(spec, tmp_path / "g", jobs=2)
+    first, _ = wj.load(tmp_path / "g")
+    again = wj.run(spec, tmp_path / "g", jobs=2)
+    assert "3 already stored, 0 run now" in again, again
+    second, _ = wj.load(tmp_path / "g")
+    assert first.equals(second)
+    with pytest.raises(wj.WiperJumpError, match="resume=True") as e:
+        wj.run(spec, tmp_path / "g", resume=False)
+    assert "--resume" not in str(e.value)

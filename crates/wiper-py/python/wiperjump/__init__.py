@@ -183,15 +183,18 @@ def _spec_path(spec: Spec, d: str) -> str:
 
 
 def run(spec: Spec, out: Union[str, os.PathLike, None] = None, *, jobs: Optional[int] = None,
-        shard: Optional[str] = None, resume: bool = False, force: bool = False) -> str:
+        shard: Optional[str] = None, resume: Optional[bool] = None, force: bool = False) -> str:
     """`sweep run`: the spec (a dict or a path to its JSON) into `out` (default results/<name>);
-    `shard` as "K/N". Returns the report line."""
+    `shard` as "K/N". Returns the report line. `resume` None (the default) resumes where `out`
+    holds a dataset already, so a notebook cell run again stores the same runs and computes only
+    what is missing; True always resumes, False refuses a dataset that holds any of the runs."""
     return _write("run", spec, out, jobs, shard, resume, force)
 
 
 def boundary(spec: Spec, out: Union[str, os.PathLike, None] = None, *, jobs: Optional[int] = None,
-             shard: Optional[str] = None, resume: bool = False, force: bool = False) -> str:
-    """`sweep boundary`: the spec's boundary search into `out`. Returns the report."""
+             shard: Optional[str] = None, resume: Optional[bool] = None, force: bool = False) -> str:
+    """`sweep boundary`: the spec's boundary search into `out`. Returns the report. `resume` as
+    for `run`."""
     return _write("boundary", spec, out, jobs, shard, resume, force)
 
 
