@@ -189,15 +189,18 @@ impl DatasetLock {
         let mut s = String::new();
         let _ = (&self.file).rewind().and_then(|_| (&self.file).read_to_string(&mut s));
         let signed = s.trim();
-        let stale = match signed_by(signed) {
-            _ if signed.is_empty() => String::new(),
-            Signer::Alive | Signer::Unknown => return signed.to_string(),
-            Signer::Dead => format!(
-                "; the signature in the lock file, {signed}, is stale: that process is dead (killed while it held the lock, which the system then released)"
-            ),
-            Signer::OtherHost => format!(
-                "; the signature in the lock file, {signed}, is of another host, whose processes this one cannot see: if that process is gone, it is stale"
-            ),
+        let stale = if signed.is_empty() {
+            String::new()
+        } else {
+            match signed_by(signed) {
+                Signer::Alive | Signer::Unknown => return signed.to_string(),
+                Signer::Dead => format!(
+                    "; the signature in the lock file, {signed}, is stale: that process is dead (killed while it held the lock, which the system then released)"
+                ),
+                Signer::OtherHost => format!(
+                    "; the signature in the lock file, {signed}, is of another host, whose processes this one cannot see: if that process is gone, it is stale"
+                ),
+            }
         };
         let dir = &self.dir;
         let live: Vec<String> = writer_tags(dir)

@@ -61,10 +61,7 @@ pub fn verified_rows(path: &Path, study: &Study) -> Result<Vec<RunRow>, SweepErr
 pub fn verified_bytes(path: &Path, data: bytes::Bytes, study: &Study) -> Result<Vec<RunRow>, SweepError> {
     let seal = super::seal::check_bytes(&data).map_err(|why| refused(path, format!("{why} (a damaged file)")))?;
     let (meta, mut rows) = read_bytes(path, data)?;
-    let (found, want) = (metadata_value(&meta, STUDY_KEY), study.fingerprint());
-    if found.as_deref() != Some(want.as_str()) {
-        return Err(foreign(path, found.as_deref(), &want));
-    }
+    of_study(path, &meta, study)?;
     let stored = metadata_value(&meta, DIGEST_KEY)
         .ok_or_else(|| refused(path, "it has no checksum of its rows (not a part of this wiper-jump)"))?;
     let (digest, marked) = match stored.strip_suffix(SEALED) {
@@ -144,20 +141,37 @@ pub fn set_aside_dir(dir: &Path) -> std::path::PathBuf {
     super::names::state_dir(dir).join("set-aside")
 }
 
+/// That a part at `path` whose key-value metadata is `meta` carries the fingerprint of `study`;
+/// else its refusal as a part of another study.
+fn of_study(path: &Path, meta: &[KeyValue], study: &Study) -> Result<(), SweepError> {
+    let (found, want) = (metadata_value(meta, STUDY_KEY), study.fingerprint());
+    if found.as_deref() != Some(want.as_str()) {
+        return Err(foreign(path, found.as_deref(), &want));
+    }
+    Ok(())
+}
+
+/// Why the part at `path` may not be trusted ([`trusted`]), without the advice its error ends
+/// with; `None` where it may. Errors other than the part's own (a directory that cannot be
+/// read, say) are returned as they are.
+fn distrust(path: &Path, study: &Study) -> Result<Option<String>, SweepError> {
+    match trusted(path, study) {
+        Ok(()) => Ok(None),
+        Err(SweepError::File { msg, .. }) => {
+            let cut = [": this part", ": move it out"].iter().filter_map(|a| msg.find(a)).min();
+            Ok(Some(msg[..cut.unwrap_or(msg.len())].to_string()))
+        }
+        Err(e) => Err(e),
+    }
+}
+
 /// Whether the part at `path` may be trusted by a writer of `study`: a sealed part whose seal
 /// holds (every byte as its writer wrote it) and that carries the study's fingerprint; an
 /// unsealed one (of a dataset begun before seals) only once [`verified_rows`] passes.
 pub fn trusted(path: &Path, study: &Study) -> Result<(), SweepError> {
     let data: bytes::Bytes = std::fs::read(path).map_err(SweepError::io(path))?.into();
     match super::seal::check_bytes(&data) {
-        Ok(Seal::Intact) => {
-            let meta = crate::parquet_io::metadata_of_bytes(path, data)?;
-            let (found, want) = (metadata_value(&meta, STUDY_KEY), study.fingerprint());
-            match found.as_deref() == Some(want.as_str()) {
-                true => Ok(()),
-                false => Err(foreign(path, found.as_deref(), &want)),
-            }
-        }
+        Ok(Seal::Intact) => of_study(path, &crate::parquet_io::metadata_of_bytes(path, data)?, study),
         Ok(Seal::Absent) => verified_bytes(path, data, study).map(|_| ()),
         Err(why) => Err(refused(path, format!("{why} (a damaged file)"))),
     }
@@ -170,17 +184,13 @@ pub fn set_aside_unverified(dir: &Path, study: &Study) -> Result<Vec<(String, St
     let mut out = Vec::new();
     for name in super::files::parts(dir)? {
         let path = dir.join(&name);
-        let why = match trusted(&path, study) {
-            Ok(_) => continue,
-            Err(SweepError::File { msg, .. }) => msg,
-            Err(e) => return Err(e),
-        };
+        let Some(why) = distrust(&path, study)? else { continue };
         let aside = set_aside_dir(dir);
         std::fs::create_dir_all(&aside).map_err(SweepError::io(&aside))?;
         std::fs::rename(&path, aside.join(&name)).map_err(SweepError::io(&path))?;
         crate::parquet_io::sync_dir(dir)?;
         crate::parquet_io::sync_dir(&aside)?;
-        out.push((name, why.split(": this part").next().unwrap_or(&why).to_string()));
+        out.push((name, why));
     }
     Ok(out)
 }
@@ -190,8 +200,7 @@ pub fn set_aside_unverified(dir: &Path, study: &Study) -> Result<Vec<(String, St
 pub fn require_trusted(dir: &Path, study: &Study) -> Result<(), SweepError> {
     for name in super::files::parts(dir)? {
         let path = dir.join(&name);
-        if let Err(SweepError::File { msg, .. }) = trusted(&path, study) {
-            let why = msg.split(": this part").next().unwrap_or(&msg).to_string();
+        if let Some(why) = distrust(&path, study)? {
             return Err(SweepError::File {
                 path,
                 msg: format!(

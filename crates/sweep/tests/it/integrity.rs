@@ -168,18 +168,9 @@ fn resume_sets_an_unverified_part_aside_and_completes() {
     ok(&["run", sp, "--out", o, "--quiet"]);
     let dir = out.join("runs");
     let want = rows(&dir);
-    let name = sweep::dataset::parts(&dir).unwrap()[0].clone();
-    let path = dir.join(&name);
-    let meta = sweep::parquet_io::metadata(&path).unwrap();
-    let mut kept = sweep::parquet_io::read_rows(&path, |_| true).unwrap();
-    kept.remove(1);
-    let batch = sweep::parquet_io::runs_batch(&kept).unwrap();
-    let props = parquet::file::properties::WriterProperties::builder().set_key_value_metadata(Some(meta)).build();
-    let mut w =
-        parquet::arrow::ArrowWriter::try_new(std::fs::File::create(&path).unwrap(), batch.schema(), Some(props))
-            .unwrap();
-    w.write(&batch).unwrap();
-    w.close().unwrap();
+    let name = rewrite_a_part(&out, |rows| {
+        rows.remove(1);
+    });
     let (code, text) = status(&out);
     assert_eq!(code, Some(2), "{text}");
     assert!(text.contains(&name) && text.contains("status: not verified"), "{text}");
@@ -237,14 +228,15 @@ fn a_killed_compactions_leftovers_are_reported_stale_and_cleaned() {
     assert!(code == Some(0) && !text.contains("left by killed commands"), "{text}");
 }
 
-/// A part rewritten keeping its metadata (a changed value that no seal vouches for) in `out`.
-fn damage_a_part(out: &std::path::Path) -> String {
+/// The first part of the dataset `out` rewritten as pyarrow would, keeping its metadata, with
+/// its rows as `edit` leaves them (a change no seal vouches for); its name.
+fn rewrite_a_part(out: &std::path::Path, edit: impl FnOnce(&mut Vec<sweep::columns::RunRow>)) -> String {
     let dir = out.join("runs");
     let name = sweep::dataset::parts(&dir).unwrap()[0].clone();
     let path = dir.join(&name);
     let meta = sweep::parquet_io::metadata(&path).unwrap();
     let mut kept = sweep::parquet_io::read_rows(&path, |_| true).unwrap();
-    kept[0].summary.n_min += 1.0;
+    edit(&mut kept);
     let batch = sweep::parquet_io::runs_batch(&kept).unwrap();
     let props = parquet::file::properties::WriterProperties::builder().set_key_value_metadata(Some(meta)).build();
     let f = std::fs::File::create(&path).unwrap();
@@ -266,7 +258,7 @@ fn readers_of_stored_runs_refuse_a_damaged_part() {
     let (out, src) = (t.path().join("o"), t.path().join("src"));
     ok(&["run", s.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
     ok(&["run", s.to_str().unwrap(), "--out", src.to_str().unwrap(), "--quiet"]);
-    let name = damage_a_part(&out);
+    let name = rewrite_a_part(&out, |rows| rows[0].summary.n_min += 1.0);
     let before = snapshot(&out);
     for args in [
         vec!["boundary", s.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"],
