@@ -50,8 +50,48 @@ pub fn run_sweep(plan: &Plan, args: &RunArgs, signal: Arc<AtomicBool>) -> Result
     if plan.spec.sample.as_ref().is_some_and(|d| d.target_ci.is_some()) {
         return run_rounds(plan, args, signal);
     }
+    if plan.spec.sample.as_ref().is_some_and(|d| d.subset.is_some()) {
+        return run_subset(plan, args, signal);
+    }
     let Shard { index: k, count: n } = args.shard;
-    run_some(plan, args, signal, || plan.shard(k, n))
+    run_some(plan, args, signal, || plan.shard(k, n), |i| plan.run(i))
+}
+
+/// A plan sampled by subset simulation ([`crate::subset_plan`]): shard k of n takes the grid
+/// points g ≡ k (mod n) and runs, round after round, what each point's simulation asks for
+/// next, until every one has its estimate. Resuming replays the same simulation from the same
+/// runs.
+fn run_subset(plan: &Plan, args: &RunArgs, signal: Arc<AtomicBool>) -> Result<RunReport, SweepError> {
+    let dir = runs_dir(&args.out);
+    let Shard { index: k, count: n } = args.shard;
+    let mut total = RunReport { dataset: dir.clone(), ..RunReport::default() };
+    for round in 0.. {
+        let margins = match Study::load(&dir)? {
+            Some(study) => crate::summary::margins(&dir, &study)?,
+            None => Default::default(),
+        };
+        let margin = |id: RunId| margins.get(&id).copied();
+        let (mut used, mut asks) = (0, Vec::new());
+        for g in (k..plan.len / plan.per_point).step_by(n) {
+            let r = crate::subset_plan::replay(plan, g, &margin);
+            used += r.used.len();
+            asks.extend(r.asks);
+        }
+        if round == 0 {
+            // The runs the simulations found stored count as already done.
+            (total.planned, total.already_done) = (used, used);
+        }
+        if asks.is_empty() {
+            break;
+        }
+        let r = RunArgs { resume: args.resume || round > 0, ..args.clone() };
+        let got = run_some(plan, &r, signal.clone(), || 0..asks.len(), |i| asks[i].clone())?;
+        total.absorb(got, round == 0);
+        if total.interrupted {
+            break;
+        }
+    }
+    Ok(total)
 }
 
 /// A sampled plan in rounds ([`crate::design::rounds`]): shard k of n takes the grid points
@@ -81,7 +121,7 @@ fn run_rounds(plan: &Plan, args: &RunArgs, signal: Arc<AtomicBool>) -> Result<Ru
             break;
         }
         let r = RunArgs { resume: args.resume || round > 0, ..args.clone() };
-        let got = run_some(plan, &r, signal.clone(), || todo.iter().copied())?;
+        let got = run_some(plan, &r, signal.clone(), || todo.iter().copied(), |i| plan.run(i))?;
         total.absorb(got, round == 0);
         if total.interrupted {
             break;
@@ -109,16 +149,18 @@ impl RunReport {
     }
 }
 
-/// Runs the indices `select()` gives (each a distinct run) of shard `args.shard` of `plan`.
+/// Runs `make(i)` for the indices `select()` gives (each a distinct run) of shard `args.shard`
+/// of `plan`.
 fn run_some<I: Iterator<Item = usize>>(
     plan: &Plan,
     args: &RunArgs,
     signal: Arc<AtomicBool>,
     select: impl Fn() -> I,
+    make: impl Fn(usize) -> crate::plan::PlannedRun + Sync,
 ) -> Result<RunReport, SweepError> {
     let dir = runs_dir(&args.out);
     let Shard { index: k, count: n } = args.shard;
-    let id = |i: usize| plan.run(i).run_id;
+    let id = |i: usize| make(i).run_id;
     let mut wanted: HashSet<RunId> = HashSet::new();
     for (j, i) in select().enumerate() {
         if j % 65_536 == 0 && signal.load(std::sync::atomic::Ordering::Relaxed) {
@@ -150,7 +192,7 @@ fn run_some<I: Iterator<Item = usize>>(
     let ds = Arc::new(opened.ds);
     let writer = DatasetWriter::start(ds.clone(), opened.parts_seen, skip.clone(), halt.clone());
     let keep = |r: &crate::columns::RunRow| (r.summary.jumped(), r.summary.status == wiper_core::Status::Failed);
-    let runs = todo.par_iter().map(|&i| plan.run(i));
+    let runs = todo.par_iter().map(|&i| make(i));
     let done = {
         let tx = writer.sender();
         let w = Workers {

@@ -29,6 +29,7 @@ pub mod skip;
 pub mod spec;
 pub mod stats;
 pub mod stored;
+pub mod subset_plan;
 pub mod summary;
 pub mod trace;
 pub mod writer;

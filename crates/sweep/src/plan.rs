@@ -238,6 +238,13 @@ impl Plan {
         PlannedRun { index: i as u64, params: p, span, run_id }
     }
 
+    /// The run of the plan's spec with parameters `p` at `index` (a run that a search adds).
+    pub fn run_with(&self, p: Params, index: u64) -> PlannedRun {
+        let span = self.spec.span.of(&p);
+        let run_id = run_id_of(self.results_version, &p, &self.spec.solver, span);
+        PlannedRun { index, params: p, span, run_id }
+    }
+
     /// Whether run `i` is the first of the plan with its run id: always in a grid (its runs
     /// are distinct); in a sampled plan a run drawn again belongs to its first index, and so to
     /// that index's shard.

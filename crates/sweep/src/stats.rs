@@ -1,7 +1,7 @@
 //! The statistics of sampled designs: a binomial proportion's Wilson interval, quantiles, and
 //! first-order and total Sobol indices from a Saltelli design with bootstrap intervals.
 
-use crate::design::points::{bits, open_unit};
+use crate::design::hash::{bits, open_unit};
 
 /// Φ⁻¹(0.975): the normal quantile of a two-sided 95 % interval.
 pub const Z95: f64 = 1.959_963_984_540_054;

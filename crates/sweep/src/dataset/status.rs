@@ -128,7 +128,9 @@ pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<DatasetStatus, 
     let _held = lock.shared()?;
     let stored = stored_runs(dir, &study)?;
     let unique = &stored.unique;
-    let lookup = |id: RunId| unique.binary_search_by_key(&id, |s| s.0).ok().map(|i| unique[i].1);
+    let at = |id: RunId| unique.binary_search_by_key(&id, |s| s.0).ok().map(|i| unique[i]);
+    let lookup = |id: RunId| at(id).map(|s| s.1);
+    let margin = |id: RunId| at(id).map(|s| if s.1 == RunStatus::Failed { None } else { s.2 });
 
     let mut plans = Vec::new();
     let mut in_plans: HashMap<RunId, ()> = HashMap::new();
@@ -145,7 +147,7 @@ pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<DatasetStatus, 
         let n = rec.shards.max(1);
         let mut per_shard = vec![Counts::default(); n];
         let mut t = Counts::default();
-        for (id, shard) in expected_runs(&plan, n, &lookup) {
+        for (id, shard) in expected_runs(&plan, n, &lookup, &margin) {
             let first = in_plans.insert(id, ()).is_none();
             let s = lookup(id);
             let counts: Vec<&mut Counts> = if first {
@@ -165,7 +167,8 @@ pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<DatasetStatus, 
             total: t,
         });
     }
-    let others: Vec<&(RunId, RunStatus)> = unique.iter().filter(|s| !in_plans.contains_key(&s.0)).collect();
+    let others: Vec<&(RunId, RunStatus, Option<f64>)> =
+        unique.iter().filter(|s| !in_plans.contains_key(&s.0)).collect();
     let other_failed = others.iter().filter(|s| s.1 == RunStatus::Failed).count();
     let w = writers(dir, study.results_version)?;
     Ok(DatasetStatus {
@@ -232,8 +235,8 @@ fn complete_compactions(dir: &Path, lock: &super::lock::DatasetLock) -> Result<(
 struct Stored {
     parts: usize,
     rows: usize,
-    /// Each stored run once, by id, with its status.
-    unique: Vec<(RunId, RunStatus)>,
+    /// Each stored run once, by id, with its status and jump margin.
+    unique: Vec<(RunId, RunStatus, Option<f64>)>,
     duplicated_runs: usize,
     duplicate_rows: usize,
     /// Parts that cannot be verified (their runs do not count), and files that are no parts.
@@ -243,11 +246,11 @@ struct Stored {
 /// The runs of every verified part, sorted by id (duplicates are neighbours).
 fn stored_runs(dir: &Path, study: &Study) -> Result<Stored, SweepError> {
     let part_names = parts(dir)?;
-    let mut stored: Vec<(RunId, RunStatus)> = Vec::new();
+    let mut stored: Vec<(RunId, RunStatus, Option<f64>)> = Vec::new();
     let mut unverified = Vec::new();
     for p in &part_names {
         match super::verify::verified_rows(&dir.join(p), study) {
-            Ok(rows) => stored.extend(rows.iter().map(|r| (r.run_id, r.summary.status))),
+            Ok(rows) => stored.extend(rows.iter().map(|r| (r.run_id, r.summary.status, r.summary.jump_margin))),
             Err(e) => unverified.push(e.to_string()),
         }
     }
@@ -260,7 +263,7 @@ fn stored_runs(dir: &Path, study: &Study) -> Result<Stored, SweepError> {
     let rows = stored.len();
     stored.sort_by_key(|s| s.0);
     let (mut duplicated_runs, mut duplicate_rows) = (0, 0);
-    let mut unique: Vec<(RunId, RunStatus)> = Vec::with_capacity(stored.len());
+    let mut unique: Vec<(RunId, RunStatus, Option<f64>)> = Vec::with_capacity(stored.len());
     for group in stored.chunk_by(|a, b| a.0 == b.0) {
         if group.len() > 1 {
             duplicated_runs += 1;
@@ -273,9 +276,24 @@ fn stored_runs(dir: &Path, study: &Study) -> Result<Stored, SweepError> {
 
 /// The runs a grid plan in `n` shards expects, as (run id, shard). A sampled plan's repeated
 /// run counts once, in the shard of its first index. In rounds, the runs expected are those of
-/// the rounds the stored runs (`lookup`) reach, and a grid point belongs to shard g mod n.
-fn expected_runs(plan: &Plan, n: usize, lookup: &impl Fn(RunId) -> Option<RunStatus>) -> Vec<(RunId, usize)> {
+/// the rounds the stored runs (`lookup`) reach, and a grid point belongs to shard g mod n; in
+/// a subset simulation, the runs its simulation has used and asks for next (from the stored
+/// runs' `margin`).
+fn expected_runs(
+    plan: &Plan,
+    n: usize,
+    lookup: &impl Fn(RunId) -> Option<RunStatus>,
+    margin: &impl Fn(RunId) -> Option<crate::design::subset::G>,
+) -> Vec<(RunId, usize)> {
     let id_of = |i: usize| plan.run(i).run_id;
+    if plan.spec.sample.as_ref().is_some_and(|d| d.subset.is_some()) {
+        return (0..plan.len / plan.per_point)
+            .flat_map(|g| {
+                let r = crate::subset_plan::replay(plan, g, margin);
+                r.used.into_iter().chain(r.asks.into_iter().map(|a| a.run_id)).map(move |id| (id, g % n))
+            })
+            .collect();
+    }
     match plan.spec.sample.as_ref().and_then(|d| d.rounds()) {
         None => (0..plan.len).filter(|&i| plan.is_first(i)).map(|i| (id_of(i), i % n)).collect(),
         Some(d) => {

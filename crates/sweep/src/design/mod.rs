@@ -8,8 +8,10 @@
 //! shardable as a grid.
 
 pub mod dist;
+pub mod hash;
 pub mod points;
 pub mod rounds;
+pub mod subset;
 
 use wiper_core::{Params, param_info};
 
@@ -34,6 +36,21 @@ pub struct Design {
     pub target_ci: Option<f64>,
     /// The first round's samples (with `target_ci`; otherwise `n`).
     pub n0: usize,
+    /// Subset simulation's settings (`"method": "subset"`).
+    pub subset: Option<SubsetLevels>,
+}
+
+/// A subset simulation's conditional probability per level and its most levels.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SubsetLevels {
+    pub p0: f64,
+    pub levels: usize,
+}
+
+impl SubsetLevels {
+    pub const DEFAULT_P0: f64 = 0.1;
+    /// Down to p0^10: 1e-10 at the default p0.
+    pub const DEFAULT_LEVELS: usize = 10;
 }
 
 impl Design {
@@ -45,6 +62,22 @@ impl Design {
     /// Its rounds, when it samples in rounds (`target_ci`).
     pub fn rounds(&self) -> Option<rounds::Rounds> {
         self.target_ci.map(|target_ci| rounds::Rounds { n0: self.n0, n: self.n, target_ci })
+    }
+
+    /// Its subset simulation, if it is one.
+    pub fn subset(&self) -> Option<subset::Subset> {
+        let s = self.subset?;
+        Some(subset::Subset { n: self.n, p0: s.p0, levels: s.levels, seed: self.seed, dims: self.params.len() })
+    }
+
+    /// Sets the uncertain parameters of `p` (a grid point) to those of the point `z` of
+    /// standard normal space: each its distribution's quantile at Φ(z_k).
+    pub fn apply_z(&self, p: &mut Params, z: &[f64]) {
+        for ((name, dist), &zk) in self.params.iter().zip(z) {
+            let info = param_info(name).expect("checked name");
+            let x = dist.quantile(subset::unit(zk), info.get(p), &info.range);
+            p.set(name, x).expect("checked name");
+        }
     }
 
     /// Sets the uncertain parameters of `p` (a grid point) to those of design row `j`.

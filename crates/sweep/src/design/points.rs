@@ -14,6 +14,10 @@
 //!   scrambled Sobol sequence, matrices A (its first d coordinates) and B (its last d), the d+2
 //!   rows A, AB₁, …, AB_d, B, where AB_j is A with column j from B: SALib's order
 //!   (`saltelli.sample(..., calc_second_order=False)`).
+//! * `subset`: subset simulation ([`super::subset`]); its first level is independent standard
+//!   normal points, their coordinates Φ(z).
+
+pub use super::hash::{bits, mix, open_unit};
 
 /// How the unit-cube points are drawn.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -22,10 +26,11 @@ pub enum Method {
     Lhs,
     Sobol,
     Saltelli,
+    Subset,
 }
 
 impl Method {
-    pub const ALL: [Method; 4] = [Method::Random, Method::Lhs, Method::Sobol, Method::Saltelli];
+    pub const ALL: [Method; 5] = [Method::Random, Method::Lhs, Method::Sobol, Method::Saltelli, Method::Subset];
 
     pub fn as_str(self) -> &'static str {
         match self {
@@ -33,6 +38,7 @@ impl Method {
             Method::Lhs => "lhs",
             Method::Sobol => "sobol",
             Method::Saltelli => "saltelli",
+            Method::Subset => "subset",
         }
     }
 
@@ -45,23 +51,6 @@ impl Method {
 pub const MAX_SOBOL: usize = 1 << 16;
 /// The most dimensions of a Sobol sequence (Joe–Kuo's table as `sobol_burley` ships it).
 pub const MAX_SOBOL_DIMS: usize = sobol_burley::NUM_DIMENSIONS as usize;
-
-/// SplitMix64's finaliser (Steele, Lea, Flood 2014): a bijective 64-bit mixer.
-pub fn mix(mut z: u64) -> u64 {
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
-}
-
-/// A hash of (seed, stream, index, dimension): counter-based random bits.
-pub fn bits(seed: u64, stream: u64, i: u64, d: u64) -> u64 {
-    mix(mix(mix(mix(seed ^ 0x243f_6a88_85a3_08d3) ^ stream) ^ i) ^ d)
-}
-
-/// 53 random bits as a double strictly inside (0, 1).
-pub fn open_unit(b: u64) -> f64 {
-    ((b >> 11) as f64 + 0.5) * (1.0 / (1u64 << 53) as f64)
-}
 
 // Streams of the hash, one per use, so that no two uses share bits.
 const RANDOM: u64 = 1;
@@ -134,6 +123,7 @@ pub fn coordinate(method: Method, seed: u64, n: usize, dims: usize, i: usize, d:
             let from_b = c == dims + 1 || c == d + 1;
             sobol(seed, k, if from_b { dims + d } else { d })
         }
+        Method::Subset => super::subset::unit(super::subset::start(seed, i, d)),
     }
 }
 

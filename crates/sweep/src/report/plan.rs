@@ -58,27 +58,7 @@ pub fn plan(plan: &Plan, e: &Estimate) -> String {
         }
     }
     if let Some(d) = &plan.spec.sample {
-        let per = if d.method == crate::design::Method::Saltelli {
-            format!("{} base points × {} rows (A, AB_1..AB_{}, B)", d.n, d.params.len() + 2, d.params.len())
-        } else {
-            format!("{} points", d.n)
-        };
-        let names: Vec<&str> = d.params.iter().map(|p| p.0).collect();
-        let _ = writeln!(
-            s,
-            "  sample: {per} of `{}` (seed {}) at each of {} grid point(s), over {}",
-            d.method.as_str(),
-            d.seed,
-            plan.len / plan.per_point,
-            names.join(", ")
-        );
-        if let Some(t) = d.target_ci {
-            let _ = writeln!(
-                s,
-                "  in rounds: {} samples per grid point, doubled while p_jump's 95% interval is wider than ±{t} (the {} runs above are the most)",
-                d.n0, plan.len
-            );
-        }
+        sample_lines(&mut s, plan, d);
     }
     for r in (0..plan.len.min(5)).map(|i| plan.run(i)) {
         let what = match &plan.spec.sample {
@@ -108,4 +88,46 @@ pub fn plan(plan: &Plan, e: &Estimate) -> String {
         e.samples
     );
     s
+}
+
+/// The lines of `sweep plan` that describe a sampled design `d`.
+fn sample_lines(s: &mut String, plan: &Plan, d: &crate::design::Design) {
+    let per = if d.method == crate::design::Method::Saltelli {
+        format!("{} base points × {} rows (A, AB_1..AB_{}, B)", d.n, d.params.len() + 2, d.params.len())
+    } else if d.subset.is_some() {
+        format!("{} samples per level", d.n)
+    } else {
+        format!("{} points", d.n)
+    };
+    let names: Vec<&str> = d.params.iter().map(|p| p.0).collect();
+    let _ = writeln!(
+        s,
+        "  sample: {per} of `{}` (seed {}) at each of {} grid point(s), over {}",
+        d.method.as_str(),
+        d.seed,
+        plan.len / plan.per_point,
+        names.join(", ")
+    );
+    if let Some(sub) = d.subset() {
+        let more = sub.n - sub.chains();
+        let _ = writeln!(
+            s,
+            "  subset simulation: conditional probability {} per level, up to {} levels: {} runs per grid point where p_jump ≥ {}, about {} more per level below (p_jump ≈ {:.0e} takes {}), at most {}; each level's runs follow from the stored runs of the last, so the runs below are level 0's",
+            sub.p0,
+            sub.levels,
+            sub.n,
+            sub.p0,
+            more,
+            sub.p0.powi(4),
+            sub.n + 3 * more,
+            sub.n + (sub.levels - 1) * more
+        );
+    }
+    if let Some(t) = d.target_ci {
+        let _ = writeln!(
+            s,
+            "  in rounds: {} samples per grid point, doubled while p_jump's 95% interval is wider than ±{t} (the {} runs above are the most)",
+            d.n0, plan.len
+        );
+    }
 }

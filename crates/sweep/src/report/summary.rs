@@ -5,7 +5,12 @@ use std::fmt::Write as _;
 use crate::summary::PointSummary;
 
 fn fmt_opt(x: Option<f64>) -> String {
-    x.map_or("-".into(), |v| format!("{v:.4}"))
+    x.map_or("-".into(), fmt_p)
+}
+
+/// Four decimals, or three digits in scientific notation below 1e-3 (a rare event's estimate).
+fn fmt_p(v: f64) -> String {
+    if v != 0.0 && v.abs() < 1e-3 { format!("{v:.2e}") } else { format!("{v:.4}") }
 }
 
 /// The summary as text: one line per grid point, then the indices of Saltelli designs.
@@ -13,7 +18,7 @@ pub fn summary(points: &[PointSummary]) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{:<16} {:<28} {:>6} {:>6} {:>6} {:>7}  {:<17} {:>10}",
+        "{:<16} {:<28} {:>6} {:>6} {:>6} {:>8}  {:<19} {:>10}",
         "plan", "grid point", "n", "jumps", "failed", "p_jump", "95% interval", "t_jump q50"
     );
     // Plans of one name (a spec changed and run again) are told apart by their spec's hash.
@@ -29,15 +34,14 @@ pub fn summary(points: &[PointSummary]) -> String {
         };
         let _ = writeln!(
             s,
-            "{:<16} {:<28} {:>6} {:>6} {:>6} {:>7}  [{:.4}, {:.4}]  {:>10}{}",
+            "{:<16} {:<28} {:>6} {:>6} {:>6} {:>8}  {:<19} {:>10}{}",
             label(p),
             at,
             p.n,
             p.jumps,
             p.failed,
             fmt_opt(p.p_jump),
-            p.ci_low,
-            p.ci_high,
+            format!("[{}, {}]", fmt_p(p.ci_low), fmt_p(p.ci_high)),
             fmt_opt(p.t_jump[1]),
             if p.missing > 0 { format!("  ({} not run yet)", p.missing) } else { String::new() }
         );

@@ -5,7 +5,7 @@ use serde_json::{Map, Value};
 use wiper_core::param_info;
 
 use super::dist;
-use crate::design::{Design, Dist, MAX_SAMPLES, Method, points, rounds};
+use crate::design::{Design, Dist, MAX_SAMPLES, Method, SubsetLevels, points, rounds};
 use crate::error::SweepError;
 
 fn spec_err<T>(path: &str, msg: impl Into<String>) -> Result<T, SweepError> {
@@ -21,10 +21,10 @@ pub fn parse(v: &Value, swept: &[&str]) -> Result<Design, SweepError> {
     let path = PATH;
     let m = v.as_object().ok_or_else(|| SweepError::spec(path, format!("must be an object, got {v}")))?;
     for k in m.keys() {
-        if !["n", "method", "seed", "params", "target_ci", "n0"].contains(&k.as_str()) {
+        if !["n", "method", "seed", "params", "target_ci", "n0", "p0", "levels"].contains(&k.as_str()) {
             return spec_err(
                 &format!("{path}.{k}"),
-                "is not a known key (allowed: n, method, seed, params, target_ci, n0)",
+                "is not a known key (allowed: n, method, seed, params, target_ci, n0, p0, levels)",
             );
         }
     }
@@ -44,7 +44,8 @@ pub fn parse(v: &Value, swept: &[&str]) -> Result<Design, SweepError> {
     };
     let params = uncertain(m, swept, method)?;
     let (target_ci, n0) = in_rounds(m, n, method)?;
-    Ok(Design { n, method, seed, params, target_ci, n0 })
+    let subset = levels(m, n, method, &params)?;
+    Ok(Design { n, method, seed, params, target_ci, n0, subset })
 }
 
 /// `n`, the samples per grid point, within what `method` can draw.
@@ -157,4 +158,69 @@ fn in_rounds(m: &Map<String, Value>, n: usize, method: Method) -> Result<(Option
         );
     }
     Ok((target_ci, n0))
+}
+
+/// `p0` and `levels`: a subset simulation's conditional probability per level and its most
+/// levels (only with `"method": "subset"`).
+fn levels(
+    m: &Map<String, Value>,
+    n: usize,
+    method: Method,
+    params: &[(&'static str, Dist)],
+) -> Result<Option<SubsetLevels>, SweepError> {
+    let path = PATH;
+    if method != Method::Subset {
+        for k in ["p0", "levels"] {
+            if m.contains_key(k) {
+                return spec_err(
+                    &format!("{path}.{k}"),
+                    "belongs to subset simulation: give \"method\": \"subset\" too",
+                );
+            }
+        }
+        return Ok(None);
+    }
+    if m.contains_key("target_ci") {
+        return spec_err(
+            &format!("{path}.target_ci"),
+            "is for random and sobol designs; subset simulation states its own interval",
+        );
+    }
+    if let Some((name, _)) = params.iter().find(|(_, d)| matches!(d, Dist::Choice { .. })) {
+        return spec_err(
+            &format!("{path}.params.{name}"),
+            "is a discrete choice; subset simulation moves every parameter continuously: make it an axis",
+        );
+    }
+    let p0 = match m.get("p0") {
+        None => SubsetLevels::DEFAULT_P0,
+        Some(x) => match x.as_f64() {
+            Some(p) if p > 0.0 && p <= 0.5 && ((1.0 / p).round() - 1.0 / p).abs() < 1e-9 && 1.0 / p <= 1000.5 => p,
+            _ => {
+                return spec_err(
+                    &format!("{path}.p0"),
+                    format!("must be 1/m for a whole m in [2, 1000] (e.g. 0.1, 0.2, 0.5), got {x}"),
+                );
+            }
+        },
+    };
+    let per_chain = (1.0 / p0).round() as usize;
+    if !n.is_multiple_of(per_chain) || n < 2 * per_chain || n / per_chain >= 1 << 16 {
+        return spec_err(
+            &format!("{path}.n"),
+            format!(
+                "must be a multiple of 1/p0 = {per_chain} from {} (at least two chains) to {} for subset simulation, got {n}",
+                2 * per_chain,
+                ((1 << 16) - 1) * per_chain
+            ),
+        );
+    }
+    let levels = match m.get("levels") {
+        None => SubsetLevels::DEFAULT_LEVELS,
+        Some(x) => match x.as_u64() {
+            Some(l) if (1..=40).contains(&l) => l as usize,
+            _ => return spec_err(&format!("{path}.levels"), format!("must be a whole number in [1, 40], got {x}")),
+        },
+    };
+    Ok(Some(SubsetLevels { p0, levels }))
 }

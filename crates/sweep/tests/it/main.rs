@@ -9,6 +9,7 @@ mod contact;
 mod faults;
 mod integrity;
 mod maintenance;
+mod rare;
 mod readme;
 mod sampled;
 mod spec_and_plan;

@@ -13,8 +13,6 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use serde_json::{Value as Json, json};
-
 use crate::columns::{Kind, RunRow, column};
 use crate::dataset::lock::WriterCommand;
 use crate::dataset::study::Study;
@@ -24,6 +22,15 @@ use crate::id::RunId;
 use crate::plan::Plan;
 use crate::spec::Spec;
 use crate::stats::{Indices, Saltelli, Z95, quantile, sobol_indices, wilson};
+
+mod json;
+mod point;
+mod subset;
+mod tables;
+
+pub use json::to_json;
+pub use point::PointSummary;
+pub use tables::write_tables;
 
 /// The quantiles reported for each metric.
 pub const QUANTILES: [f64; 3] = [0.05, 0.5, 0.95];
@@ -41,37 +48,6 @@ struct RunOutcome {
     n_min: f64,
     /// The value of each requested output (NaN where null).
     outputs: Vec<f64>,
-}
-
-/// The summary of one grid point of one sampled plan.
-#[derive(Clone, Debug)]
-pub struct PointSummary {
-    pub plan: String,
-    /// The hash of the plan's spec, which tells plans of one name apart.
-    pub spec_hash: String,
-    /// Sampling in rounds: whether the point has stopped (its interval narrow enough, or n
-    /// reached); None for a fixed n.
-    pub stopped: Option<bool>,
-    /// The grid point's index in its plan's grid.
-    pub grid_point: usize,
-    /// The grid point's axis values, in the spec's order.
-    pub point: Vec<(&'static str, f64)>,
-    pub method: Method,
-    /// Samples counted (all rows, or A and B for Saltelli).
-    pub n: usize,
-    pub missing: usize,
-    pub failed: usize,
-    pub jumps: usize,
-    pub p_jump: Option<f64>,
-    pub ci_low: f64,
-    pub ci_high: f64,
-    /// Quantiles ([`QUANTILES`]) of `t_jump` (jumped runs), `jump_margin` and `n_min` (finished runs).
-    pub t_jump: Vec<Option<f64>>,
-    pub jump_margin: Vec<Option<f64>>,
-    pub n_min: Vec<Option<f64>>,
-    /// Saltelli designs: base points used, and per output the indices of every parameter.
-    pub sobol_n: usize,
-    pub sobol: Vec<(String, Vec<(&'static str, Indices)>)>,
 }
 
 fn numeric(name: &str) -> Result<&'static crate::columns::Column, SweepError> {
@@ -123,6 +99,12 @@ pub fn seen(runs: &Path, study: &Study) -> Result<HashMap<RunId, crate::design::
         .collect())
 }
 
+/// The stored runs' jump margins, by id (None where a run failed, or has no margin): the limit
+/// state of subset simulation.
+pub fn margins(runs: &Path, study: &Study) -> Result<HashMap<RunId, crate::design::subset::G>, SweepError> {
+    Ok(stored(runs, study, &[])?.into_iter().map(|(id, o)| (id, if o.failed { None } else { o.jump_margin })).collect())
+}
+
 fn quantiles(mut x: Vec<f64>) -> Vec<Option<f64>> {
     x.retain(|v| v.is_finite());
     x.sort_by(f64::total_cmp);
@@ -153,7 +135,12 @@ pub fn summarise(runs: &Path, extra: &[String]) -> Result<Vec<PointSummary>, Swe
     let mut out = Vec::new();
     for (spec_hash, spec) in sampled {
         let plan = Plan::expand(spec)?.at_version(study.results_version);
+        let margin = |id: RunId| have.get(&id).map(|o| if o.failed { None } else { o.jump_margin });
         for g in 0..plan.len / plan.per_point {
+            if plan.spec.sample.as_ref().is_some_and(|d| d.subset.is_some()) {
+                out.push(subset::point_summary(&plan, &spec_hash, g, &margin));
+                continue;
+            }
             let rows: Vec<Option<&RunOutcome>> =
                 (0..plan.per_point).map(|j| have.get(&plan.run(g * plan.per_point + j).run_id)).collect();
             out.push(point_summary(&plan, &spec_hash, g, rows, &names));
@@ -214,6 +201,7 @@ fn point_summary(
         n_min: quantiles(fine.iter().map(|o| o.n_min).collect()),
         sobol_n,
         sobol,
+        subset: None,
     }
 }
 
@@ -244,148 +232,4 @@ fn saltelli_indices(
         out.push((oname.to_string(), design.params.iter().map(|(n, _)| *n).zip(idx).collect()));
     }
     (base.len(), out)
-}
-
-fn q_json(q: &[Option<f64>]) -> Json {
-    json!({"q05": q[0], "q50": q[1], "q95": q[2]})
-}
-
-fn finite(x: f64) -> Json {
-    if x.is_finite() { json!(x) } else { Json::Null }
-}
-
-/// The summary as JSON: a list of objects, one per grid point.
-pub fn to_json(points: &[PointSummary]) -> Json {
-    Json::Array(
-        points
-            .iter()
-            .map(|s| {
-                let mut o = json!({
-                    "plan": s.plan,
-                    "spec_hash": s.spec_hash,
-                    "grid_point": s.grid_point,
-                    "point": s.point.iter().map(|(n, v)| (n.to_string(), json!(v))).collect::<serde_json::Map<_, _>>(),
-                    "method": s.method.as_str(),
-                    "n": s.n, "missing": s.missing, "failed": s.failed, "jumps": s.jumps,
-                    "p_jump": s.p_jump, "ci_low": s.ci_low, "ci_high": s.ci_high,
-                    "t_jump": q_json(&s.t_jump), "jump_margin": q_json(&s.jump_margin), "n_min": q_json(&s.n_min),
-                });
-                if let Some(stopped) = s.stopped {
-                    o["stopped"] = json!(stopped);
-                }
-                if s.method == Method::Saltelli {
-                    o["sobol_n"] = json!(s.sobol_n);
-                    o["sobol"] = s
-                        .sobol
-                        .iter()
-                        .map(|(out, ps)| {
-                            let per = ps
-                                .iter()
-                                .map(|(n, i)| {
-                                    (n.to_string(), json!({"S1": finite(i.first), "S1_conf": finite(i.first_conf), "ST": finite(i.total), "ST_conf": finite(i.total_conf)}))
-                                })
-                                .collect::<serde_json::Map<_, _>>();
-                            (out.clone(), Json::Object(per))
-                        })
-                        .collect::<serde_json::Map<_, _>>()
-                        .into();
-                }
-                o
-            })
-            .collect(),
-    )
-}
-
-/// Writes the summary as `summary.parquet` (one row per grid point; `stopped` null for a fixed n) and, for Saltelli designs,
-/// `sensitivity.parquet` (one row per grid point, output and parameter) into `out`, beside
-/// `runs/`; each replaced atomically. The grid point's values are columns named after the axes
-/// (null where a plan has no such axis).
-pub fn write_tables(out: &Path, points: &[PointSummary]) -> Result<(), SweepError> {
-    use std::sync::Arc;
-
-    use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray, UInt64Array};
-    use arrow_schema::{DataType, Field, Schema};
-
-    let mut axes: Vec<&str> = Vec::new();
-    for p in points {
-        for (n, _) in &p.point {
-            if !axes.contains(n) {
-                axes.push(n);
-            }
-        }
-    }
-    let axis_of = |p: &PointSummary, a: &str| p.point.iter().find(|(n, _)| *n == a).map(|x| x.1);
-    let batch = |cols: Vec<(String, ArrayRef)>| -> Result<RecordBatch, SweepError> {
-        let fields: Vec<Field> = cols.iter().map(|(n, a)| Field::new(n, a.data_type().clone(), true)).collect();
-        RecordBatch::try_new(Arc::new(Schema::new(fields)), cols.into_iter().map(|c| c.1).collect())
-            .map_err(crate::error::SweepError::file(&out.join("summary.parquet")))
-    };
-    let f = |v: Vec<Option<f64>>| Arc::new(Float64Array::from(v)) as ArrayRef;
-    let u = |v: Vec<u64>| Arc::new(UInt64Array::from(v)) as ArrayRef;
-    let s = |v: Vec<String>| Arc::new(StringArray::from(v)) as ArrayRef;
-    let mut cols = vec![
-        ("plan".to_string(), s(points.iter().map(|p| p.plan.clone()).collect())),
-        ("spec_hash".to_string(), s(points.iter().map(|p| p.spec_hash.clone()).collect())),
-        ("grid_point".to_string(), u(points.iter().map(|p| p.grid_point as u64).collect())),
-    ];
-    for a in &axes {
-        cols.push((a.to_string(), f(points.iter().map(|p| axis_of(p, a)).collect())));
-    }
-    cols.push(("method".into(), s(points.iter().map(|p| p.method.as_str().to_string()).collect())));
-    for (name, get) in [
-        ("n", (|p: &PointSummary| p.n) as fn(&PointSummary) -> usize),
-        ("missing", |p| p.missing),
-        ("failed", |p| p.failed),
-        ("jumps", |p| p.jumps),
-    ] {
-        cols.push((name.into(), u(points.iter().map(|p| get(p) as u64).collect())));
-    }
-    cols.push((
-        "stopped".into(),
-        Arc::new(arrow_array::BooleanArray::from(points.iter().map(|p| p.stopped).collect::<Vec<_>>())) as ArrayRef,
-    ));
-    cols.push(("p_jump".into(), f(points.iter().map(|p| p.p_jump).collect())));
-    cols.push(("ci_low".into(), f(points.iter().map(|p| Some(p.ci_low)).collect())));
-    cols.push(("ci_high".into(), f(points.iter().map(|p| Some(p.ci_high)).collect())));
-    for (metric, get) in [
-        ("t_jump", (|p: &PointSummary| &p.t_jump) as fn(&PointSummary) -> &Vec<Option<f64>>),
-        ("jump_margin", |p| &p.jump_margin),
-        ("n_min", |p| &p.n_min),
-    ] {
-        for (qi, q) in ["q05", "q50", "q95"].iter().enumerate() {
-            cols.push((format!("{metric}_{q}"), f(points.iter().map(|p| get(p)[qi]).collect())));
-        }
-    }
-    let meta = crate::parquet_io::base_metadata();
-    crate::parquet_io::write_file(out, "summary.parquet", &batch(cols)?, meta.clone())?;
-    let rows: Vec<(&PointSummary, &str, &str, &Indices)> = points
-        .iter()
-        .flat_map(|p| p.sobol.iter().flat_map(move |(o, ps)| ps.iter().map(move |(n, i)| (p, o.as_str(), *n, i))))
-        .collect();
-    let sens = out.join("sensitivity.parquet");
-    if rows.is_empty() {
-        return match std::fs::remove_file(&sens) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(SweepError::io(&sens)(e)),
-            _ => Ok(()),
-        };
-    }
-    let fin = |x: f64| x.is_finite().then_some(x);
-    let mut cols = vec![
-        ("plan".to_string(), s(rows.iter().map(|r| r.0.plan.clone()).collect())),
-        ("spec_hash".to_string(), s(rows.iter().map(|r| r.0.spec_hash.clone()).collect())),
-        ("grid_point".to_string(), u(rows.iter().map(|r| r.0.grid_point as u64).collect())),
-    ];
-    for a in &axes {
-        cols.push((a.to_string(), f(rows.iter().map(|r| axis_of(r.0, a)).collect())));
-    }
-    cols.push(("output".into(), s(rows.iter().map(|r| r.1.to_string()).collect())));
-    cols.push(("param".into(), s(rows.iter().map(|r| r.2.to_string()).collect())));
-    cols.push(("s1".into(), f(rows.iter().map(|r| fin(r.3.first)).collect())));
-    cols.push(("s1_conf".into(), f(rows.iter().map(|r| fin(r.3.first_conf)).collect())));
-    cols.push(("st".into(), f(rows.iter().map(|r| fin(r.3.total)).collect())));
-    cols.push(("st_conf".into(), f(rows.iter().map(|r| fin(r.3.total_conf)).collect())));
-    cols.push(("sobol_n".into(), u(rows.iter().map(|r| r.0.sobol_n as u64).collect())));
-    crate::parquet_io::write_file(out, "sensitivity.parquet", &batch(cols)?, meta)?;
-    let _ = DataType::Float64;
-    Ok(())
 }

@@ -1,0 +1,162 @@
+//! Subset simulation against limit states whose probability is known exactly: a plane (in 2 and
+//! 10 dimensions, Au & Beck's own example) and the four-branch series system (Waarts 2000, as
+//! OpenTURNS' `otbenchmark` tabulates it), run through [`Subset::replay`] as the sweep runs it.
+
+use std::collections::HashMap;
+
+use statrs::distribution::{Continuous, ContinuousCDF, Normal};
+
+use super::*;
+
+/// The estimate of `s` on `g`, replayed as the sweep does: each round's asks evaluated (at most
+/// `batch` of them per round: a partial round, as a killed writer leaves it), until done. Also
+/// returns the rounds it took and every z evaluated.
+fn run(s: &Subset, g: impl Fn(&[f64]) -> G, batch: usize) -> (Estimate, usize, Vec<Vec<u64>>) {
+    let bits = |z: &[f64]| z.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+    let mut stored: HashMap<Vec<u64>, G> = HashMap::new();
+    let mut order = Vec::new();
+    for round in 0.. {
+        match s.replay(&mut |z: &[f64]| stored.get(&bits(z)).copied()) {
+            Replay::Done(e) => return (e, round, order),
+            Replay::Ask { z, .. } => {
+                for (_, zj) in z.iter().take(batch) {
+                    stored.insert(bits(zj), g(zj));
+                    order.push(bits(zj));
+                }
+            }
+        }
+    }
+    unreachable!()
+}
+
+fn plane(beta: f64) -> impl Fn(&[f64]) -> G + Copy {
+    move |z: &[f64]| Some(beta - z.iter().sum::<f64>() / (z.len() as f64).sqrt())
+}
+
+fn four_branch(z: &[f64]) -> G {
+    let (x1, x2) = (z[0], z[1]);
+    let k = 7.0;
+    let s = std::f64::consts::SQRT_2;
+    let a = 3.0 + 0.1 * (x1 - x2).powi(2);
+    Some((a - (x1 + x2) / s).min(a + (x1 + x2) / s).min((x1 - x2) + k / s).min((x2 - x1) + k / s))
+}
+
+/// The four-branch system's exact probability: with u = (x1 − x2)/√2 the safe set is
+/// |u| < 7/2, |(x1 + x2)/√2| < 3 + 0.2u², so P = 1 − 4∫₀^{7/2} (Φ(3 + 0.2u²) − ½) φ(u) du
+/// (Simpson's rule, 20,000 intervals).
+fn four_branch_exact() -> f64 {
+    let n = Normal::standard();
+    let f = |u: f64| (n.cdf(3.0 + 0.2 * u * u) - 0.5) * n.pdf(u);
+    let (m, h) = (20_000, 3.5 / 20_000.0);
+    let sum: f64 =
+        (0..=m).map(|i| f(i as f64 * h) * if i == 0 || i == m { 1.0 } else { 2.0 + 2.0 * (i % 2) as f64 }).sum();
+    1.0 - 4.0 * sum * h / 3.0
+}
+
+fn design(n: usize, dims: usize, seed: u64) -> Subset {
+    Subset { n, p0: 0.1, levels: 12, seed, dims }
+}
+
+#[test]
+fn the_four_branch_exact_value_is_otbenchmarks() {
+    // otbenchmark's FourBranchSerialSystemReliability: 0.0022227950661944398.
+    assert!((four_branch_exact() - 0.002_222_795_066_194_44).abs() < 1e-12, "{}", four_branch_exact());
+}
+
+/// Over many seeds: the mean estimate within three standard errors of the truth, the 95 %
+/// interval covering it at least 90 % of the time, and the stated coefficient of variation
+/// between the spread of the estimates and twice it.
+fn check(truth: f64, dims: usize, g: impl Fn(&[f64]) -> G + Copy, seeds: u64) -> (f64, f64, f64, usize) {
+    let mut est = Vec::new();
+    let (mut covered, mut cov, mut runs) = (0, 0.0, 0);
+    for seed in 0..seeds {
+        let (e, _, _) = run(&design(1000, dims, seed), g, usize::MAX);
+        covered += usize::from(e.ci_low <= truth && truth <= e.ci_high);
+        cov += e.cov / seeds as f64;
+        runs += e.runs;
+        est.push(e.p);
+    }
+    let mean = est.iter().sum::<f64>() / est.len() as f64;
+    let sd = (est.iter().map(|p| (p - mean).powi(2)).sum::<f64>() / (est.len() - 1) as f64).sqrt();
+    let coverage = covered as f64 / seeds as f64;
+    let actual = sd / truth;
+    // Within three standard errors of the mean.
+    let se = actual / (seeds as f64).sqrt();
+    assert!((mean / truth - 1.0).abs() < 3.0 * se, "mean {mean:e} against {truth:e} (se {se})");
+    assert!(coverage >= 0.9, "coverage {coverage}");
+    // The stated cov is the bound for fully correlated levels: at least the spread, at most
+    // twice it (1.2× on the plane in 2 dimensions, 1.7× in 10).
+    assert!(cov > 0.9 * actual && cov < 2.0 * actual, "stated cov {cov}, actual {actual}");
+    (mean, coverage, actual, runs / seeds as usize)
+}
+
+#[test]
+fn a_plane_at_one_in_a_million_in_two_and_ten_dimensions() {
+    let beta = 4.753_424_308_822_899; // Φ(−β) = 1e-6
+    let (_, _, _, runs) = check(1e-6, 2, plane(beta), 100);
+    assert!(runs < 6500, "{runs} runs");
+    check(1e-6, 10, plane(beta), 100);
+}
+
+/// One parameter whose jump is a value beyond its onset: the wiper's one-at-a-time cases (a
+/// monotone g orders the samples as this plane does).
+#[test]
+fn a_threshold_in_one_dimension_at_one_in_a_million() {
+    check(1e-6, 1, plane(4.753_424_308_822_899), 100);
+}
+
+#[test]
+fn a_plane_at_one_in_ten_thousand() {
+    check(1e-4, 2, plane(3.719_016_485_455_709), 100);
+}
+
+#[test]
+fn the_four_branch_system() {
+    check(four_branch_exact(), 2, four_branch, 100);
+}
+
+#[test]
+fn partial_rounds_give_the_same_runs_and_estimate() {
+    // A writer that stores only some of each round's runs (killed, or sharing the round) leaves
+    // the algorithm exactly where it was: the same runs, in any batching, and the same estimate.
+    let s = design(200, 3, 7);
+    let (a, rounds, runs_a) = run(&s, four_branch_3d, usize::MAX);
+    let (b, _, runs_b) = run(&s, four_branch_3d, 7);
+    assert_eq!(a, b);
+    let sorted = |mut v: Vec<Vec<u64>>| {
+        v.sort();
+        v
+    };
+    assert_eq!(sorted(runs_a.clone()), sorted(runs_b));
+    assert_eq!(runs_a.len(), a.runs);
+    // Level 0 is one round, then one per step of each further level's chains.
+    assert_eq!(rounds, 1 + (a.levels.len() - 1) * (s.steps() - 1));
+}
+
+fn four_branch_3d(z: &[f64]) -> G {
+    four_branch(&z[..2]).map(|g| g + 0.1 * z[2])
+}
+
+#[test]
+fn failed_runs_are_counted_and_bound_the_interval_from_above() {
+    // Runs fail in a band across the way to the failure region: the estimate counts them as
+    // safe (a chain rejects them), the upper end of the interval as failures.
+    let beta = 3.719_016_485_455_709;
+    let g = |z: &[f64]| if (z[0] - 2.0).abs() < 0.1 { None } else { plane(beta)(z) };
+    let (e, _, _) = run(&design(1000, 2, 1), g, usize::MAX);
+    let (clean, _, _) = run(&design(1000, 2, 1), plane(beta), usize::MAX);
+    assert!(e.levels[0].failed > 0 && e.levels[1..].iter().any(|l| l.failed > 0), "{:?}", e.levels);
+    assert_eq!(e.failed, e.levels.iter().map(|l| l.failed).sum::<usize>());
+    assert!(e.ci_high > 1.5 * clean.ci_high, "{} vs {}", e.ci_high, clean.ci_high);
+    assert!(e.ci_low <= e.p && e.p <= e.ci_high);
+}
+
+#[test]
+fn a_probability_above_p0_is_plain_monte_carlo() {
+    // P = Φ(−0.5) ≈ 0.31: the first threshold is already below 0, the estimate is level 0's
+    // fraction, and its interval that of independent samples.
+    let (e, rounds, _) = run(&design(1000, 2, 3), plane(0.5), usize::MAX);
+    assert_eq!((e.levels.len(), rounds, e.runs), (1, 1, 1000));
+    assert!((e.p - 0.3085).abs() < 0.05);
+    assert_eq!(e.levels[0].gamma, 0.0);
+}

@@ -1,0 +1,64 @@
+//! `sweep summary --json`: the summary as a list of objects, one per grid point.
+
+use serde_json::{Value as Json, json};
+
+use super::point::PointSummary;
+use crate::design::Method;
+
+fn q_json(q: &[Option<f64>]) -> Json {
+    json!({"q05": q[0], "q50": q[1], "q95": q[2]})
+}
+
+fn finite(x: f64) -> Json {
+    if x.is_finite() { json!(x) } else { Json::Null }
+}
+
+/// The summary as JSON: a list of objects, one per grid point.
+pub fn to_json(points: &[PointSummary]) -> Json {
+    Json::Array(
+        points
+            .iter()
+            .map(|s| {
+                let mut o = json!({
+                    "plan": s.plan,
+                    "spec_hash": s.spec_hash,
+                    "grid_point": s.grid_point,
+                    "point": s.point.iter().map(|(n, v)| (n.to_string(), json!(v))).collect::<serde_json::Map<_, _>>(),
+                    "method": s.method.as_str(),
+                    "n": s.n, "missing": s.missing, "failed": s.failed, "jumps": s.jumps,
+                    "p_jump": s.p_jump, "ci_low": s.ci_low, "ci_high": s.ci_high,
+                    "t_jump": q_json(&s.t_jump), "jump_margin": q_json(&s.jump_margin), "n_min": q_json(&s.n_min),
+                });
+                if let Some(stopped) = s.stopped {
+                    o["stopped"] = json!(stopped);
+                }
+                if let Some(e) = &s.subset {
+                    o["cov"] = finite(e.cov);
+                    o["levels"] = e
+                        .levels
+                        .iter()
+                        .map(|l| json!({"threshold": l.threshold, "p": l.p, "cov": finite(l.cov), "gamma": l.gamma, "failed": l.failed}))
+                        .collect();
+                }
+                if s.method == Method::Saltelli {
+                    o["sobol_n"] = json!(s.sobol_n);
+                    o["sobol"] = s
+                        .sobol
+                        .iter()
+                        .map(|(out, ps)| {
+                            let per = ps
+                                .iter()
+                                .map(|(n, i)| {
+                                    (n.to_string(), json!({"S1": finite(i.first), "S1_conf": finite(i.first_conf), "ST": finite(i.total), "ST_conf": finite(i.total_conf)}))
+                                })
+                                .collect::<serde_json::Map<_, _>>();
+                            (out.clone(), Json::Object(per))
+                        })
+                        .collect::<serde_json::Map<_, _>>()
+                        .into();
+                }
+                o
+            })
+            .collect(),
+    )
+}
