@@ -25,7 +25,10 @@ from pathlib import Path
 from scipy.stats import binom, norm
 
 ROOT = Path(__file__).resolve().parent.parent
-SOLVER = {"rtol": 1e-6, "atol": 1e-7}
+# The solver of the cases: the defaults. (At rtol 1e-6 a stick-slip cascade at the end of the
+# round trip gives a false jump at θ0 = 8.5°, h_d = 5.8346 mm, which plain sampling and subset
+# simulation both find: the engine's P(jump) is then not the onset's.)
+SOLVER = {"rtol": 1e-8, "atol": 1e-9}
 # The uncertain parameter of each case, its standard deviation, where the bisection looks for
 # its onset, and the other parameters (Table 1 otherwise).
 CASES = {

@@ -7,6 +7,7 @@
 //! depend on (seed, j, dimension) and the grid point only, so the plan is as deterministic and
 //! shardable as a grid.
 
+pub mod copula;
 pub mod dist;
 pub mod hash;
 pub mod points;
@@ -38,6 +39,8 @@ pub struct Design {
     pub n0: usize,
     /// Subset simulation's settings (`"method": "subset"`).
     pub subset: Option<SubsetLevels>,
+    /// The parameters' correlation (a Gaussian copula), if any.
+    pub correlation: Option<copula::Copula>,
 }
 
 /// A subset simulation's conditional probability per level and its most levels.
@@ -71,9 +74,14 @@ impl Design {
     }
 
     /// Sets the uncertain parameters of `p` (a grid point) to those of the point `z` of
-    /// standard normal space: each its distribution's quantile at Φ(z_k).
+    /// (independent) standard normal space: each its distribution's quantile at Φ(y_k), y = z or,
+    /// with a correlation, y = L z ([`copula`]).
     pub fn apply_z(&self, p: &mut Params, z: &[f64]) {
-        for ((name, dist), &zk) in self.params.iter().zip(z) {
+        let y = match &self.correlation {
+            Some(c) => c.correlate(z),
+            None => z.to_vec(),
+        };
+        for ((name, dist), &zk) in self.params.iter().zip(&y) {
             let info = param_info(name).expect("checked name");
             let x = dist.quantile(subset::unit(zk), info.get(p), &info.range);
             p.set(name, x).expect("checked name");
@@ -83,6 +91,17 @@ impl Design {
     /// Sets the uncertain parameters of `p` (a grid point) to those of design row `j`.
     pub fn apply(&self, p: &mut Params, j: usize) {
         let dims = self.params.len();
+        if let Some(sub) = self.subset() {
+            return self.apply_z(p, &sub.start(j));
+        }
+        if self.correlation.is_some() {
+            let n = statrs::distribution::Normal::standard();
+            use statrs::distribution::ContinuousCDF;
+            let z: Vec<f64> = (0..dims)
+                .map(|d| n.inverse_cdf(points::coordinate(self.method, self.seed, self.n, dims, j, d)))
+                .collect();
+            return self.apply_z(p, &z);
+        }
         for (d, (name, dist)) in self.params.iter().enumerate() {
             let info = param_info(name).expect("checked name");
             let u = points::coordinate(self.method, self.seed, self.n, dims, j, d);

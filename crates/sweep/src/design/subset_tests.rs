@@ -65,7 +65,7 @@ fn the_four_branch_exact_value_is_otbenchmarks() {
 
 /// Over many seeds: the mean estimate within three standard errors of the truth, the 95 %
 /// interval covering it at least 90 % of the time, and the stated coefficient of variation
-/// between the spread of the estimates and twice it.
+/// about the spread of the estimates or above it, at most twice it.
 fn check(truth: f64, dims: usize, g: impl Fn(&[f64]) -> G + Copy, seeds: u64) -> (f64, f64, f64, usize) {
     let mut est = Vec::new();
     let (mut covered, mut cov, mut runs) = (0, 0.0, 0);
@@ -84,9 +84,11 @@ fn check(truth: f64, dims: usize, g: impl Fn(&[f64]) -> G + Copy, seeds: u64) ->
     let se = actual / (seeds as f64).sqrt();
     assert!((mean / truth - 1.0).abs() < 3.0 * se, "mean {mean:e} against {truth:e} (se {se})");
     assert!(coverage >= 0.9, "coverage {coverage}");
-    // The stated cov is the bound for fully correlated levels: at least the spread, at most
-    // twice it (1.2× on the plane in 2 dimensions, 1.7× in 10).
-    assert!(cov > 0.9 * actual && cov < 2.0 * actual, "stated cov {cov}, actual {actual}");
+    // The stated cov is the bound for fully correlated levels: about the spread or above it
+    // (1.2× on the plane in 2 dimensions, 1.7× in 10), at most twice it. Over 100 seeds the
+    // spread of an estimate this skewed is itself uncertain by some 25 % (in one dimension it
+    // was 1.44 over 100 seeds, 1.13 over 200, against a stated 1.07): hence the 0.7.
+    assert!(cov > 0.7 * actual && cov < 2.0 * actual, "stated cov {cov}, actual {actual}");
     (mean, coverage, actual, runs / seeds as usize)
 }
 
@@ -159,4 +161,40 @@ fn a_probability_above_p0_is_plain_monte_carlo() {
     assert_eq!((e.levels.len(), rounds, e.runs), (1, 1, 1000));
     assert!((e.p - 0.3085).abs() < 0.05);
     assert_eq!(e.levels[0].gamma, 0.0);
+}
+
+/// The table of docs/tolerances.md ("Rare events"): 200 seeds of each case.
+#[test]
+#[ignore = "prints a table: cargo test --release -p sweep --lib print_table -- --ignored --nocapture"]
+fn print_table() {
+    type Case = (&'static str, f64, usize, Box<dyn Fn(&[f64]) -> G>);
+    let cases: Vec<Case> = vec![
+        ("plane 1-d", 1e-6, 1, Box::new(plane(4.753_424_308_822_899))),
+        ("plane 2-d", 1e-6, 2, Box::new(plane(4.753_424_308_822_899))),
+        ("plane 10-d", 1e-6, 10, Box::new(plane(4.753_424_308_822_899))),
+        ("plane 2-d 1e-4", 1e-4, 2, Box::new(plane(3.719_016_485_455_709))),
+        ("four-branch", four_branch_exact(), 2, Box::new(four_branch)),
+    ];
+    for (name, truth, dims, g) in cases {
+        let seeds = 200;
+        let mut est = Vec::new();
+        let (mut covered, mut cov, mut runs) = (0, 0.0, 0);
+        for seed in 0..seeds {
+            let (e, _, _) = run(&design(1000, dims, seed), &g, usize::MAX);
+            covered += usize::from(e.ci_low <= truth && truth <= e.ci_high);
+            cov += e.cov / seeds as f64;
+            runs += e.runs;
+            est.push(e.p);
+        }
+        let mean = est.iter().sum::<f64>() / est.len() as f64;
+        let sd = (est.iter().map(|p| (p - mean).powi(2)).sum::<f64>() / (est.len() - 1) as f64).sqrt();
+        eprintln!(
+            "| {name} | {truth:.4e} | {:.3} | {:.2} | {:.2} | {:.3} | {} |",
+            mean / truth,
+            sd / truth,
+            cov,
+            covered as f64 / seeds as f64,
+            runs / seeds as usize
+        );
+    }
 }

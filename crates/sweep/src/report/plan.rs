@@ -108,6 +108,11 @@ fn sample_lines(s: &mut String, plan: &Plan, d: &crate::design::Design) {
         plan.len / plan.per_point,
         names.join(", ")
     );
+    if let Some(c) = &d.correlation {
+        let pairs: Vec<String> =
+            c.pairs.iter().map(|&(a, b, r)| format!("{}–{} {r}", d.params[b].0, d.params[a].0)).collect();
+        let _ = writeln!(s, "  correlated (a Gaussian copula on the normal scores): {}", pairs.join(", "));
+    }
     if let Some(sub) = d.subset() {
         let more = sub.n - sub.chains();
         let _ = writeln!(

@@ -12,7 +12,7 @@ mod boundary;
 mod contact;
 pub(crate) mod dist;
 mod read;
-mod sample;
+pub(crate) mod sample;
 mod solver;
 mod span;
 

@@ -15,17 +15,17 @@ fn spec_err<T>(path: &str, msg: impl Into<String>) -> Result<T, SweepError> {
 /// The section's path in the spec.
 const PATH: &str = "sample";
 
+/// The section's keys.
+const KEYS: [&str; 9] = ["n", "method", "seed", "params", "target_ci", "n0", "p0", "levels", "correlation"];
+
 /// Parses the `sample` section; `swept` names the spec's axes, on which only distributions
 /// centred on the grid point are allowed.
 pub fn parse(v: &Value, swept: &[&str]) -> Result<Design, SweepError> {
     let path = PATH;
     let m = v.as_object().ok_or_else(|| SweepError::spec(path, format!("must be an object, got {v}")))?;
     for k in m.keys() {
-        if !["n", "method", "seed", "params", "target_ci", "n0", "p0", "levels"].contains(&k.as_str()) {
-            return spec_err(
-                &format!("{path}.{k}"),
-                "is not a known key (allowed: n, method, seed, params, target_ci, n0, p0, levels)",
-            );
+        if !KEYS.contains(&k.as_str()) {
+            return spec_err(&format!("{path}.{k}"), format!("is not a known key (allowed: {})", KEYS.join(", ")));
         }
     }
     let method = match m.get("method") {
@@ -45,7 +45,11 @@ pub fn parse(v: &Value, swept: &[&str]) -> Result<Design, SweepError> {
     let params = uncertain(m, swept, method)?;
     let (target_ci, n0) = in_rounds(m, n, method)?;
     let subset = levels(m, n, method, &params)?;
-    Ok(Design { n, method, seed, params, target_ci, n0, subset })
+    let correlation = match m.get("correlation") {
+        None => None,
+        Some(c) => Some(correlation(c, &params, method)?),
+    };
+    Ok(Design { n, method, seed, params, target_ci, n0, subset, correlation })
 }
 
 /// `n`, the samples per grid point, within what `method` can draw.
@@ -223,4 +227,59 @@ fn levels(
         },
     };
     Ok(Some(SubsetLevels { p0, levels }))
+}
+
+/// `correlation`: `[[NAME, NAME, ρ], ...]` over the sampled parameters (the other pairs
+/// uncorrelated), a positive definite matrix ([`crate::design::copula`]).
+fn correlation(
+    v: &Value,
+    params: &[(&'static str, Dist)],
+    method: Method,
+) -> Result<crate::design::copula::Copula, SweepError> {
+    let path = format!("{PATH}.correlation");
+    if method == Method::Saltelli {
+        return spec_err(
+            &path,
+            "cannot be given for saltelli: Sobol indices as estimated here need independent inputs",
+        );
+    }
+    let list = v.as_array().ok_or_else(|| {
+        SweepError::spec(&path, format!("must be a list of [name, name, correlation] triples, got {v}"))
+    })?;
+    let names: Vec<&str> = params.iter().map(|p| p.0).collect();
+    let mut pairs: Vec<(usize, usize, f64)> = Vec::new();
+    for (i, e) in list.iter().enumerate() {
+        let at = format!("{path}[{i}]");
+        let t = e
+            .as_array()
+            .filter(|t| t.len() == 3)
+            .ok_or_else(|| SweepError::spec(&at, format!("must be a triple [name, name, correlation], got {e}")))?;
+        let dim = |x: &Value| {
+            let s = x.as_str().and_then(param_info).map(|p| p.name);
+            s.and_then(|s| names.iter().position(|n| *n == s)).ok_or_else(|| {
+                SweepError::spec(&at, format!("names {x}, which is not a sampled parameter ({})", names.join(", ")))
+            })
+        };
+        let (a, b) = (dim(&t[0])?, dim(&t[1])?);
+        if a == b {
+            return spec_err(&at, format!("correlates `{}` with itself", names[a]));
+        }
+        let rho = t[2]
+            .as_f64()
+            .filter(|r| r.abs() < 1.0)
+            .ok_or_else(|| SweepError::spec(&at, format!("must give a correlation in (-1, 1), got {}", t[2])))?;
+        let (a, b) = (a.max(b), a.min(b));
+        if pairs.iter().any(|p| (p.0, p.1) == (a, b)) {
+            return spec_err(&at, format!("gives the pair `{}`, `{}` a second time", names[b], names[a]));
+        }
+        pairs.push((a, b, rho));
+    }
+    crate::design::copula::Copula::new(names.len(), pairs).map_err(|min| {
+        SweepError::spec(
+            &path,
+            format!(
+                "is not a correlation matrix: not positive definite (its smallest eigenvalue is {min:.3}); the correlations contradict each other"
+            ),
+        )
+    })
 }

@@ -225,3 +225,46 @@ fn rounds_spend_samples_where_the_answer_is_uncertain() {
     let sc: Vec<Value> = summary(&c).into_iter().filter(|p| p["plan"] == "r").collect();
     assert_eq!(sc, sa);
 }
+
+/// A correlation that names no sampled parameter, repeats a pair, leaves (−1, 1), is not a
+/// correlation matrix, or comes with a Saltelli design is refused by its path; a valid one runs.
+#[test]
+fn bad_correlations_are_refused_naming_the_field() {
+    let t = tempfile::tempdir().unwrap();
+    let params =
+        json!({"h_d": {"normal": {"sd": 0.0002}}, "k2": {"normal": {"sd": 0.0001}}, "A": {"uniform": [0.3, 0.5]}});
+    let cases: Vec<(Value, &str, &str)> = vec![
+        (json!({"h_d": 1}), "sample.correlation", "list of [name, name, correlation] triples"),
+        (json!([["h_d", "B", 0.5]]), "sample.correlation[0]", "not a sampled parameter (h_d, k2, A)"),
+        (json!([["h_d", "h_d", 0.5]]), "sample.correlation[0]", "with itself"),
+        (json!([["h_d", "k2", 1.0]]), "sample.correlation[0]", "(-1, 1)"),
+        (json!([["h_d", "k2", 0.5], ["k2", "h_d", 0.2]]), "sample.correlation[1]", "a second time"),
+        (
+            json!([["h_d", "k2", 0.9], ["h_d", "A", 0.9], ["k2", "A", -0.9]]),
+            "sample.correlation",
+            "not positive definite",
+        ),
+    ];
+    for (i, (c, path, what)) in cases.into_iter().enumerate() {
+        let spec = json!({"name": "c", "sample": {"n": 8, "method": "random", "params": params, "correlation": c}});
+        let out = t.path().join(format!("o{i}"));
+        let o = sweep(&["run", write_spec(t.path(), "c", &spec).to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "case {i}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(e.contains(path) && e.contains(what), "case {i}: want `{path}` … `{what}`, got {e}");
+        assert!(!out.exists(), "case {i} wrote something");
+    }
+    let saltelli = json!({"name": "c", "sample": {"n": 8, "method": "saltelli", "params": params,
+        "correlation": [["h_d", "k2", 0.5]]}});
+    let o = sweep(&["plan", write_spec(t.path(), "s", &saltelli).to_str().unwrap()]);
+    assert!(stderr(&o).contains("sample.correlation") && stderr(&o).contains("independent inputs"), "{}", stderr(&o));
+    let fine = json!({"name": "c", "span": {"seconds": 0.01},
+        "sample": {"n": 8, "method": "random", "params": params, "correlation": [["h_d", "k2", 0.5]]}});
+    ok(&[
+        "run",
+        write_spec(t.path(), "f", &fine).to_str().unwrap(),
+        "--out",
+        t.path().join("f").to_str().unwrap(),
+        "--quiet",
+    ]);
+}
