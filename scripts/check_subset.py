@@ -7,7 +7,8 @@ For each case: the onset bisected with `sweep simulate` (the cases' solver), the
 then `sweep run` of a subset design (`"method": "subset"`) for each seed and `sweep summary
 --json`: the estimate, its 95 % interval, whether it covers the truth, the runs it took, and the
 runs plain sampling needs for the same coefficient of variation ((1 − p)/(p δ²)) and for ±30 %
-at 95 % (1.96² (1 − p)/(0.3² p)).
+at 95 % (1.96² (1 − p)/(0.3² p)); the design point's β against the exact one ((onset − mean)/sd),
+and importance sampling about it: its estimate, interval and whether that covers the truth.
 
 Usage: check_subset.py [--sweep target/release/sweep] [--out DIR] [--n 1000] [--seeds 3]
                        [--cases theta:1e-2,theta:1e-4,theta:1e-6,h_d:1e-4] [--jobs 2]
@@ -71,7 +72,7 @@ def main():
     a = ap.parse_args()
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
-    rows, covered, total = [], 0, 0
+    rows, covered, total, is_covered = [], 0, 0, 0
     onsets = {}
     for case in a.cases.split(","):
         key, p_target = case.split(":")
@@ -106,22 +107,29 @@ def main():
             ok = lo_ci <= truth <= hi_ci
             covered += ok
             total += 1
+            beta = s.get("design_point", {}).get("beta", float("nan"))
+            extra = s.get("design_point", {}).get("runs", 0) + (s.get("importance_sampling") or {}).get("runs", 0)
+            runs -= extra
+            imp = s.get("importance_sampling") or {"p_jump": float("nan"), "ci_low": float("nan"), "ci_high": float("nan")}
+            is_ok = imp["ci_low"] <= truth <= imp["ci_high"]
+            is_covered += is_ok
             plain_cov = (1 - truth) / (truth * cov**2)
             plain_30 = 1.96**2 * (1 - truth) / (0.3**2 * truth)
             rows.append(
                 f"| {name} | {x0:.9g} | {truth:.3e} | {seed} | {p:.3e} | [{lo_ci:.2e}, {hi_ci:.2e}] | "
                 f"{'yes' if ok else 'no'} | {cov:.2f} | {len(s['levels'])} | {runs} | {plain_cov:.3g} | "
-                f"{plain_30:.3g} | {wall:.0f} |"
+                f"{plain_30:.3g} | {norm.isf(truth):.4f} | {beta:.4f} | {extra} | {imp['p_jump']:.3e} | "
+                f"[{imp['ci_low']:.2e}, {imp['ci_high']:.2e}] | {'yes' if is_ok else 'no'} | {wall:.0f} |"
             )
             print(rows[-1], file=sys.stderr)
     print(
         "| parameter | onset | truth | seed | estimate | 95 % interval | covers | cov | levels | runs "
-        "| plain, same cov | plain, ±30 % | wall (s) |"
+        "| plain, same cov | plain, ±30 % | β exact | β found | its runs and IS's | IS estimate | IS interval | IS covers | wall (s) |"
     )
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    print("| --- " * 19 + "|")
     print("\n".join(rows))
     tail = binom.cdf(covered, total, 0.95)
-    print(f"\n{covered} of {total} intervals cover the truth (P(≤ {covered} | 95 %) = {tail:.3f})")
+    print(f"\n{covered} of {total} intervals cover the truth (P(≤ {covered} | 95 %) = {tail:.3f}); importance sampling: {is_covered}")
     return 1 if tail < 0.01 else 0
 
 

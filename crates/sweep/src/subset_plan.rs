@@ -5,12 +5,14 @@
 //!
 //! Level 0 is the plan's rows (run `g · n + j`); a later level's run gets the index
 //! 2^40 + g·2^32 + level·2^26 + step·2^16 + chain (the `run_index` column), so that every run
-//! of a grid point's simulation has its own.
+//! of a grid point's simulation has its own; the design point's search and its importance
+//! samples are levels 61-63 ([`crate::design::design_point`]), importance sample j at step 0
+//! and position j.
 
 use wiper_core::Params;
 
 use crate::columns::SEARCH_INDEX;
-use crate::design::subset::{G, Replay};
+use crate::design::subset::{Ask, G, Replay};
 use crate::id::RunId;
 use crate::plan::{Plan, PlannedRun, point};
 
@@ -50,10 +52,10 @@ pub fn replay(plan: &Plan, g: usize, margin: &impl Fn(RunId) -> Option<G>) -> Po
         m
     });
     let asks = match &replay {
-        Replay::Ask { level: 0, z, .. } => {
+        Replay::Ask(Ask { level: 0, z, .. }) => {
             z.iter().map(|(j, z)| plan.run_with(params(z), (g * sub.n + j) as u64)).collect()
         }
-        Replay::Ask { level, step, z } => {
+        Replay::Ask(Ask { level, step, z }) => {
             z.iter().map(|(c, z)| plan.run_with(params(z), index(g, *level, *step, *c))).collect()
         }
         Replay::Done(_) => Vec::new(),

@@ -7,7 +7,9 @@
 //! depend on (seed, j, dimension) and the grid point only, so the plan is as deterministic and
 //! shardable as a grid.
 
+pub mod ask;
 pub mod copula;
+pub mod design_point;
 pub mod dist;
 pub mod hash;
 pub mod points;

@@ -42,8 +42,7 @@ pub struct Subset {
     pub dims: usize,
 }
 
-/// What one run gave: its g, or None where it failed.
-pub type G = Option<f64>;
+pub use super::ask::{Ask, G};
 
 /// One level of an estimate.
 #[derive(Clone, Debug, PartialEq)]
@@ -74,23 +73,22 @@ pub struct Estimate {
     pub ci_low: f64,
     pub ci_high: f64,
     pub levels: Vec<Level>,
-    /// Distinct runs it took.
+    /// Distinct runs its levels took.
     pub runs: usize,
     /// Of those, failed.
     pub failed: usize,
+    /// The most likely way to jump, where a level holds a jump.
+    pub design_point: Option<super::design_point::DesignPoint>,
+    /// The second, independent estimate: importance sampling about the design point.
+    pub importance: Option<super::design_point::Importance>,
 }
 
 /// Where a replay stopped.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Replay {
-    /// The runs of the next round (level, step of its chains) that are not stored yet, each
-    /// with its place in the round (level 0: the sample; later: the chain).
-    Ask {
-        level: usize,
-        step: usize,
-        z: Vec<(usize, Vec<f64>)>,
-    },
-    Done(Estimate),
+    /// The runs of the next round not stored yet (level 0: by sample; later: by chain).
+    Ask(Ask),
+    Done(Box<Estimate>),
 }
 
 fn std_normal() -> Normal {
@@ -140,15 +138,33 @@ impl Subset {
     }
 
     /// Runs the algorithm against the stored outcomes `look(z)` (None: not stored), up to the
-    /// first round with runs still to do (see the module docs).
+    /// first round with runs still to do (see the module docs): the levels, then the design
+    /// point and importance sampling about it ([`super::design_point`]).
     pub fn replay(&self, look: &mut impl FnMut(&[f64]) -> Option<G>) -> Replay {
+        let phases = |look: &mut _| -> Result<Estimate, Ask> {
+            let (mut est, failures) = self.levels(look)?;
+            est.design_point = super::design_point::find(self.dims, &failures, look)?;
+            if let Some(dp) = est.design_point.as_ref().filter(|dp| dp.beta > 0.0) {
+                est.importance = Some(super::design_point::importance((self.n, self.seed), dp, look)?);
+            }
+            Ok(est)
+        };
+        match phases(look) {
+            Ok(est) => Replay::Done(Box::new(est)),
+            Err(ask) => Replay::Ask(ask),
+        }
+    }
+
+    /// The levels of the simulation: its estimate, and the last level's samples with a jump
+    /// (g ≤ 0), in standard normal space; or the round still to do.
+    fn levels(&self, look: &mut impl FnMut(&[f64]) -> Option<G>) -> Result<(Estimate, Vec<Vec<f64>>), Ask> {
         let (nc, ns) = (self.chains(), self.steps());
         let z: Vec<Vec<f64>> = (0..self.n).map(|j| self.start(j)).collect();
         let got: Vec<Option<G>> = z.iter().map(|zj| look(zj)).collect();
         let missing: Vec<(usize, Vec<f64>)> =
             (0..self.n).filter(|&j| got[j].is_none()).map(|j| (j, z[j].clone())).collect();
         if !missing.is_empty() {
-            return Replay::Ask { level: 0, step: 0, z: missing };
+            return Err(Ask { level: 0, step: 0, z: missing });
         }
         let (mut z, mut g): (Vec<Vec<f64>>, Vec<G>) = (z, got.into_iter().map(|g| g.expect("all stored")).collect());
         let mut runs = self.n;
@@ -166,7 +182,8 @@ impl Subset {
             let chained = !levels.is_empty();
             levels.push(level_stats(&inside, level_failed, threshold, if chained { (nc, ns) } else { (self.n, 1) }));
             if last {
-                return Replay::Done(estimate(levels, self.n, runs, failed));
+                let failures = z.into_iter().zip(&g).filter(|(_, v)| key(v) <= 0.0).map(|(z, _)| z).collect();
+                return Ok((estimate(levels, self.n, runs, failed), failures));
             }
             // The next level: nc chains from the nc samples with the smallest g.
             let level = levels.len();
@@ -182,7 +199,7 @@ impl Subset {
                 let missing: Vec<(usize, Vec<f64>)> =
                     (0..nc).filter(|&c| seen[c].is_none()).map(|c| (c, cand[c].clone())).collect();
                 if !missing.is_empty() {
-                    return Replay::Ask { level, step, z: missing };
+                    return Err(Ask { level, step, z: missing });
                 }
                 for c in 0..nc {
                     let gc = seen[c].expect("all stored");
@@ -243,7 +260,7 @@ fn estimate(levels: Vec<Level>, n: usize, runs: usize, failed: usize) -> Estimat
     let upper_last = if share(last) > 0.0 { share(last) } else { ZERO_BOUND / n as f64 };
     let upper: f64 = levels[..levels.len() - 1].iter().map(share).product::<f64>() * upper_last.min(1.0);
     let (ci_low, ci_high) = if p > 0.0 { (p / spread, (upper * spread).min(1.0)) } else { (0.0, upper.min(1.0)) };
-    Estimate { p, cov, ci_low, ci_high, levels, runs, failed }
+    Estimate { p, cov, ci_low, ci_high, levels, runs, failed, design_point: None, importance: None }
 }
 
 #[cfg(test)]

@@ -10,15 +10,18 @@ use super::*;
 
 /// The estimate of `s` on `g`, replayed as the sweep does: each round's asks evaluated (at most
 /// `batch` of them per round: a partial round, as a killed writer leaves it), until done. Also
-/// returns the rounds it took and every z evaluated.
+/// returns the rounds of the levels it took (the design point's and importance sampling's
+/// apart) and every z evaluated.
 fn run(s: &Subset, g: impl Fn(&[f64]) -> G, batch: usize) -> (Estimate, usize, Vec<Vec<u64>>) {
     let bits = |z: &[f64]| z.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
     let mut stored: HashMap<Vec<u64>, G> = HashMap::new();
     let mut order = Vec::new();
-    for round in 0.. {
+    let mut rounds = 0;
+    loop {
         match s.replay(&mut |z: &[f64]| stored.get(&bits(z)).copied()) {
-            Replay::Done(e) => return (e, round, order),
-            Replay::Ask { z, .. } => {
+            Replay::Done(e) => return (*e, rounds, order),
+            Replay::Ask(Ask { z, level, .. }) => {
+                rounds += usize::from(level < crate::design::design_point::RAYS);
                 for (_, zj) in z.iter().take(batch) {
                     stored.insert(bits(zj), g(zj));
                     order.push(bits(zj));
@@ -26,7 +29,6 @@ fn run(s: &Subset, g: impl Fn(&[f64]) -> G, batch: usize) -> (Estimate, usize, V
             }
         }
     }
-    unreachable!()
 }
 
 fn plane(beta: f64) -> impl Fn(&[f64]) -> G + Copy {
@@ -130,7 +132,9 @@ fn partial_rounds_give_the_same_runs_and_estimate() {
         v
     };
     assert_eq!(sorted(runs_a.clone()), sorted(runs_b));
-    assert_eq!(runs_a.len(), a.runs);
+    let extra =
+        |e: &Estimate| e.design_point.as_ref().map_or(0, |d| d.runs) + e.importance.as_ref().map_or(0, |i| i.runs);
+    assert_eq!(runs_a.len(), a.runs + extra(&a));
     // Level 0 is one round, then one per step of each further level's chains.
     assert_eq!(rounds, 1 + (a.levels.len() - 1) * (s.steps() - 1));
 }
@@ -159,6 +163,9 @@ fn a_probability_above_p0_is_plain_monte_carlo() {
     // fraction, and its interval that of independent samples.
     let (e, rounds, _) = run(&design(1000, 2, 3), plane(0.5), usize::MAX);
     assert_eq!((e.levels.len(), rounds, e.runs), (1, 1, 1000));
+    // Its design point is the plane's nearest point, (0.5, 0.5)/√2.
+    let dp = e.design_point.unwrap();
+    assert!((dp.beta - 0.5).abs() < 2e-3 && (dp.importance()[0] - 0.5).abs() < 0.01, "{dp:?}");
     assert!((e.p - 0.3085).abs() < 0.05);
     assert_eq!(e.levels[0].gamma, 0.0);
 }
@@ -197,4 +204,35 @@ fn print_table() {
             runs / seeds as usize
         );
     }
+}
+
+/// The design point of a plane is its nearest point, β the plane's distance, each coordinate's
+/// importance 1/d; importance sampling about it gives the probability to a few per cent.
+#[test]
+fn the_design_point_of_a_plane_and_importance_sampling_about_it() {
+    let beta = 4.753_424_308_822_899;
+    for dims in [1usize, 2, 10] {
+        let (e, _, _) = run(&design(1000, dims, 1), plane(beta), usize::MAX);
+        let dp = e.design_point.clone().unwrap();
+        assert!((dp.beta - beta).abs() < 2e-3, "{dims}: β {}", dp.beta);
+        for a in dp.importance() {
+            assert!((a - 1.0 / dims as f64).abs() < 0.02, "{dims}: α² {:?}", dp.importance());
+        }
+        let is = e.importance.clone().unwrap();
+        assert!(is.ci_low <= 1e-6 && 1e-6 <= is.ci_high && is.cov < 0.1, "{dims}: {is:?}");
+        assert!(dp.runs < 200, "{dims}: {} runs", dp.runs);
+    }
+}
+
+/// The four-branch system's nearest branches are the two curved ones at distance 3: the design
+/// point finds one of them (β = 3); importance sampling about it sees that branch alone, about
+/// half of P (where it applies: one design point).
+#[test]
+fn the_four_branch_design_point_is_at_distance_three() {
+    let (e, _, _) = run(&design(1000, 2, 2), four_branch, usize::MAX);
+    let dp = e.design_point.clone().unwrap();
+    assert!((dp.beta - 3.0).abs() < 2e-3, "β {}", dp.beta);
+    let is = e.importance.unwrap();
+    let truth = four_branch_exact();
+    assert!(is.p > 0.3 * truth && is.p < 0.7 * truth, "{is:?} against {truth:e}");
 }

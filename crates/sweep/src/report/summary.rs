@@ -46,6 +46,9 @@ pub fn summary(points: &[PointSummary]) -> String {
             if p.missing > 0 { format!("  ({} not run yet)", p.missing) } else { String::new() }
         );
     }
+    for p in points {
+        subset_lines(&mut s, p, &label(p));
+    }
     for p in points.iter().filter(|p| !p.sobol.is_empty()) {
         let _ = writeln!(
             s,
@@ -70,4 +73,43 @@ pub fn summary(points: &[PointSummary]) -> String {
         }
     }
     s
+}
+
+/// A subset simulation's estimate, design point and importance-sampling estimate.
+fn subset_lines(s: &mut String, p: &PointSummary, label: &str) {
+    let Some(e) = &p.subset else { return };
+    let _ = writeln!(
+        s,
+        "\nSubset simulation, {label} grid point {}: p_jump {} in [{}, {}] (cov {:.2}), {} level(s), {} runs",
+        p.grid_point,
+        fmt_p(e.p),
+        fmt_p(e.ci_low),
+        fmt_p(e.ci_high),
+        e.cov,
+        e.levels.len(),
+        p.n
+    );
+    if let Some(dp) = &e.design_point {
+        let _ = writeln!(
+            s,
+            "  the most likely way to jump: β = {:.3} (Φ(−β) = {}), {} runs to find it:",
+            dp.beta,
+            fmt_p(crate::design::subset::unit(-dp.beta)),
+            dp.runs
+        );
+        for c in &p.design_point {
+            let _ = writeln!(s, "    {:<14} {:>12.6}   z {:>+7.3}   α² {:.3}", c.param, c.value, c.z, c.importance);
+        }
+    }
+    if let Some(is) = &e.importance {
+        let _ = writeln!(
+            s,
+            "  importance sampling about it: p_jump {} in [{}, {}] (cov {:.2}, {} runs)",
+            fmt_p(is.p),
+            fmt_p(is.ci_low),
+            fmt_p(is.ci_high),
+            is.cov,
+            is.runs
+        );
+    }
 }

@@ -39,6 +39,17 @@ pub fn to_json(points: &[PointSummary]) -> Json {
                         .iter()
                         .map(|l| json!({"threshold": l.threshold, "p": l.p, "cov": finite(l.cov), "gamma": l.gamma, "failed": l.failed}))
                         .collect();
+                    if let Some(dp) = &e.design_point {
+                        let per = |f: fn(&super::point::DesignCoordinate) -> f64| {
+                            s.design_point.iter().map(|c| (c.param.to_string(), json!(f(c)))).collect::<serde_json::Map<_, _>>()
+                        };
+                        o["design_point"] = json!({"beta": dp.beta, "runs": dp.runs,
+                            "params": per(|c| c.value), "z": per(|c| c.z), "importance": per(|c| c.importance)});
+                    }
+                    if let Some(is) = &e.importance {
+                        o["importance_sampling"] = json!({"p_jump": is.p, "ci_low": is.ci_low, "ci_high": is.ci_high,
+                            "cov": finite(is.cov), "runs": is.runs, "failed": is.failed});
+                    }
                 }
                 if s.method == Method::Saltelli {
                     o["sobol_n"] = json!(s.sobol_n);

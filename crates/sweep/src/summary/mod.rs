@@ -29,7 +29,7 @@ mod subset;
 mod tables;
 
 pub use json::to_json;
-pub use point::PointSummary;
+pub use point::{DesignCoordinate, PointSummary};
 pub use tables::write_tables;
 
 /// The quantiles reported for each metric.
@@ -202,6 +202,7 @@ fn point_summary(
         sobol_n,
         sobol,
         subset: None,
+        design_point: Vec::new(),
     }
 }
 

@@ -34,4 +34,16 @@ pub struct PointSummary {
     pub sobol: Vec<(String, Vec<(&'static str, Indices)>)>,
     /// Subset simulation: its estimate (its levels), once finished.
     pub subset: Option<crate::design::subset::Estimate>,
+    /// Subset simulation: the design point, each sampled parameter's value there, its
+    /// coordinate in standard normal space and its importance α².
+    pub design_point: Vec<DesignCoordinate>,
+}
+
+/// One parameter at the design point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DesignCoordinate {
+    pub param: &'static str,
+    pub value: f64,
+    pub z: f64,
+    pub importance: f64,
 }

@@ -1,6 +1,6 @@
 //! The summary of a grid point sampled by subset simulation.
 
-use super::point::PointSummary;
+use super::point::{DesignCoordinate, PointSummary};
 use crate::design::Method;
 use crate::design::subset::{G, Replay};
 use crate::id::RunId;
@@ -17,8 +17,27 @@ pub fn point_summary(plan: &Plan, spec_hash: &str, g: usize, margin: &impl Fn(Ru
     let failed = r.used.iter().filter(|id| margin(**id).is_some_and(|m| m.is_none())).count();
     let base = point(&plan.spec.base, &plan.dims, g);
     let est = match r.replay {
-        Replay::Done(e) => Some(e),
-        Replay::Ask { .. } => None,
+        Replay::Done(e) => Some(*e),
+        Replay::Ask(_) => None,
+    };
+    let design = plan.spec.sample.as_ref().expect("a sampled plan");
+    let design_point = match est.as_ref().and_then(|e| e.design_point.as_ref()) {
+        Some(dp) => {
+            let mut at = base.clone();
+            design.apply_z(&mut at, &dp.z);
+            design
+                .params
+                .iter()
+                .zip(dp.z.iter().zip(dp.importance()))
+                .map(|((name, _), (&z, importance))| DesignCoordinate {
+                    param: name,
+                    value: at.get(name).expect("a parameter"),
+                    z,
+                    importance,
+                })
+                .collect()
+        }
+        None => Vec::new(),
     };
     PointSummary {
         plan: plan.spec.name.clone(),
@@ -40,5 +59,6 @@ pub fn point_summary(plan: &Plan, spec_hash: &str, g: usize, margin: &impl Fn(Ru
         sobol_n: 0,
         sobol: Vec::new(),
         subset: est,
+        design_point,
     }
 }

@@ -59,9 +59,24 @@ fn subset_simulation_finds_a_rare_jump_probability_from_the_onset() {
     let text = String::from_utf8_lossy(&st.stdout);
     assert_eq!(st.status.code(), Some(0), "{text}");
     assert!(text.contains(&format!("{n} expected, {n} stored")), "{text}");
+    let text = String::from_utf8_lossy(&sweep(&["summary", out.to_str().unwrap()]).stdout).into_owned();
+    assert!(text.contains("the most likely way to jump: β =") && text.contains("theta0_deg"), "{text}");
+    // The design point is the onset, β = (onset − 8.2)/0.2, to the bisection's 1e-3; importance
+    // sampling about it is a second estimate, its interval covering the truth too.
+    let dp = &s[0]["design_point"];
+    let beta = (hi - 8.2) / 0.2;
+    assert!((dp["beta"].as_f64().unwrap() - beta).abs() < 2e-3, "{dp} against β = {beta}");
+    assert!((dp["params"]["theta0_deg"].as_f64().unwrap() - hi).abs() < 4e-4, "{dp}");
+    assert_eq!(dp["importance"]["theta0_deg"], json!(1.0));
+    let is = &s[0]["importance_sampling"];
+    assert!(is["ci_low"].as_f64().unwrap() <= truth && truth <= is["ci_high"].as_f64().unwrap(), "{is}");
+    assert!(is["cov"].as_f64().unwrap() < 0.3, "{is}");
+    let n_all = n;
+    let n = n - dp["runs"].as_u64().unwrap() - is["runs"].as_u64().unwrap();
     // Plain sampling with as many runs most likely sees no jump, and its interval reaches higher.
     let plain = sweep::stats::wilson(0, n as usize, sweep::stats::Z95).1;
     assert!(hi_ci < plain / 2.0, "{hi_ci:e} against plain sampling's {plain:e} in {n} runs");
+    assert!(n_all < 1000, "{n_all} runs in all");
 }
 
 /// Two grid points, three levels at most (the jump is out of reach: a short span): one process,
