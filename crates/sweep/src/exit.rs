@@ -2,9 +2,10 @@
 
 /// Done: the shard or the command completed (failed runs are rows, counted in the report).
 pub const SUCCESS: u8 = 0;
-/// Interrupted by one signal, the finished runs stored; from `status`: the dataset is incomplete.
+/// Interrupted by one signal, the finished runs stored; from `status` and `summary`: the dataset
+/// is incomplete.
 pub const INTERRUPTED: u8 = 1;
-/// From `status`: the dataset is incomplete (the same code as [`INTERRUPTED`]).
+/// From `status` and `summary`: the dataset is incomplete (the same code as [`INTERRUPTED`]).
 pub const INCOMPLETE: u8 = 1;
 /// An error (bad input, a refused request, a file that cannot be read or written; nothing
 /// half-done is left); from `status`: a part that cannot be verified.

@@ -196,7 +196,9 @@ fn run(cli: Cli) -> Result<ExitCode, SweepError> {
         }
         Cmd::Summary { dir, json, outputs } => {
             exit_on_signal()?;
-            print_out(&commands::summary(&dir, &outputs, Output::json_if(json))?)
+            let s = commands::summary(&dir, &outputs, Output::json_if(json))?;
+            print_out(&s.text)?;
+            Ok(ExitCode::from(s.status))
         }
         Cmd::Compact { dir, max_rows } => {
             stop_on_signal(stop.clone())?;

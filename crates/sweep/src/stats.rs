@@ -23,6 +23,13 @@ pub fn wilson(k: usize, n: usize, z: f64) -> (f64, f64) {
     (lo, hi)
 }
 
+/// The 95 % interval of a jump probability from `jumps` and `failed` of `done` finished runs:
+/// Wilson's, with the failed runs as no jump at its lower end and as jumps at its upper end (a
+/// failed run is neither). Without failures, the Wilson interval of the runs.
+pub fn interval_both_ways(jumps: usize, failed: usize, done: usize) -> (f64, f64) {
+    (wilson(jumps, done, Z95).0, wilson(jumps + failed, done, Z95).1)
+}
+
 /// The `q`-quantile of sorted `x` by linear interpolation between order statistics (numpy's
 /// default, Hyndman–Fan type 7); `None` when empty.
 pub fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
@@ -150,6 +157,16 @@ mod tests {
         // 0 of 29: upper end z²/(n+z²).
         let (_, hi) = wilson(0, 29, Z95);
         assert!((hi - Z95 * Z95 / (29.0 + Z95 * Z95)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn failed_runs_widen_the_interval_both_ways() {
+        // 5 jumps and 11 failed of 16: the 5 finished alone say [0.57, 1]; both ways, the lower
+        // end is that of 5 in 16.
+        let (lo, hi) = interval_both_ways(5, 11, 16);
+        assert_eq!((lo, hi), (wilson(5, 16, Z95).0, 1.0));
+        assert!((lo - 0.1417).abs() < 1e-3, "{lo}");
+        assert_eq!(interval_both_ways(3, 0, 10), wilson(3, 10, Z95));
     }
 
     #[test]

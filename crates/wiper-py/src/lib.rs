@@ -201,7 +201,7 @@ fn status_json(py: Python<'_>, dir: PathBuf) -> PyResult<(String, u8)> {
 #[pyfunction]
 #[pyo3(signature = (dir, outputs=Vec::new()))]
 fn summary_json(py: Python<'_>, dir: PathBuf, outputs: Vec<String>) -> PyResult<String> {
-    interruptible(py, false, move |_| commands::summary(&dir, &outputs, Output::Json))
+    interruptible(py, false, move |_| commands::summary(&dir, &outputs, Output::Json).map(|t| t.text))
 }
 
 /// The runs dataset named by `out` (the output directory or its `runs/`): its runs directory,

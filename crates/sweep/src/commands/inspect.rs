@@ -30,14 +30,25 @@ pub fn status(p: &Path, how: Output) -> Result<Told, SweepError> {
 /// `sweep summary`: the sampled plans of the dataset named by `p` per grid point (`outputs`:
 /// further columns whose Sobol indices to compute), as text or JSON; also writes its tables
 /// beside `runs/`.
-pub fn summary(p: &Path, outputs: &[String], how: Output) -> Result<String, SweepError> {
+/// Exit status 1 (incomplete) where a grid point's runs are not all stored yet; the text then
+/// ends by saying how many and that `sweep run ... --resume` completes them.
+pub fn summary(p: &Path, outputs: &[String], how: Output) -> Result<Told, SweepError> {
     let (out, runs) = dataset_dirs(p);
     let points = crate::summary::summarise(&runs, outputs)?;
     crate::summary::write_tables(&out, &points)?;
-    Ok(match how {
+    let missing: usize = points.iter().map(|p| p.missing).sum();
+    let mut text = match how {
         Output::Json => pretty(&crate::summary::to_json(&points)),
         Output::Text => crate::report::summary(&points),
-    })
+    };
+    if missing > 0 && how == Output::Text {
+        let at = points.iter().filter(|p| p.missing > 0).count();
+        text.push_str(&format!(
+            "\nincomplete: {missing} run(s) at {at} grid point(s) not stored yet; `sweep run SPEC --out {} --resume` completes them (and recovers the runs a killed writer journalled)\n",
+            out.display()
+        ));
+    }
+    Ok(Told { text, status: if missing > 0 { crate::exit::INCOMPLETE } else { crate::exit::SUCCESS } })
 }
 
 /// `sweep params`: every parameter with its unit, default and range; as JSON, each with name,

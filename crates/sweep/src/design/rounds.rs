@@ -8,7 +8,7 @@
 //! The runner ([`crate::execute`]), `sweep status` and `sweep summary` all read a point's progress
 //! from the same [`progress`].
 
-use crate::stats::{Z95, wilson};
+use crate::stats::{Z95, interval_both_ways};
 
 /// The rounds of a design: the first round's samples, the most samples, and the half-width of
 /// p_jump's 95% interval at which a point stops.
@@ -35,11 +35,13 @@ pub struct PointRounds {
     pub next: Option<usize>,
 }
 
-/// The half-width of the Wilson interval of the samples `0..len` (failed runs left out).
+/// The half-width of p_jump's interval over the samples `0..len`, as `sweep summary` states it:
+/// Wilson's, with failed runs as no jump at its lower end and as jumps at its upper end.
 pub fn half_width(len: usize, seen: &impl Fn(usize) -> Option<SampleResult>) -> f64 {
-    let done: Vec<SampleResult> = (0..len).filter_map(seen).filter(|s| !s.failed).collect();
-    let jumps = done.iter().filter(|s| s.jumped).count();
-    let (lo, hi) = wilson(jumps, done.len(), Z95);
+    let done: Vec<SampleResult> = (0..len).filter_map(seen).collect();
+    let jumps = done.iter().filter(|s| s.jumped && !s.failed).count();
+    let failed = done.iter().filter(|s| s.failed).count();
+    let (lo, hi) = interval_both_ways(jumps, failed, done.len());
     (hi - lo) / 2.0
 }
 

@@ -46,6 +46,12 @@ pub fn summary(points: &[PointSummary]) -> String {
             if p.missing > 0 { format!("  ({} not run yet)", p.missing) } else { String::new() }
         );
     }
+    if points.iter().any(|p| p.failed > 0 && p.subset.is_none()) {
+        let _ = writeln!(
+            s,
+            "(failed runs are not in p_jump; its interval counts them as no jump at its lower end and as jumps at its upper end)"
+        );
+    }
     for p in points {
         subset_lines(&mut s, p, &label(p));
     }

@@ -6,7 +6,8 @@
 //! sharding, order or compaction that stored the runs.
 //!
 //! Failed runs are counted apart (`failed`), never as "no jump": `p_jump` is jumps over the
-//! samples that finished (`n − failed − missing`). In a Saltelli design only the rows of A and B
+//! samples that finished (`n − failed − missing`), and its interval counts them both ways (as
+//! no jump at its lower end, as jumps at its upper end). In a Saltelli design only the rows of A and B
 //! (2n independent points) count for `p_jump` and the quantiles; the AB rows share coordinates
 //! with them. A base point enters the indices only when all its d+2 runs finished.
 
@@ -21,7 +22,7 @@ use crate::error::SweepError;
 use crate::id::RunId;
 use crate::plan::Plan;
 use crate::spec::Spec;
-use crate::stats::{Indices, Saltelli, Z95, quantile, sobol_indices, wilson};
+use crate::stats::{Indices, Saltelli, interval_both_ways, quantile, sobol_indices};
 
 mod json;
 mod point;
@@ -178,7 +179,10 @@ fn point_summary(
     let done: Vec<&RunOutcome> = counted.iter().flatten().copied().collect();
     let fine: Vec<&RunOutcome> = done.iter().copied().filter(|o| !o.failed).collect();
     let jumps = fine.iter().filter(|o| o.jumped).count();
-    let (ci_low, ci_high) = wilson(jumps, fine.len(), Z95);
+    // A failed run is neither a jump nor none: the lower end counts it as no jump, the upper
+    // as a jump (without failures, the Wilson interval of the finished runs).
+    let failed = done.len() - fine.len();
+    let (ci_low, ci_high) = interval_both_ways(jumps, failed, done.len());
     let p = crate::plan::point(&plan.spec.base, &plan.dims, g);
     let (sobol_n, sobol) =
         if design.method == Method::Saltelli { saltelli_indices(design, &rows, names, g) } else { (0, Vec::new()) };
@@ -191,7 +195,7 @@ fn point_summary(
         method: design.method,
         n: counted.len(),
         missing: counted.iter().filter(|r| r.is_none()).count(),
-        failed: done.len() - fine.len(),
+        failed,
         jumps,
         p_jump: (!fine.is_empty()).then(|| jumps as f64 / fine.len() as f64),
         ci_low,

@@ -63,6 +63,13 @@ fn a_sampled_study_is_the_same_whatever_the_sharding() {
     ok(&["run", s.to_str().unwrap(), "--out", a.to_str().unwrap(), "--quiet", "--jobs", "2"]);
     for k in ["3/3", "1/3", "2/3"] {
         ok(&["run", s.to_str().unwrap(), "--out", b.to_str().unwrap(), "--quiet", "--jobs", "1", "--shard", k]);
+        if k == "3/3" {
+            // A third of the runs: summary says what is missing and how to complete it (exit 1).
+            let o = sweep(&["summary", b.to_str().unwrap()]);
+            let text = String::from_utf8_lossy(&o.stdout);
+            assert_eq!(o.status.code(), Some(1), "{text}");
+            assert!(text.contains("incomplete: 32 run(s) at 2 grid point(s)") && text.contains("--resume"), "{text}");
+        }
     }
     ok(&["run", s.to_str().unwrap(), "--out", b.to_str().unwrap(), "--quiet", "--resume"]);
     let (sa, sb) = (summary(&a), summary(&b));
