@@ -30,6 +30,41 @@ pub fn interval_both_ways(jumps: usize, failed: usize, done: usize) -> (f64, f64
     (wilson(jumps, done, Z95).0, wilson(jumps + failed, done, Z95).1)
 }
 
+/// The 95 % interval of a jump probability from R independent randomizations of a
+/// quasi-random design (randomized QMC; Owen, "Monte Carlo variance of scrambled net
+/// quadrature", SIAM J. Numer. Anal. 34 (1997) 1884): each replicate's `(jumps, failed, done)`,
+/// the mean of their fractions ± t_{R−1} · their standard deviation / √R, the failed runs as no
+/// jump at the lower end and as jumps at the upper end. Where the replicates all agree, their
+/// spread says nothing: if every sample is a jump, or none, the Wilson interval of them pooled;
+/// if they agree on a fraction k/m between (a stratified design's fractions are multiples of
+/// 1/m), that fraction ± 1/m, the most a replicate of m stratified points can be off where one
+/// stratum straddles the onset.
+pub fn rqmc_interval(replicates: &[(usize, usize, usize)]) -> (f64, f64) {
+    use statrs::distribution::{ContinuousCDF, StudentsT};
+    let live: Vec<&(usize, usize, usize)> = replicates.iter().filter(|r| r.2 > 0).collect();
+    let r = live.len();
+    let pooled = |f: fn(&(usize, usize, usize)) -> usize| live.iter().map(|x| f(x)).sum::<usize>();
+    let (jumps, failed, done) = (pooled(|x| x.0), pooled(|x| x.1), pooled(|x| x.2));
+    let frac = |k: fn(&(usize, usize, usize)) -> usize| -> Vec<f64> {
+        live.iter().map(|x| k(x) as f64 / x.2 as f64).collect()
+    };
+    let (lo, hi) = (frac(|x| x.0), frac(|x| x.0 + x.1));
+    let agree = |v: &[f64]| v.iter().all(|p| *p == v[0]);
+    let ends = |v: &[f64]| v[0] == 0.0 || v[0] == 1.0;
+    if r < 2 || (agree(&lo) && agree(&hi) && ends(&lo) && ends(&hi)) {
+        return interval_both_ways(jumps, failed, done);
+    }
+    let m = live.iter().map(|x| x.2).max().expect("r ≥ 2") as f64;
+    let t = StudentsT::new(0.0, 1.0, (r - 1) as f64).expect("r ≥ 2").inverse_cdf(0.975);
+    let mean_sd = |v: &[f64]| {
+        let m = v.iter().sum::<f64>() / r as f64;
+        (m, (v.iter().map(|p| (p - m).powi(2)).sum::<f64>() / (r - 1) as f64).sqrt())
+    };
+    let ((ml, sl), (mh, sh)) = (mean_sd(&lo), mean_sd(&hi));
+    let half = |v: &[f64], s: f64| if agree(v) { 1.0 / m } else { t * s / (r as f64).sqrt() };
+    ((ml - half(&lo, sl)).max(0.0), (mh + half(&hi, sh)).min(1.0))
+}
+
 /// The `q`-quantile of sorted `x` by linear interpolation between order statistics (numpy's
 /// default, Hyndman–Fan type 7); `None` when empty.
 pub fn quantile(sorted: &[f64], q: f64) -> Option<f64> {

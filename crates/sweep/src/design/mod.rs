@@ -43,6 +43,9 @@ pub struct Design {
     pub subset: Option<SubsetLevels>,
     /// The parameters' correlation (a Gaussian copula), if any.
     pub correlation: Option<copula::Copula>,
+    /// Independent randomizations of a `sobol` or `lhs` design (randomized QMC): sample j is
+    /// point j / R of replicate j mod R, each replicate scrambled with its own seed; 1: one.
+    pub replicates: usize,
 }
 
 /// A subset simulation's conditional probability per level and its most levels.
@@ -66,7 +69,12 @@ impl Design {
 
     /// Its rounds, when it samples in rounds (`target_ci`).
     pub fn rounds(&self) -> Option<rounds::Rounds> {
-        self.target_ci.map(|target_ci| rounds::Rounds { n0: self.n0, n: self.n, target_ci })
+        self.target_ci.map(|target_ci| rounds::Rounds {
+            n0: self.n0,
+            n: self.n,
+            target_ci,
+            replicates: self.replicates,
+        })
     }
 
     /// Its subset simulation, if it is one.
@@ -99,17 +107,32 @@ impl Design {
         if self.correlation.is_some() {
             let n = statrs::distribution::Normal::standard();
             use statrs::distribution::ContinuousCDF;
-            let z: Vec<f64> = (0..dims)
-                .map(|d| n.inverse_cdf(points::coordinate(self.method, self.seed, self.n, dims, j, d)))
-                .collect();
+            let z: Vec<f64> = (0..dims).map(|d| n.inverse_cdf(self.coordinate(j, d))).collect();
             return self.apply_z(p, &z);
         }
         for (d, (name, dist)) in self.params.iter().enumerate() {
             let info = param_info(name).expect("checked name");
-            let u = points::coordinate(self.method, self.seed, self.n, dims, j, d);
+            let u = self.coordinate(j, d);
             let x = dist.quantile(u, info.get(p), &info.range);
             p.set(name, x).expect("checked name");
         }
+    }
+
+    /// Coordinate `d` of design row `j` in the unit cube (with replicates, of point j / R of
+    /// replicate j mod R).
+    fn coordinate(&self, j: usize, d: usize) -> f64 {
+        let dims = self.params.len();
+        if self.replicates <= 1 {
+            return points::coordinate(self.method, self.seed, self.n, dims, j, d);
+        }
+        let r = self.replicates;
+        let seed = hash::mix(self.seed ^ ((j % r + 1) as u64 * 0x9e37_79b9_7f4a_7c15)) & 0xffff_ffff;
+        points::coordinate(self.method, seed, self.n / r, dims, j / r, d)
+    }
+
+    /// The replicate of design row `j` (0 without replicates).
+    pub fn replicate(&self, j: usize) -> usize {
+        j % self.replicates.max(1)
     }
 
     /// Whether every distribution fits its parameter's range at grid point `p`; the error names

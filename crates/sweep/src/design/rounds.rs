@@ -8,7 +8,7 @@
 //! The runner ([`crate::execute`]), `sweep status` and `sweep summary` all read a point's progress
 //! from the same [`progress`].
 
-use crate::stats::{Z95, interval_both_ways};
+use crate::stats::{Z95, interval_both_ways, rqmc_interval};
 
 /// The rounds of a design: the first round's samples, the most samples, and the half-width of
 /// p_jump's 95% interval at which a point stops.
@@ -17,6 +17,8 @@ pub struct Rounds {
     pub n0: usize,
     pub n: usize,
     pub target_ci: f64,
+    /// Randomizations of the design (1: its interval is Wilson's; more: randomized QMC's).
+    pub replicates: usize,
 }
 
 /// What a finished run tells the rounds.
@@ -37,12 +39,29 @@ pub struct PointRounds {
 
 /// The half-width of p_jump's interval over the samples `0..len`, as `sweep summary` states it:
 /// Wilson's, with failed runs as no jump at its lower end and as jumps at its upper end.
-pub fn half_width(len: usize, seen: &impl Fn(usize) -> Option<SampleResult>) -> f64 {
-    let done: Vec<SampleResult> = (0..len).filter_map(seen).collect();
-    let jumps = done.iter().filter(|s| s.jumped && !s.failed).count();
-    let failed = done.iter().filter(|s| s.failed).count();
-    let (lo, hi) = interval_both_ways(jumps, failed, done.len());
+pub fn half_width(d: Rounds, len: usize, seen: &impl Fn(usize) -> Option<SampleResult>) -> f64 {
+    let (lo, hi) = interval(d.replicates, len, seen);
     (hi - lo) / 2.0
+}
+
+/// p_jump's 95 % interval over the samples `0..len` of a design of `replicates`
+/// randomizations (sample j in replicate j mod R), as `sweep summary` states it.
+pub fn interval(replicates: usize, len: usize, seen: &impl Fn(usize) -> Option<SampleResult>) -> (f64, f64) {
+    let r = replicates.max(1);
+    let mut per = vec![(0usize, 0usize, 0usize); r];
+    for j in 0..len {
+        if let Some(s) = seen(j) {
+            let x = &mut per[j % r];
+            x.0 += usize::from(s.jumped && !s.failed);
+            x.1 += usize::from(s.failed);
+            x.2 += 1;
+        }
+    }
+    if r == 1 {
+        let (jumps, failed, done) = per[0];
+        return interval_both_ways(jumps, failed, done);
+    }
+    rqmc_interval(&per)
 }
 
 /// The progress of a grid point whose sample j has finished as `seen(j)` (None: not stored).
@@ -54,7 +73,7 @@ pub fn progress(d: Rounds, seen: impl Fn(usize) -> Option<SampleResult>) -> Poin
             return PointRounds { complete, next: Some(size) };
         }
         complete = size;
-        if size == d.n || half_width(size, &seen) <= target {
+        if size == d.n || half_width(d, size, &seen) <= target {
             return PointRounds { complete, next: None };
         }
         size = (2 * size).min(d.n);
@@ -75,7 +94,7 @@ mod tests {
     use super::*;
 
     fn design(n: usize, n0: usize, target_ci: f64) -> Rounds {
-        Rounds { n0, n, target_ci }
+        Rounds { n0, n, target_ci, replicates: 1 }
     }
 
     #[test]
@@ -84,7 +103,7 @@ mod tests {
         let d = design(4096, default_n0(0.02), 0.02);
         let never = |_| Some(SampleResult { failed: false, jumped: false });
         assert_eq!(progress(d, never), PointRounds { complete: 128, next: None });
-        assert!(half_width(128, &never) <= 0.02 && half_width(64, &never) > 0.02);
+        assert!(half_width(d, 128, &never) <= 0.02 && half_width(d, 64, &never) > 0.02);
     }
 
     #[test]
@@ -99,5 +118,42 @@ mod tests {
         // Never beyond n.
         let d = design(1024, 128, 0.001);
         assert_eq!(progress(d, half), PointRounds { complete: 1024, next: None });
+    }
+
+    /// 256 Sobol points in 8 replicates: the randomized-QMC interval of P(u1 + u2 < 0.9) = 0.405
+    /// over the unit square, and of P(u1 < 0.405) on a line (as θ0 alone against its onset),
+    /// covers the truth over 200 seeds at least 90 % of the time, and is narrower than Wilson's
+    /// of the same points (which assumes independent ones), about 2× (on the line every
+    /// replicate's fraction is often the same k/32, and the interval is then ±1/32).
+    #[test]
+    fn replicated_sobol_intervals_cover_and_are_narrower() {
+        let spec = |seed: u64| {
+            serde_json::json!({"n": 256, "method": "sobol", "seed": seed, "replicates": 8,
+                "params": {"A": {"uniform": [0.3, 0.5]}, "B": {"uniform": [3, 7]}}})
+        };
+        type Event = fn(f64, f64) -> bool;
+        let cases: [(Event, f64, f64); 2] = [(|a, b| a + b < 0.9, 0.405, 1.5), (|a, _| a < 0.405, 0.405, 1.5)];
+        for (event, truth, gain) in cases {
+            let seeds = 200;
+            let (mut covered, mut width, mut wilson_width) = (0, 0.0, 0.0);
+            for seed in 0..seeds {
+                let d = crate::spec::sample::parse(&spec(seed), &[]).unwrap();
+                let hit: Vec<bool> = (0..256)
+                    .map(|j| {
+                        let mut p = wiper_core::Params::table1();
+                        d.apply(&mut p, j);
+                        event((p.get("A").unwrap() - 0.3) / 0.2, (p.get("B").unwrap() - 3.0) / 4.0)
+                    })
+                    .collect();
+                let seen = |j: usize| Some(SampleResult { failed: false, jumped: hit[j] });
+                let (lo, hi) = interval(8, 256, &seen);
+                covered += usize::from(lo <= truth && truth <= hi);
+                width += (hi - lo) / seeds as f64;
+                let (wl, wh) = interval(1, 256, &seen);
+                wilson_width += (wh - wl) / seeds as f64;
+            }
+            assert!(covered as f64 >= 0.9 * seeds as f64, "{covered} of {seeds}");
+            assert!(width * gain < wilson_width, "{width} against Wilson's {wilson_width}");
+        }
     }
 }

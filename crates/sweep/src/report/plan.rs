@@ -108,6 +108,14 @@ fn sample_lines(s: &mut String, plan: &Plan, d: &crate::design::Design) {
         plan.len / plan.per_point,
         names.join(", ")
     );
+    if d.replicates > 1 {
+        let _ = writeln!(
+            s,
+            "  in {} independent randomizations of {} points each: p_jump's interval from their spread (randomized QMC)",
+            d.replicates,
+            d.n / d.replicates
+        );
+    }
     if let Some(c) = &d.correlation {
         let pairs: Vec<String> =
             c.pairs.iter().map(|&(a, b, r)| format!("{}–{} {r}", d.params[b].0, d.params[a].0)).collect();

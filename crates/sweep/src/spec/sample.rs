@@ -16,7 +16,8 @@ fn spec_err<T>(path: &str, msg: impl Into<String>) -> Result<T, SweepError> {
 const PATH: &str = "sample";
 
 /// The section's keys.
-const KEYS: [&str; 9] = ["n", "method", "seed", "params", "target_ci", "n0", "p0", "levels", "correlation"];
+const KEYS: [&str; 10] =
+    ["n", "method", "seed", "params", "target_ci", "n0", "p0", "levels", "correlation", "replicates"];
 
 /// Parses the `sample` section; `swept` names the spec's axes, on which only distributions
 /// centred on the grid point are allowed.
@@ -44,12 +45,13 @@ pub fn parse(v: &Value, swept: &[&str]) -> Result<Design, SweepError> {
     };
     let params = uncertain(m, swept, method)?;
     let (target_ci, n0) = in_rounds(m, n, method)?;
+    let replicates = replicates(m, n, n0, method)?;
     let subset = levels(m, n, method, &params)?;
     let correlation = match m.get("correlation") {
         None => None,
         Some(c) => Some(correlation(c, &params, method)?),
     };
-    Ok(Design { n, method, seed, params, target_ci, n0, subset, correlation })
+    Ok(Design { n, method, seed, params, target_ci, n0, subset, correlation, replicates })
 }
 
 /// `n`, the samples per grid point, within what `method` can draw.
@@ -282,4 +284,38 @@ fn correlation(
             ),
         )
     })
+}
+
+/// `replicates`: independent randomizations of a `sobol` or `lhs` design (randomized QMC), each
+/// of n/R points (and of n0/R in a first round), a power of two for `sobol`.
+fn replicates(m: &Map<String, Value>, n: usize, n0: usize, method: Method) -> Result<usize, SweepError> {
+    let path = format!("{PATH}.replicates");
+    let Some(x) = m.get("replicates") else { return Ok(1) };
+    if !matches!(method, Method::Sobol | Method::Lhs) {
+        return spec_err(
+            &path,
+            format!("randomizes a quasi-random design (sobol or lhs); {} samples need none", method.as_str()),
+        );
+    }
+    let r = x
+        .as_u64()
+        .filter(|r| (1..=1024).contains(r))
+        .ok_or_else(|| SweepError::spec(&path, format!("must be a whole number in [1, 1024], got {x}")))?
+        as usize;
+    let sobol = method == Method::Sobol;
+    if sobol && !r.is_power_of_two() {
+        return spec_err(
+            &path,
+            format!("must be a power of two for sobol (each replicate a power of two of points), got {r}"),
+        );
+    }
+    for (key, k) in [("n", n), ("n0", n0)] {
+        if r > 1 && (!k.is_multiple_of(r) || k / r < 2) {
+            return spec_err(
+                &format!("{PATH}.{key}"),
+                format!("must be a multiple of replicates = {r} with at least 2 points in each, got {k}"),
+            );
+        }
+    }
+    Ok(r)
 }

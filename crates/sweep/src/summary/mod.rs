@@ -182,7 +182,14 @@ fn point_summary(
     // A failed run is neither a jump nor none: the lower end counts it as no jump, the upper
     // as a jump (without failures, the Wilson interval of the finished runs).
     let failed = done.len() - fine.len();
-    let (ci_low, ci_high) = interval_both_ways(jumps, failed, done.len());
+    let (ci_low, ci_high) = if design.replicates > 1 {
+        // Randomized QMC: the spread of the replicates' estimates.
+        let seen =
+            |j: usize| rows[j].map(|o| crate::design::rounds::SampleResult { failed: o.failed, jumped: o.jumped });
+        crate::design::rounds::interval(design.replicates, rows.len(), &seen)
+    } else {
+        interval_both_ways(jumps, failed, done.len())
+    };
     let p = crate::plan::point(&plan.spec.base, &plan.dims, g);
     let (sobol_n, sobol) =
         if design.method == Method::Saltelli { saltelli_indices(design, &rows, names, g) } else { (0, Vec::new()) };

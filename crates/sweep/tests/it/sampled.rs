@@ -145,6 +145,21 @@ fn bad_sample_sections_are_refused_naming_the_field() {
         (json!({"n": 8, "params": {"A": {"choice": {"values": [0.4, 0.6]}}}}), "sample.params", "make them an axis"),
         (json!({"n": 8, "params": {"h_d": {"uniform": [0.004, 0.006]}}}), "sample.params.h_d", "is an axis"),
         (
+            json!({"n": 8, "method": "random", "replicates": 2, "params": {"h_d": {"normal": {"sd": 1e-4}}}}),
+            "sample.replicates",
+            "sobol or lhs",
+        ),
+        (
+            json!({"n": 8, "replicates": 3, "params": {"h_d": {"normal": {"sd": 1e-4}}}}),
+            "sample.replicates",
+            "power of two",
+        ),
+        (
+            json!({"n": 8, "replicates": 8, "params": {"h_d": {"normal": {"sd": 1e-4}}}}),
+            "sample.n",
+            "at least 2 points in each",
+        ),
+        (
             json!({"n": 8, "method": "halton", "params": {"h_d": {"normal": {"sd": 1e-4}}}}),
             "sample.method",
             "random, lhs, sobol, saltelli",
