@@ -123,17 +123,21 @@ fn sample_lines(s: &mut String, plan: &Plan, d: &crate::design::Design) {
     }
     if let Some(sub) = d.subset() {
         let more = sub.n - sub.chains();
+        let k = sub.levels.min(4);
+        let rays = (sub.dims + 1).min(crate::design::design_point::MAX_RAYS);
         let _ = writeln!(
             s,
-            "  subset simulation: conditional probability {} per level, up to {} levels: {} runs per grid point where p_jump ≥ {}, about {} more per level below (p_jump ≈ {:.0e} takes {}), at most {}; each level's runs follow from the stored runs of the last, so the runs below are level 0's",
+            "  subset simulation: conditional probability {} per level, up to {} levels: {} runs per grid point where p_jump ≥ {}, about {} more per level below (p_jump ≈ {:.0e} takes {}), at most {} for the levels; then, where a level holds a jump, the design point (about {} runs) and importance sampling about it ({} runs). Each level's runs follow from the stored runs of the last: the runs below, and the estimate, are level 0's",
             sub.p0,
             sub.levels,
             sub.n,
             sub.p0,
             more,
-            sub.p0.powi(4),
-            sub.n + 3 * more,
-            sub.n + (sub.levels - 1) * more
+            sub.p0.powi(k as i32),
+            sub.n + (k - 1) * more,
+            sub.n + (sub.levels - 1) * more,
+            2 + (rays + 1) * 13,
+            sub.n
         );
     }
     if let Some(t) = d.target_ci {

@@ -86,16 +86,18 @@ fn subset_lines(s: &mut String, p: &PointSummary, label: &str) {
     let Some(e) = &p.subset else { return };
     let _ = writeln!(
         s,
-        "\nSubset simulation, {label} grid point {}: p_jump {} in [{}, {}] (cov {:.2}), {} level(s), {} runs",
+        "\nSubset simulation, {label} grid point {}: p_jump {} in [{}, {}] (cov {}), {} level(s), {} runs",
         p.grid_point,
         fmt_p(e.p),
         fmt_p(e.ci_low),
         fmt_p(e.ci_high),
-        e.cov,
+        if e.cov.is_finite() { format!("{:.2}", e.cov) } else { "-: no jump in the last level".into() },
         e.levels.len(),
         p.n
     );
-    if let Some(dp) = &e.design_point {
+    if let Some(dp) = e.design_point.as_ref().filter(|dp| dp.beta == 0.0) {
+        let _ = writeln!(s, "  the nominal itself jumps (β = 0, {} run to see it)", dp.runs);
+    } else if let Some(dp) = &e.design_point {
         let _ = writeln!(
             s,
             "  the most likely way to jump: β = {:.3} (Φ(−β) = {}), {} runs to find it:",

@@ -280,7 +280,7 @@ fn correlation(
         SweepError::spec(
             &path,
             format!(
-                "is not a correlation matrix: not positive definite (its smallest eigenvalue is {min:.3}); the correlations contradict each other"
+                "is not a correlation matrix: not positive definite (its smallest eigenvalue is {min:.3e}, and it must be > 0); the correlations contradict each other"
             ),
         )
     })

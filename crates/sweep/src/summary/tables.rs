@@ -57,6 +57,7 @@ pub fn write_tables(out: &Path, points: &[PointSummary]) -> Result<(), SweepErro
     cols.push(("p_jump".into(), f(points.iter().map(|p| p.p_jump).collect())));
     cols.push(("ci_low".into(), f(points.iter().map(|p| Some(p.ci_low)).collect())));
     cols.push(("ci_high".into(), f(points.iter().map(|p| Some(p.ci_high)).collect())));
+    cols.extend(subset_columns(points));
     for (metric, get) in [
         ("t_jump", (|p: &PointSummary| &p.t_jump) as fn(&PointSummary) -> &Vec<Option<f64>>),
         ("jump_margin", |p| &p.jump_margin),
@@ -98,4 +99,28 @@ pub fn write_tables(out: &Path, points: &[PointSummary]) -> Result<(), SweepErro
     crate::parquet_io::write_file(out, "sensitivity.parquet", &batch(cols)?, meta)?;
     let _ = DataType::Float64;
     Ok(())
+}
+
+/// The columns of a subset simulation (null at other points): the estimate's cov, the design
+/// point's β and importance sampling's estimate about it.
+fn subset_columns(points: &[PointSummary]) -> Vec<(String, arrow_array::ArrayRef)> {
+    use std::sync::Arc;
+    let f = |v: Vec<Option<f64>>| Arc::new(arrow_array::Float64Array::from(v)) as arrow_array::ArrayRef;
+    let mut cols = Vec::new();
+    fn sub(p: &PointSummary) -> Option<&crate::design::subset::Estimate> {
+        p.subset.as_ref()
+    }
+    fn is(p: &PointSummary) -> Option<&crate::design::design_point::Importance> {
+        sub(p).and_then(|e| e.importance.as_ref())
+    }
+    let fin = |x: f64| x.is_finite().then_some(x);
+    cols.push(("cov".into(), f(points.iter().map(|p| sub(p).and_then(|e| fin(e.cov))).collect())));
+    cols.push((
+        "beta".into(),
+        f(points.iter().map(|p| sub(p).and_then(|e| e.design_point.as_ref()).map(|d| d.beta)).collect()),
+    ));
+    cols.push(("is_p_jump".into(), f(points.iter().map(|p| is(p).map(|i| i.p)).collect())));
+    cols.push(("is_ci_low".into(), f(points.iter().map(|p| is(p).map(|i| i.ci_low)).collect())));
+    cols.push(("is_ci_high".into(), f(points.iter().map(|p| is(p).map(|i| i.ci_high)).collect())));
+    cols
 }

@@ -99,7 +99,30 @@ fn a_subset_simulation_is_the_same_whatever_the_sharding_and_resume() {
         ok(&["run", s.to_str().unwrap(), "--out", b.to_str().unwrap(), "--quiet", "--jobs", "1", "--shard", k]);
     }
     let r = ok(&["run", s.to_str().unwrap(), "--out", b.to_str().unwrap(), "--quiet", "--resume"]);
-    assert!(r.contains(" 0 run now"), "{r}");
+    assert!(r.contains("98 runs in this shard; 98 already stored, 0 run now"), "{r}");
+    // Without --resume, a dataset holding the simulation's runs is refused, as a grid's is.
+    let o = sweep(&["run", s.to_str().unwrap(), "--out", b.to_str().unwrap(), "--quiet"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("already holds 98 of the 98 runs") && stderr(&o).contains("--resume"),
+        "{}",
+        stderr(&o)
+    );
+    // The same simulation under another description: every run stored, its plan recorded.
+    let mut other = spec.clone();
+    other["description"] = json!("the same runs");
+    let b2 = t.path().join("b2");
+    assert!(std::process::Command::new("cp").arg("-r").arg(&b).arg(&b2).status().unwrap().success());
+    ok(&[
+        "run",
+        write_spec(t.path(), "other", &other).to_str().unwrap(),
+        "--out",
+        b2.to_str().unwrap(),
+        "--quiet",
+        "--resume",
+    ]);
+    let st = String::from_utf8_lossy(&sweep(&["status", b2.to_str().unwrap()]).stdout).into_owned();
+    assert_eq!(st.matches("98 expected, 98 stored").count(), 3, "{st}");
     let (sa, sb) = (summary(&a), summary(&b));
     assert_eq!(sa, sb);
     assert_eq!(sa.len(), 2);
