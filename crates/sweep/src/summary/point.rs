@@ -25,7 +25,7 @@ pub struct PointSummary {
     pub p_jump: Option<f64>,
     pub ci_low: f64,
     pub ci_high: f64,
-    /// Quantiles ([`QUANTILES`]) of `t_jump` (jumped runs), `jump_margin` and `n_min` (finished runs).
+    /// Quantiles ([`super::QUANTILES`]) of `t_jump` (jumped runs), `jump_margin` and `n_min` (finished runs).
     pub t_jump: Vec<Option<f64>>,
     pub jump_margin: Vec<Option<f64>>,
     pub n_min: Vec<Option<f64>>,
