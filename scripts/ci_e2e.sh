@@ -63,11 +63,12 @@ printf '{"name":"tol","axes":{"h_d":{"values":[0.004,0.005]},"theta0_deg":{"valu
 "$sweep" run "$out/tol.json" --out "$out/tol" --jobs 2 --quiet
 "$sweep" summary "$out/tol"
 "$PY" scripts/plot_map.py "$out/tol" --color p_jump --onset "$out/smoke" -o "$out/tol.png"
+"$PY" scripts/plot_convergence.py "$out/tol" --check --sweep "$sweep" -o "$out/conv.png"
 printf '{"name":"sal","axes":{"h_d":{"values":[0.004,0.005]}},"base":{"theta0_deg":8},"sample":{"n":32,"method":"saltelli","seed":2,"params":{"theta0_deg":{"uniform":{"offset":[-1,1]}},"k2":{"normal":{"sd":0.00014}},"B":{"uniform":[3,7]}}}}\n' > "$out/sal.json"
 "$sweep" run "$out/sal.json" --out "$out/sal" --jobs 2 --quiet
 "$PY" scripts/check_salib.py "$out/sal" --sweep "$sweep"
 "$PY" scripts/plot_sensitivity.py "$out/sal" --out "$out/sens.png"
-for png in "$out/map.png" "$out/bo.png" "$out/trace.png" "$out/flight.png" "$out/chat.png" "$out/tol.png" "$out/sens.png"; do
+for png in "$out/map.png" "$out/bo.png" "$out/trace.png" "$out/flight.png" "$out/chat.png" "$out/tol.png" "$out/conv.png" "$out/sens.png"; do
   size=$(stat -c %s "$png")
   "$PY" -c "
 import matplotlib.image as m, sys

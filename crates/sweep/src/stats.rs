@@ -78,6 +78,23 @@ pub fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
     Some(sorted[lo] + frac * (sorted[hi] - sorted[lo]))
 }
 
+/// The 95 % confidence interval of the `q`-quantile from sorted independent draws `x`: the order
+/// statistics x_(l) ≤ x_(u) with P(x_(l) > ξ_q) = P(Bin(n, q) < l) ≤ 2.5 % and P(x_(u) < ξ_q) =
+/// P(Bin(n, q) ≥ u) ≤ 2.5 %, l the largest and u the smallest such rank (distribution-free;
+/// Hahn & Meeker, *Statistical Intervals*, §5.2). An end that n draws cannot bound so (too
+/// few for a tail quantile) is None.
+pub fn quantile_interval(sorted: &[f64], q: f64) -> (Option<f64>, Option<f64>) {
+    use statrs::distribution::{Binomial, DiscreteCDF};
+    let n = sorted.len();
+    let Ok(b) = Binomial::new(q, n as u64) else { return (None, None) };
+    let tail = (1.0 - 0.95) / 2.0;
+    // B(k) = P(Bin ≤ k); the lower rank l: B(l − 1) ≤ tail, the largest such l ≥ 1.
+    let lower = (1..=n).take_while(|&l| b.cdf(l as u64 - 1) <= tail).last();
+    // The upper rank u: 1 − B(u − 1) ≤ tail, the smallest such u ≤ n.
+    let upper = (1..=n).find(|&u| 1.0 - b.cdf(u as u64 - 1) <= tail);
+    (lower.map(|l| sorted[l - 1]), upper.map(|u| sorted[u - 1]))
+}
+
 /// Sobol indices of one output for one input, with the half-widths of their 95 % intervals.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Indices {
@@ -202,6 +219,29 @@ mod tests {
         assert_eq!((lo, hi), (wilson(5, 16, Z95).0, 1.0));
         assert!((lo - 0.1417).abs() < 1e-3, "{lo}");
         assert_eq!(interval_both_ways(3, 0, 10), wilson(3, 10, Z95));
+    }
+
+    #[test]
+    fn quantile_intervals_cover_at_95_percent_and_need_enough_draws() {
+        // The median of 10 draws: ranks 2 and 9 (P(Bin(10, ½) ≤ 1) = 1.1 %, ≤ 2 is 5.5 %).
+        let x: Vec<f64> = (1..=10).map(f64::from).collect();
+        assert_eq!(quantile_interval(&x, 0.5), (Some(2.0), Some(9.0)));
+        // The 5 % quantile of 10 draws has no lower bound (0.95^10 = 60 % > 2.5 %).
+        assert_eq!(quantile_interval(&x, 0.05).0, None);
+        // Coverage over seeds: the median and the 95 % quantile of 200 uniform draws.
+        for (q, truth) in [(0.5, 0.5), (0.95, 0.95), (0.05, 0.05)] {
+            let trials = 2000;
+            let covered = (0..trials)
+                .filter(|&s| {
+                    let mut v: Vec<f64> = (0..200).map(|i| open_unit(bits(s, 9, i, 0))).collect();
+                    v.sort_by(f64::total_cmp);
+                    let (lo, hi) = quantile_interval(&v, q);
+                    lo.unwrap() <= truth && truth <= hi.unwrap()
+                })
+                .count();
+            let rate = covered as f64 / trials as f64;
+            assert!((0.94..0.985).contains(&rate), "q {q}: coverage {rate}");
+        }
     }
 
     #[test]

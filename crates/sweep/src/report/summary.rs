@@ -18,8 +18,8 @@ pub fn summary(points: &[PointSummary]) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{:<16} {:<28} {:>6} {:>6} {:>6} {:>8}  {:<19} {:>10}",
-        "plan", "grid point", "n", "jumps", "failed", "p_jump", "95% interval", "t_jump q50"
+        "{:<16} {:<28} {:>6} {:>6} {:>6} {:>8}  {:<19} {:>10}  {:<19}",
+        "plan", "grid point", "n", "jumps", "failed", "p_jump", "95% interval", "t_jump q50", "its 95% interval"
     );
     // Plans of one name (a spec changed and run again) are told apart by their spec's hash.
     let label = |p: &PointSummary| {
@@ -34,7 +34,7 @@ pub fn summary(points: &[PointSummary]) -> String {
         };
         let _ = writeln!(
             s,
-            "{:<16} {:<28} {:>6} {:>6} {:>6} {:>8}  {:<19} {:>10}{}",
+            "{:<16} {:<28} {:>6} {:>6} {:>6} {:>8}  {:<19} {:>10}  {:<19}{}",
             label(p),
             at,
             p.n,
@@ -42,7 +42,11 @@ pub fn summary(points: &[PointSummary]) -> String {
             p.failed,
             fmt_opt(p.p_jump),
             format!("[{}, {}]", fmt_p(p.ci_low), fmt_p(p.ci_high)),
-            fmt_opt(p.t_jump[1]),
+            fmt_opt(p.t_jump[1].value),
+            match (p.t_jump[1].value, p.t_jump[1].low, p.t_jump[1].high) {
+                (None, ..) => String::new(),
+                (_, lo, hi) => format!("[{}, {}]", fmt_opt(lo), fmt_opt(hi)),
+            },
             if p.missing > 0 { format!("  ({} not run yet)", p.missing) } else { String::new() }
         );
     }

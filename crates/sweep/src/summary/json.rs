@@ -5,8 +5,14 @@ use serde_json::{Value as Json, json};
 use super::point::PointSummary;
 use crate::design::Method;
 
-fn q_json(q: &[Option<f64>]) -> Json {
-    json!({"q05": q[0], "q50": q[1], "q95": q[2]})
+/// Quantiles as `{q05, q50, q95}` and their intervals as `{q05_ci: [low, high], …}`.
+fn q_json(q: &[super::point::Quantile]) -> Json {
+    let mut o = serde_json::Map::new();
+    for (name, v) in ["q05", "q50", "q95"].iter().zip(q) {
+        o.insert(name.to_string(), json!(v.value));
+        o.insert(format!("{name}_ci"), json!([v.low, v.high]));
+    }
+    Json::Object(o)
 }
 
 fn finite(x: f64) -> Json {

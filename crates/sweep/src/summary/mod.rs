@@ -22,7 +22,7 @@ use crate::error::SweepError;
 use crate::id::RunId;
 use crate::plan::Plan;
 use crate::spec::Spec;
-use crate::stats::{Indices, Saltelli, interval_both_ways, quantile, sobol_indices};
+use crate::stats::{Indices, Saltelli, interval_both_ways, quantile, quantile_interval, sobol_indices};
 
 mod json;
 mod point;
@@ -30,7 +30,7 @@ mod subset;
 mod tables;
 
 pub use json::to_json;
-pub use point::{DesignCoordinate, PointSummary};
+pub use point::{DesignCoordinate, PointSummary, Quantile};
 pub use tables::write_tables;
 
 /// The quantiles reported for each metric.
@@ -106,10 +106,16 @@ pub fn margins(runs: &Path, study: &Study) -> Result<HashMap<RunId, crate::desig
     Ok(stored(runs, study, &[])?.into_iter().map(|(id, o)| (id, if o.failed { None } else { o.jump_margin })).collect())
 }
 
-fn quantiles(mut x: Vec<f64>) -> Vec<Option<f64>> {
+fn quantiles(mut x: Vec<f64>) -> Vec<Quantile> {
     x.retain(|v| v.is_finite());
     x.sort_by(f64::total_cmp);
-    QUANTILES.iter().map(|q| quantile(&x, *q)).collect()
+    QUANTILES
+        .iter()
+        .map(|q| {
+            let (low, high) = quantile_interval(&x, *q);
+            Quantile { value: quantile(&x, *q), low, high }
+        })
+        .collect()
 }
 
 /// Summarises the sampled plans of the dataset in `runs`; `extra` names further numeric

@@ -26,9 +26,9 @@ pub struct PointSummary {
     pub ci_low: f64,
     pub ci_high: f64,
     /// Quantiles ([`super::QUANTILES`]) of `t_jump` (jumped runs), `jump_margin` and `n_min` (finished runs).
-    pub t_jump: Vec<Option<f64>>,
-    pub jump_margin: Vec<Option<f64>>,
-    pub n_min: Vec<Option<f64>>,
+    pub t_jump: Vec<Quantile>,
+    pub jump_margin: Vec<Quantile>,
+    pub n_min: Vec<Quantile>,
     /// Saltelli designs: base points used, and per output the indices of every parameter.
     pub sobol_n: usize,
     pub sobol: Vec<(String, Vec<(&'static str, Indices)>)>,
@@ -37,6 +37,15 @@ pub struct PointSummary {
     /// Subset simulation: the design point, each sampled parameter's value there, its
     /// coordinate in standard normal space and its importance α².
     pub design_point: Vec<DesignCoordinate>,
+}
+
+/// A quantile of an output over a grid point's samples, with its 95 % interval
+/// ([`crate::stats::quantile_interval`]); None where there are no samples, or too few for an end.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Quantile {
+    pub value: Option<f64>,
+    pub low: Option<f64>,
+    pub high: Option<f64>,
 }
 
 /// One parameter at the design point.

@@ -59,12 +59,14 @@ pub fn write_tables(out: &Path, points: &[PointSummary]) -> Result<(), SweepErro
     cols.push(("ci_high".into(), f(points.iter().map(|p| Some(p.ci_high)).collect())));
     cols.extend(subset_columns(points));
     for (metric, get) in [
-        ("t_jump", (|p: &PointSummary| &p.t_jump) as fn(&PointSummary) -> &Vec<Option<f64>>),
+        ("t_jump", (|p: &PointSummary| &p.t_jump) as fn(&PointSummary) -> &Vec<super::point::Quantile>),
         ("jump_margin", |p| &p.jump_margin),
         ("n_min", |p| &p.n_min),
     ] {
         for (qi, q) in ["q05", "q50", "q95"].iter().enumerate() {
-            cols.push((format!("{metric}_{q}"), f(points.iter().map(|p| get(p)[qi]).collect())));
+            cols.push((format!("{metric}_{q}"), f(points.iter().map(|p| get(p)[qi].value).collect())));
+            cols.push((format!("{metric}_{q}_low"), f(points.iter().map(|p| get(p)[qi].low).collect())));
+            cols.push((format!("{metric}_{q}_high"), f(points.iter().map(|p| get(p)[qi].high).collect())));
         }
     }
     let meta = crate::parquet_io::base_metadata();

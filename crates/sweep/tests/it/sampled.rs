@@ -44,6 +44,13 @@ fn p_jump_under_a_uniform_attack_angle_is_the_fraction_above_the_onset() {
     assert_eq!((s[0]["n"].as_u64(), s[0]["failed"].as_u64(), s[0]["missing"].as_u64()), (Some(128), Some(0), Some(0)));
     assert!(ci_lo <= want && want <= ci_hi);
     assert!((p - want).abs() <= 1.0 / 128.0 + 1e-12, "p {p} want {want}");
+    // Each quantile within its interval (order statistics of the 128 samples), both ends given.
+    for q in ["q05", "q50", "q95"] {
+        let m = &s[0]["jump_margin"];
+        let (v, ci) = (m[q].as_f64().unwrap(), m[format!("{q}_ci")].as_array().unwrap());
+        let (lo, hi) = (ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap());
+        assert!(lo <= v && v <= hi && lo < hi, "{q}: {v} in [{lo}, {hi}]");
+    }
     // The Parquet table beside runs/ holds the same.
     assert!(out.join("summary.parquet").exists());
 }
