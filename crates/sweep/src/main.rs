@@ -145,10 +145,52 @@ fn exit_on_signal() -> Result<(), SweepError> {
 /// How long an interrupted command may take to stop.
 const GRACE: std::time::Duration = std::time::Duration::from_secs(1);
 
+/// Where a spec holds what `sweep simulate`'s flag `flag` sets for one run.
+fn spec_home(flag: &str) -> Option<&'static str> {
+    Some(match flag {
+        "--after-jump" => "the spec's `span.after_jump` (\"continue\" or \"stop\")",
+        "--t-end" => "the spec's `span.seconds`",
+        "--cycles" => "the spec's `span.cycles`",
+        "--rtol" => "the spec's `solver.rtol`",
+        "--atol" => "the spec's `solver.atol`",
+        "--method" => "the spec's `solver.method`",
+        "--solver" => "the spec's `solver` section",
+        "--contact" => "the spec's `contact`",
+        "--set" => "the spec's `base` (or an axis)",
+        "--profile" => "the spec's `base.profile`",
+        _ => return None,
+    })
+}
+
+/// The parsed command line; a flag of `sweep simulate` given to a command that reads a spec is
+/// refused naming where the spec holds it (clap's own tip would be `-- --after-jump`).
+fn parse(args: &[String]) -> Cli {
+    match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            use clap::error::{ContextKind, ContextValue, ErrorKind};
+            let flag = match e.get(ContextKind::InvalidArg) {
+                Some(ContextValue::String(s)) => s.split(['=', ' ']).next().unwrap_or("").to_string(),
+                _ => String::new(),
+            };
+            let cmd = args.first().map(String::as_str).unwrap_or("");
+            match spec_home(&flag) {
+                Some(home) if e.kind() == ErrorKind::UnknownArgument && ["run", "boundary", "plan"].contains(&cmd) => {
+                    eprintln!(
+                        "error: `sweep {cmd}` takes no {flag}: a sweep's runs are set by its spec, so set {home} (docs/spec.md); `sweep simulate {flag}` sets it for one run"
+                    );
+                    std::process::exit(exit::ERROR.into());
+                }
+                _ => e.exit(),
+            }
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     sweep::dataset::lock::set_holder(&format!("sweep {}", args.join(" ")));
-    match run(Cli::parse()) {
+    match run(parse(&args)) {
         Ok(code) => code,
         Err(SweepError::Interrupted) => {
             eprintln!("interrupted before anything was written");

@@ -11,9 +11,9 @@ pub enum ParamError {
     /// A name that is no parameter, with the closest that is.
     #[error("unknown parameter `{name}`{}", suggestion.as_ref().map(|s| format!(" (did you mean `{s}`?)")).unwrap_or_default())]
     Unknown { name: String, suggestion: Option<String> },
-    /// A value outside the parameter's range.
-    #[error("parameter `{name}` = {value} is outside its allowed range {range} {unit}")]
-    OutOfRange { name: &'static str, value: f64, range: String, unit: &'static str },
+    /// A value outside the parameter's range; `hint` names a likely slip of units.
+    #[error("parameter `{name}` = {value} is outside its allowed range {range} {unit}{hint}")]
+    OutOfRange { name: &'static str, value: f64, range: String, unit: &'static str, hint: String },
     /// A value that breaks a relation between parameters.
     #[error("parameter `{name}` = {value} must lie in {range}: {why}")]
     Relation { name: &'static str, value: f64, range: String, why: &'static str },
@@ -23,6 +23,25 @@ pub enum ParamError {
     /// A solver option outside its range.
     #[error("solver option `{name}` = {value} is outside its allowed range {range}")]
     Option { name: &'static str, value: f64, range: &'static str },
+}
+
+impl ParamError {
+    /// `value` of `name` outside `range`; where a length fits once read as millimetres
+    /// (`fits_in_mm`), the message says so.
+    pub(crate) fn out_of_range(
+        name: &'static str,
+        value: f64,
+        range: String,
+        unit: &'static str,
+        fits_in_mm: bool,
+    ) -> Self {
+        let hint = if unit == "m" && fits_in_mm {
+            format!(" (lengths are in metres: {value} mm is {:e} m)", value * 1e-3)
+        } else {
+            String::new()
+        };
+        ParamError::OutOfRange { name, value, range, unit, hint }
+    }
 }
 
 /// A run that could not be completed numerically.

@@ -240,9 +240,10 @@ fn unverified_parts(out: PathBuf, names: Option<Vec<String>>) -> PyResult<(Vec<S
     Ok((bad, vanished))
 }
 
-/// The columns of a runs dataset: (name, kind) with kind one of f64, i64, bool, str, cat.
+/// The columns of a runs dataset: (name, kind, unit, description) with kind one of f64, i64,
+/// bool, str, cat.
 #[pyfunction]
-fn runs_columns() -> Vec<(String, String)> {
+fn runs_columns() -> Vec<(String, String, String, String)> {
     use sweep::columns::Kind;
     sweep::columns::columns()
         .iter()
@@ -254,7 +255,7 @@ fn runs_columns() -> Vec<(String, String)> {
                 Kind::Str => "str",
                 Kind::Cat => "cat",
             };
-            (c.name.to_string(), k.to_string())
+            (c.name.to_string(), k.to_string(), c.unit.to_string(), c.doc.trim().to_string())
         })
         .collect()
 }

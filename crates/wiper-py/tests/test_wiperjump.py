@@ -289,7 +289,7 @@ def test_parts_are_self_describing_and_enum_columns_categorical(tmp_path):
         assert fm[b"unit"] == unit and fm[b"description"], (name, fm)
     meta = t.schema.metadata
     assert json.loads(meta[b"wiper_jump.spec"])["name"] == "s" and meta[b"wiper_jump.study"]
-    cats = {c for c, k in wj._core.runs_columns() if k == "cat"}
+    cats = {c["name"] for c in wj.columns() if c["kind"] == "cat"}
     assert cats == {"origin", "contact", "method", "after_jump", "status", "error_kind"}
     for c in cats:
         assert pa.types.is_dictionary(t.schema.field(c).type), (c, t.schema.field(c).type)
@@ -312,3 +312,40 @@ def test_a_cell_run_again_returns_the_same_runs_and_messages_name_python_keyword
     with pytest.raises(wj.WiperJumpError, match="resume=True") as e:
         wj.run(spec, tmp_path / "g", resume=False)
     assert "--resume" not in str(e.value)
+
+
+def test_the_stubs_name_every_parameter_with_its_unit():
+    from wiperjump import _stubs
+
+    shipped = (Path(wj.__file__).parent / "__init__.pyi").read_text()
+    source = ROOT / "crates/wiper-py/python/wiperjump/__init__.pyi"
+    assert source.read_text() == _stubs.render(wj.params()), (
+        "the stubs are stale: python -m wiperjump._stubs > crates/wiper-py/python/wiperjump/__init__.pyi")
+    assert shipped == source.read_text()
+    for p in wj.params():
+        assert f"             {p['name']}: float = ...," in shipped or f"{p['name']}: float = ...)" in shipped
+        assert f"    {p['name']}: {p['unit'] or '-'}; " in shipped
+
+
+def test_columns_and_units_reach_pandas_and_polars(tmp_path):
+    cols = wj.columns()
+    by = {c["name"]: c for c in cols}
+    assert (by["t_jump"]["unit"], by["t_jump"]["kind"]) == ("s", "f64")
+    assert by["status"]["kind"] == "cat" and by["run_id"]["unit"] == ""
+    assert wj.units()["h_d"] == "m" and wj.units()["theta0_deg"] == "deg"
+    # Every column of a stored part, with the unit its Arrow field metadata carries.
+    out = tmp_path / "u"
+    wj.run({"name": "u", "axes": {"theta0_deg": {"values": [8, 10]}}}, out, jobs=1)
+    part = next((out / "runs").glob("part-*.parquet"))
+    schema = pq.read_schema(part)
+    assert [c["name"] for c in cols] == schema.names
+    for f in schema:
+        meta = {k.decode(): v.decode() for k, v in (f.metadata or {}).items()}
+        assert meta.get("unit", "") == by[f.name]["unit"], (f.name, meta)
+    df, _ = wj.load(out, frame="pandas")
+    assert df.attrs["units"]["t_jump"] == "s" and df.attrs["units"]["h_d"] == "m"
+    assert set(df.attrs["descriptions"]) == set(df.columns)
+    pdf, _ = wj.load(out)
+    assert isinstance(pdf, pl.DataFrame) and pdf.height == len(df) == 2
+    with pytest.raises(ValueError, match="frame"):
+        wj.load(out, frame="arrow")

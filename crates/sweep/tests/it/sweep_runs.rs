@@ -131,6 +131,9 @@ fn bad_input_exits_non_zero_and_writes_nothing() {
     for (args, needle) in [
         (vec!["simulate", "--set", "theta0=10"], "did you mean `theta0_deg`"),
         (vec!["simulate", "--set", "h_d=1"], "h_d"),
+        (vec!["simulate", "--set", "h_d=5"], "[1e-5, 0.5] m (lengths are in metres: 5 mm is 5e-3 m)"),
+        (vec!["run", "sweeps/default.json", "--after-jump", "continue"], "the spec's `span.after_jump`"),
+        (vec!["boundary", "sweeps/default.json", "--rtol", "1e-9"], "the spec's `solver.rtol`"),
         (vec!["simulate", "--set", "k0"], "NAME=VALUE"),
         (vec!["simulate", "--rtol", "0"], "rtol"),
         (

@@ -253,12 +253,8 @@ impl Params {
         for info in PARAMS {
             let v = info.get(self);
             if !info.range.contains(v) {
-                return Err(ParamError::OutOfRange {
-                    name: info.name,
-                    value: v,
-                    range: info.range.to_string(),
-                    unit: info.unit,
-                });
+                let mm = info.range.contains(v * 1e-3);
+                return Err(ParamError::out_of_range(info.name, v, info.range.to_string(), info.unit, mm));
             }
         }
         let rel = |name, value, range: String, why| ParamError::Relation { name, value, range, why };

@@ -28,7 +28,7 @@ from typing import Any, Optional, Union
 from . import _wiperjump as _core
 from ._wiperjump import RESULTS_VERSION, WiperJumpError, __version__
 
-__all__ = ["params", "simulate", "trace", "run", "boundary", "status", "summary", "load",
+__all__ = ["params", "columns", "units", "simulate", "trace", "run", "boundary", "status", "summary", "load",
            "WiperJumpError", "RESULTS_VERSION", "__version__"]
 
 Spec = Union[dict, str, os.PathLike]
@@ -38,6 +38,18 @@ def params() -> list[dict[str, Any]]:
     """Every model parameter: name, unit, default (Table 1), range (min, max, whether each end
     is included, and as text), meaning. `polars.DataFrame(wiperjump.params())` is a table."""
     return json.loads(_core.params_json())
+
+
+def columns() -> list[dict[str, str]]:
+    """Every column of a runs dataset (what `load` returns): name, unit ("" where it has none),
+    description and kind (f64, i64, bool, str or cat: a categorical). `polars.DataFrame(
+    wiperjump.columns())` is a table; docs/output.md lists the same."""
+    return [{"name": n, "unit": u, "description": d, "kind": k} for n, k, u, d in _core.runs_columns()]
+
+
+def units() -> dict[str, str]:
+    """Each runs column's unit by name ("" where it has none): `units()["t_jump"]` is "s"."""
+    return {n: u for n, _, u, _ in _core.runs_columns()}
 
 
 def _number(name: str, v) -> float:
@@ -220,16 +232,33 @@ def summary(out: Union[str, os.PathLike], outputs: Union[str, tuple[str, ...]] =
     return json.loads(_core.summary_json(os.fspath(out), list(outputs)))
 
 
-def load(out: Union[str, os.PathLike]):
+def load(out: Union[str, os.PathLike], *, frame: str = "polars"):
     """The runs of a dataset (`out` or `out/runs`) as a polars DataFrame, each run once, every
     part verified first as `sweep status` verifies it, sorted by run_index, and the study
-    (`runs.state/study.json`: results version, span, solver, fixed parameters, plans) as a dict."""
+    (`runs.state/study.json`: results version, span, solver, fixed parameters, plans) as a dict.
+
+    `frame="pandas"` returns a pandas DataFrame instead, with each column's unit in
+    `df.attrs["units"]` and its description in `df.attrs["descriptions"]` (polars frames carry
+    no metadata: `units()` and `columns()` give the same by name)."""
+    if frame not in ("polars", "pandas"):
+        raise ValueError(f"frame must be \"polars\" or \"pandas\", got {frame!r}")
+    df, study = _load(out)
+    if frame == "polars":
+        return df, study
+    pdf = df.to_pandas()
+    cols = {c["name"]: c for c in columns()}
+    pdf.attrs["units"] = {n: cols[n]["unit"] for n in pdf.columns if n in cols}
+    pdf.attrs["descriptions"] = {n: cols[n]["description"] for n in pdf.columns if n in cols}
+    return pdf, study
+
+
+def _load(out):
     import polars as pl
 
     runs, _, study = _core.study(str(out))
     runs, study = Path(runs), json.loads(study)
     kinds = {"f64": pl.Float64, "i64": pl.Int64, "bool": pl.Boolean, "str": pl.Utf8, "cat": pl.Categorical}
-    schema = {name: kinds[k] for name, k in _core.runs_columns()}
+    schema = {name: kinds[k] for name, k, _, _ in _core.runs_columns()}
     # Every part verified as `sweep status` verifies it (its seal covers every byte); a part that
     # vanishes meanwhile (a compaction replaced it) makes the read start again.
     for attempt in range(50):
