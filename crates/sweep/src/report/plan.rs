@@ -14,7 +14,8 @@ fn duration(secs: f64) -> String {
     }
 }
 
-/// A plan's time estimate: seconds per run, timed on `samples` runs, on `threads` threads.
+/// A plan's time estimate: seconds per run on one of `threads` threads running beside each
+/// other, timed on `samples` runs.
 pub struct Estimate {
     pub per_run: f64,
     pub threads: usize,
