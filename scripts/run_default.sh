@@ -15,7 +15,7 @@ else
 fi
 cargo build --release -p sweep
 sweep=target/release/sweep
-step "the default sweep: 533 runs (about 20-40 s on 2 cores; a progress bar follows)"
+step "the default sweep: 533 runs (about 15-25 s on 2 cores; a progress bar follows)"
 "$sweep" run sweeps/default.json --resume "$@"
 step "the jump boundary along theta0 for every h_d (about 66 more runs)"
 "$sweep" boundary sweeps/default.json --resume "$@"
