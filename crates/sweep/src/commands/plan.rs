@@ -41,7 +41,7 @@ fn sample_runs(n: usize) -> Vec<usize> {
 
 /// `sweep plan`: run count, axes, first runs and a time estimate from sample runs spread over
 /// the plan, run `--jobs` at a time as `sweep run` runs them (so that what runs beside each
-/// other cost counts), round after round for about [`SAMPLE_BUDGET`].
+/// other cost counts), round after round for about `SAMPLE_BUDGET`.
 pub fn plan(spec_path: &Path, force: bool, jobs: Option<usize>, stop: &AtomicBool) -> Result<String, SweepError> {
     let spec = Spec::load(spec_path)?;
     let plan = Plan::build(spec, force, stop)?;
