@@ -147,7 +147,7 @@ pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<DatasetStatus, 
         let n = rec.shards.max(1);
         let mut per_shard = vec![Counts::default(); n];
         let mut t = Counts::default();
-        for (id, shard) in expected_runs(&plan, n, &lookup, &margin) {
+        for (id, shard) in expected_runs(&plan, n, &lookup, &margin, &stored.indices) {
             let first = in_plans.insert(id, ()).is_none();
             let s = lookup(id);
             let counts: Vec<&mut Counts> = if first {
@@ -241,6 +241,8 @@ struct Stored {
     duplicate_rows: usize,
     /// Parts that cannot be verified (their runs do not count), and files that are no parts.
     unverified: Vec<String>,
+    /// The stored runs' run indices (AK-MCS reads its rounds from them).
+    indices: std::collections::BTreeSet<u64>,
 }
 
 /// The runs of every verified part, sorted by id (duplicates are neighbours).
@@ -248,9 +250,13 @@ fn stored_runs(dir: &Path, study: &Study) -> Result<Stored, SweepError> {
     let part_names = parts(dir)?;
     let mut stored: Vec<(RunId, RunStatus, Option<f64>)> = Vec::new();
     let mut unverified = Vec::new();
+    let mut indices = std::collections::BTreeSet::new();
     for p in &part_names {
         match super::verify::verified_rows(&dir.join(p), study) {
-            Ok(rows) => stored.extend(rows.iter().map(|r| (r.run_id, r.summary.status, r.summary.jump_margin))),
+            Ok(rows) => {
+                stored.extend(rows.iter().map(|r| (r.run_id, r.summary.status, r.summary.jump_margin)));
+                indices.extend(rows.iter().map(|r| r.index));
+            }
             Err(e) => unverified.push(e.to_string()),
         }
     }
@@ -271,25 +277,26 @@ fn stored_runs(dir: &Path, study: &Study) -> Result<Stored, SweepError> {
         }
         unique.push(group[0]);
     }
-    Ok(Stored { parts: part_names.len(), rows, unique, duplicated_runs, duplicate_rows, unverified })
+    Ok(Stored { parts: part_names.len(), rows, unique, duplicated_runs, duplicate_rows, unverified, indices })
 }
 
 /// The runs a grid plan in `n` shards expects, as (run id, shard). A sampled plan's repeated
 /// run counts once, in the shard of its first index. In rounds, the runs expected are those of
 /// the rounds the stored runs (`lookup`) reach, and a grid point belongs to shard g mod n; in
-/// a subset simulation, the runs its simulation has used and asks for next (from the stored
+/// a subset simulation or AK-MCS, the runs it has used and asks for next (from the stored
 /// runs' `margin`).
 fn expected_runs(
     plan: &Plan,
     n: usize,
     lookup: &impl Fn(RunId) -> Option<RunStatus>,
     margin: &impl Fn(RunId) -> Option<crate::design::subset::G>,
+    indices: &std::collections::BTreeSet<u64>,
 ) -> Vec<(RunId, usize)> {
     let id_of = |i: usize| plan.run(i).run_id;
-    if plan.spec.sample.as_ref().is_some_and(|d| d.subset.is_some()) {
+    if plan.spec.sample.as_ref().is_some_and(|d| d.replayed()) {
         return (0..plan.len / plan.per_point)
             .flat_map(|g| {
-                let r = crate::subset_plan::replay(plan, g, margin);
+                let r = crate::replayed::replay(plan, g, margin, indices);
                 r.used.into_iter().chain(r.asks.into_iter().map(|a| a.run_id)).map(move |id| (id, g % n))
             })
             .collect();

@@ -11,7 +11,9 @@ pub mod ask;
 pub mod copula;
 pub mod design_point;
 pub mod dist;
+pub mod gp;
 pub mod hash;
+pub mod kriging;
 pub mod points;
 pub mod rounds;
 pub mod subset;
@@ -41,6 +43,8 @@ pub struct Design {
     pub n0: usize,
     /// Subset simulation's settings (`"method": "subset"`).
     pub subset: Option<SubsetLevels>,
+    /// The surrogate's settings (`"method": "kriging"`; `n` is its initial directions).
+    pub kriging: Option<KrigingSettings>,
     /// The parameters' correlation (a Gaussian copula), if any.
     pub correlation: Option<copula::Copula>,
     /// Independent randomizations of a `sobol` or `lhs` design (randomized QMC): sample j is
@@ -53,6 +57,25 @@ pub struct Design {
 pub struct SubsetLevels {
     pub p0: f64,
     pub levels: usize,
+}
+
+/// A surrogate estimate's population of directions, directions per batch and most runs
+/// ([`kriging`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KrigingSettings {
+    pub population: usize,
+    pub batch: usize,
+    pub max_runs: usize,
+}
+
+impl KrigingSettings {
+    pub const DEFAULT_POPULATION: usize = 10_000;
+    pub const DEFAULT_BATCH: usize = 4;
+    pub const DEFAULT_MAX_RUNS: usize = 1000;
+    /// The run index holds the member in 22 bits, the position in 6 and the batch in 8.
+    pub const MAX_POPULATION: usize = 1 << 22;
+    pub const MAX_BATCH: usize = 63;
+    pub const MAX_ROUNDS: usize = 255;
 }
 
 impl SubsetLevels {
@@ -83,6 +106,25 @@ impl Design {
         Some(subset::Subset { n: self.n, p0: s.p0, levels: s.levels, seed: self.seed, dims: self.params.len() })
     }
 
+    /// Its AK-MCS estimate, if it is one.
+    pub fn kriging(&self) -> Option<kriging::Kriging> {
+        let k = self.kriging?;
+        Some(kriging::Kriging {
+            n: self.n,
+            population: k.population,
+            batch: k.batch,
+            max_runs: k.max_runs,
+            seed: self.seed,
+            dims: self.params.len(),
+        })
+    }
+
+    /// Whether its runs follow from the stored ones (subset simulation, AK-MCS): the plan's
+    /// rows are only its first round.
+    pub fn replayed(&self) -> bool {
+        self.subset.is_some() || self.kriging.is_some()
+    }
+
     /// Sets the uncertain parameters of `p` (a grid point) to those of the point `z` of
     /// (independent) standard normal space: each its distribution's quantile at Φ(y_k), y = z or,
     /// with a correlation, y = L z ([`copula`]).
@@ -101,8 +143,15 @@ impl Design {
     /// Sets the uncertain parameters of `p` (a grid point) to those of design row `j`.
     pub fn apply(&self, p: &mut Params, j: usize) {
         let dims = self.params.len();
-        if let Some(sub) = self.subset() {
-            return self.apply_z(p, &sub.start(j));
+        if let Some(k) = self.kriging() {
+            // The nominal, then each initial direction's end.
+            let z: Vec<f64> =
+                if j == 0 { vec![0.0; dims] } else { k.direction(j - 1).iter().map(|x| kriging::R_MAX * x).collect() };
+            return self.apply_z(p, &z);
+        }
+        if self.replayed() {
+            let z: Vec<f64> = (0..dims).map(|d| subset::start(self.seed, j, d)).collect();
+            return self.apply_z(p, &z);
         }
         if self.correlation.is_some() {
             let n = statrs::distribution::Normal::standard();

@@ -16,6 +16,8 @@
 //!   (`saltelli.sample(..., calc_second_order=False)`).
 //! * `subset`: subset simulation ([`super::subset`]); its first level is independent standard
 //!   normal points, their coordinates Φ(z).
+//! * `kriging`: directional simulation with a surrogate ([`super::kriging`]); its rows are the
+//!   nominal and its initial directions' ends, at [`super::kriging::R_MAX`].
 
 pub use super::hash::{bits, mix, open_unit};
 
@@ -27,10 +29,12 @@ pub enum Method {
     Sobol,
     Saltelli,
     Subset,
+    Kriging,
 }
 
 impl Method {
-    pub const ALL: [Method; 5] = [Method::Random, Method::Lhs, Method::Sobol, Method::Saltelli, Method::Subset];
+    pub const ALL: [Method; 6] =
+        [Method::Random, Method::Lhs, Method::Sobol, Method::Saltelli, Method::Subset, Method::Kriging];
 
     pub fn as_str(self) -> &'static str {
         match self {
@@ -39,6 +43,7 @@ impl Method {
             Method::Sobol => "sobol",
             Method::Saltelli => "saltelli",
             Method::Subset => "subset",
+            Method::Kriging => "kriging",
         }
     }
 
@@ -123,7 +128,8 @@ pub fn coordinate(method: Method, seed: u64, n: usize, dims: usize, i: usize, d:
             let from_b = c == dims + 1 || c == d + 1;
             sobol(seed, k, if from_b { dims + d } else { d })
         }
-        Method::Subset => super::subset::unit(super::subset::start(seed, i, d)),
+        // A kriging design's rows are placed by `Design::apply`; its population's points are these.
+        Method::Subset | Method::Kriging => super::subset::unit(super::subset::start(seed, i, d)),
     }
 }
 
@@ -136,6 +142,7 @@ fn sobol(seed: u64, i: usize, d: usize) -> f64 {
 pub fn rows(method: Method, n: usize, dims: usize) -> usize {
     match method {
         Method::Saltelli => n * (dims + 2),
+        Method::Kriging => n + 1,
         _ => n,
     }
 }

@@ -24,7 +24,7 @@ pub fn run_sweep(plan: &Plan, args: &RunArgs, signal: Arc<AtomicBool>) -> Result
     if plan.spec.sample.as_ref().is_some_and(|d| d.target_ci.is_some()) {
         return run_rounds(plan, args, signal);
     }
-    if plan.spec.sample.as_ref().is_some_and(|d| d.subset.is_some()) {
+    if plan.spec.sample.as_ref().is_some_and(|d| d.replayed()) {
         return subset::run_subset(plan, args, signal);
     }
     let Shard { index: k, count: n } = args.shard;

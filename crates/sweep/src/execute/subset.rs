@@ -1,4 +1,5 @@
-//! `sweep run` of a plan sampled by subset simulation ([`crate::subset_plan`]).
+//! `sweep run` of a plan whose runs follow from the stored ones: subset simulation and AK-MCS
+//! ([`crate::replayed`]).
 
 use std::collections::HashSet;
 use std::sync::Arc;
@@ -30,14 +31,14 @@ pub(super) fn run_subset(plan: &Plan, args: &RunArgs, signal: Arc<AtomicBool>) -
             total.interrupted = true;
             break;
         }
-        let margins = match Study::load(&dir)? {
+        let (margins, indices) = match Study::load(&dir)? {
             Some(study) => crate::summary::margins(&dir, &study)?,
             None => Default::default(),
         };
         let margin = |id: RunId| margins.get(&id).copied();
         let (mut used, mut asks): (HashSet<RunId>, Vec<PlannedRun>) = (HashSet::new(), Vec::new());
         for g in (k..plan.len / plan.per_point).step_by(n) {
-            let r = crate::subset_plan::replay(plan, g, &margin);
+            let r = crate::replayed::replay(plan, g, &margin, &indices);
             used.extend(r.used);
             asks.extend(r.asks);
         }

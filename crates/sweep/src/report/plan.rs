@@ -97,6 +97,8 @@ fn sample_lines(s: &mut String, plan: &Plan, d: &crate::design::Design) {
         format!("{} base points × {} rows (A, AB_1..AB_{}, B)", d.n, d.params.len() + 2, d.params.len())
     } else if d.subset.is_some() {
         format!("{} samples per level", d.n)
+    } else if d.kriging.is_some() {
+        format!("the nominal and {} directions' ends", d.n)
     } else {
         format!("{} points", d.n)
     };
@@ -139,6 +141,20 @@ fn sample_lines(s: &mut String, plan: &Plan, d: &crate::design::Design) {
             sub.n + (sub.levels - 1) * more,
             2 + (rays + 1) * 13,
             sub.n
+        );
+    }
+    if let Some(k) = d.kriging() {
+        let _ = writeln!(
+            s,
+            "  surrogate (directional simulation): the nominal and {} directions, each bisected for the jump along its ray to {} sd ({} runs where it jumps within {} sd, 1 where not); then batches of {} directions where a Gaussian process of the boundary's distance over {} directions is least sure, until its bounds are within {} of the estimate or {} runs per grid point. Each batch follows from the stored runs: the runs below, and the estimate, are the first round's",
+            k.n,
+            1e-3,
+            crate::design::kriging::STEPS + 1,
+            crate::design::kriging::R_MAX,
+            k.batch,
+            k.population,
+            crate::design::kriging::SURE,
+            k.max_runs
         );
     }
     if let Some(t) = d.target_ci {

@@ -50,7 +50,7 @@ pub fn summary(points: &[PointSummary]) -> String {
             if p.missing > 0 { format!("  ({} not run yet)", p.missing) } else { String::new() }
         );
     }
-    if points.iter().any(|p| p.failed > 0 && p.subset.is_none()) {
+    if points.iter().any(|p| p.failed > 0 && p.subset.is_none() && p.kriging.is_none()) {
         let _ = writeln!(
             s,
             "(failed runs are not in p_jump; its interval counts them as no jump at its lower end and as jumps at its upper end)"
@@ -58,6 +58,7 @@ pub fn summary(points: &[PointSummary]) -> String {
     }
     for p in points {
         subset_lines(&mut s, p, &label(p));
+        kriging_lines(&mut s, p, &label(p));
     }
     for p in points.iter().filter(|p| !p.sobol.is_empty()) {
         let _ = writeln!(
@@ -83,6 +84,42 @@ pub fn summary(points: &[PointSummary]) -> String {
         }
     }
     s
+}
+
+/// A surrogate's estimate (directional simulation).
+fn kriging_lines(s: &mut String, p: &PointSummary, label: &str) {
+    let Some(k) = &p.kriging else { return };
+    if k.nominal_jumps {
+        let _ = writeln!(s, "\nSurrogate, {label} grid point {}: the nominal itself jumps (p_jump 1)", p.grid_point);
+        return;
+    }
+    let _ = writeln!(
+        s,
+        "\nSurrogate (directional simulation), {label} grid point {}: p_jump {} in [{}, {}] (cov {} over {} directions), {} runs along {} directions in {} batch(es) after the first{}",
+        p.grid_point,
+        fmt_p(k.p),
+        fmt_p(k.ci_low),
+        fmt_p(k.ci_high),
+        if k.cov.is_finite() { format!("{:.2}", k.cov) } else { "-".into() },
+        k.population,
+        k.runs,
+        k.directions,
+        k.rounds,
+        if k.failed > 0 { format!(", {} failed (counted both ways)", k.failed) } else { String::new() }
+    );
+    let lengths: Vec<String> = k.length.iter().map(|l| format!("{l:.3}")).collect();
+    let _ = writeln!(
+        s,
+        "  the surrogate's bounds [{}, {}]{}; length scales {}",
+        fmt_p(k.surrogate_low),
+        fmt_p(k.surrogate_high),
+        if k.converged {
+            format!(" (within {} of the estimate)", crate::design::kriging::SURE)
+        } else {
+            " (not sure: stopped at max_runs)".to_string()
+        },
+        if lengths.is_empty() { "-".into() } else { lengths.join(", ") }
+    );
 }
 
 /// A subset simulation's estimate, design point and importance-sampling estimate.

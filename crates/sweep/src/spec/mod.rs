@@ -4,7 +4,7 @@
 //!
 //! Modules, one a section: `base` (base and profile), `contact` (and the check that what a spec
 //! sets acts), `axes` (axes and zip), `span`, `solver`, `boundary`, `sample` (and `dist`, its
-//! distributions); `read` holds what they all read.
+//! distributions, and `surrogate`, its AK-MCS keys); `read` holds what they all read.
 
 mod axes;
 mod base;
@@ -15,6 +15,7 @@ mod read;
 pub(crate) mod sample;
 mod solver;
 mod span;
+mod surrogate;
 
 pub use axes::{Axis, AxisValues, MAX_AXIS_VALUES, decimal};
 pub use base::parse_profile;

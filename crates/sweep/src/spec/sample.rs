@@ -16,8 +16,21 @@ fn spec_err<T>(path: &str, msg: impl Into<String>) -> Result<T, SweepError> {
 const PATH: &str = "sample";
 
 /// The section's keys.
-const KEYS: [&str; 10] =
-    ["n", "method", "seed", "params", "target_ci", "n0", "p0", "levels", "correlation", "replicates"];
+const KEYS: [&str; 13] = [
+    "n",
+    "method",
+    "seed",
+    "params",
+    "target_ci",
+    "n0",
+    "p0",
+    "levels",
+    "correlation",
+    "replicates",
+    "population",
+    "batch",
+    "max_runs",
+];
 
 /// Parses the `sample` section; `swept` names the spec's axes, on which only distributions
 /// centred on the grid point are allowed.
@@ -47,11 +60,12 @@ pub fn parse(v: &Value, swept: &[&str]) -> Result<Design, SweepError> {
     let (target_ci, n0) = in_rounds(m, n, method)?;
     let replicates = replicates(m, n, n0, method)?;
     let subset = levels(m, n, method, &params)?;
+    let kriging = super::surrogate::parse(m, n, method, &params)?;
     let correlation = match m.get("correlation") {
         None => None,
         Some(c) => Some(correlation(c, &params, method)?),
     };
-    Ok(Design { n, method, seed, params, target_ci, n0, subset, correlation, replicates })
+    Ok(Design { n, method, seed, params, target_ci, n0, subset, kriging, correlation, replicates })
 }
 
 /// `n`, the samples per grid point, within what `method` can draw.

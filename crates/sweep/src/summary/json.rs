@@ -57,6 +57,12 @@ pub fn to_json(points: &[PointSummary]) -> Json {
                             "cov": finite(is.cov), "runs": is.runs, "failed": is.failed});
                     }
                 }
+                if let Some(k) = &s.kriging {
+                    o["cov"] = finite(k.cov);
+                    o["surrogate"] = json!({"population": k.population, "directions": k.directions, "batches": k.rounds,
+                        "surrogate_low": k.surrogate_low, "surrogate_high": k.surrogate_high, "converged": k.converged,
+                        "nominal_jumps": k.nominal_jumps, "length_scales": k.length});
+                }
                 if s.method == Method::Saltelli {
                     o["sobol_n"] = json!(s.sobol_n);
                     o["sobol"] = s

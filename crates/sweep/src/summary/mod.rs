@@ -11,13 +11,14 @@
 //! (2n independent points) count for `p_jump` and the quantiles; the AB rows share coordinates
 //! with them. A base point enters the indices only when all its d+2 runs finished.
 
-use std::collections::HashMap;
+use std::collections::{BTreeSet, HashMap};
 use std::path::Path;
 
 use crate::columns::{Kind, RunRow, column};
 use crate::dataset::lock::WriterCommand;
 use crate::dataset::study::Study;
 use crate::design::Method;
+use crate::design::subset::G;
 use crate::error::SweepError;
 use crate::id::RunId;
 use crate::plan::Plan;
@@ -42,6 +43,8 @@ pub const DEFAULT_OUTPUTS: [&str; 2] = ["jumped", "jump_margin"];
 /// What one stored run contributes.
 #[derive(Clone, Debug)]
 struct RunOutcome {
+    /// Its run index (the last stored, where a run is stored under two).
+    index: u64,
     failed: bool,
     jumped: bool,
     t_jump: Option<f64>,
@@ -66,6 +69,7 @@ fn outcome(r: &RunRow, outputs: &[&'static crate::columns::Column]) -> RunOutcom
         v.f64().or(v.i64().map(|i| i as f64)).or(v.bool().map(|b| f64::from(u8::from(b)))).unwrap_or(f64::NAN)
     };
     RunOutcome {
+        index: r.index,
         failed: s.status == wiper_core::Status::Failed,
         jumped: s.jumped(),
         t_jump: s.t_jump,
@@ -101,9 +105,11 @@ pub fn seen(runs: &Path, study: &Study) -> Result<HashMap<RunId, crate::design::
 }
 
 /// The stored runs' jump margins, by id (None where a run failed, or has no margin): the limit
-/// state of subset simulation.
-pub fn margins(runs: &Path, study: &Study) -> Result<HashMap<RunId, crate::design::subset::G>, SweepError> {
-    Ok(stored(runs, study, &[])?.into_iter().map(|(id, o)| (id, if o.failed { None } else { o.jump_margin })).collect())
+/// state of subset simulation and AK-MCS; and their run indices (AK-MCS's rounds).
+pub fn margins(runs: &Path, study: &Study) -> Result<(HashMap<RunId, G>, BTreeSet<u64>), SweepError> {
+    let have = stored(runs, study, &[])?;
+    let indices = have.values().map(|o| o.index).collect();
+    Ok((have.into_iter().map(|(id, o)| (id, if o.failed { None } else { o.jump_margin })).collect(), indices))
 }
 
 fn quantiles(mut x: Vec<f64>) -> Vec<Quantile> {
@@ -143,9 +149,10 @@ pub fn summarise(runs: &Path, extra: &[String]) -> Result<Vec<PointSummary>, Swe
     for (spec_hash, spec) in sampled {
         let plan = Plan::expand(spec)?.at_version(study.results_version);
         let margin = |id: RunId| have.get(&id).map(|o| if o.failed { None } else { o.jump_margin });
+        let indices: BTreeSet<u64> = have.values().map(|o| o.index).collect();
         for g in 0..plan.len / plan.per_point {
-            if plan.spec.sample.as_ref().is_some_and(|d| d.subset.is_some()) {
-                out.push(subset::point_summary(&plan, &spec_hash, g, &margin));
+            if plan.spec.sample.as_ref().is_some_and(|d| d.replayed()) {
+                out.push(subset::point_summary(&plan, &spec_hash, g, &margin, &indices));
                 continue;
             }
             let rows: Vec<Option<&RunOutcome>> =
@@ -219,6 +226,7 @@ fn point_summary(
         sobol_n,
         sobol,
         subset: None,
+        kriging: None,
         design_point: Vec::new(),
     }
 }

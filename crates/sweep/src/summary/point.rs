@@ -34,6 +34,8 @@ pub struct PointSummary {
     pub sobol: Vec<(String, Vec<(&'static str, Indices)>)>,
     /// Subset simulation: its estimate (its levels), once finished.
     pub subset: Option<crate::design::subset::Estimate>,
+    /// AK-MCS: its estimate, once finished.
+    pub kriging: Option<crate::design::kriging::KrigingEstimate>,
     /// Subset simulation: the design point, each sampled parameter's value there, its
     /// coordinate in standard normal space and its importance α².
     pub design_point: Vec<DesignCoordinate>,

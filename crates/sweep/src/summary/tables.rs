@@ -103,8 +103,8 @@ pub fn write_tables(out: &Path, points: &[PointSummary]) -> Result<(), SweepErro
     Ok(())
 }
 
-/// The columns of a subset simulation (null at other points): the estimate's cov, the design
-/// point's β and importance sampling's estimate about it.
+/// The columns of a subset simulation or AK-MCS (null at other points): the estimate's cov,
+/// the design point's β and importance sampling's estimate about it (subset simulation).
 fn subset_columns(points: &[PointSummary]) -> Vec<(String, arrow_array::ArrayRef)> {
     use std::sync::Arc;
     let f = |v: Vec<Option<f64>>| Arc::new(arrow_array::Float64Array::from(v)) as arrow_array::ArrayRef;
@@ -116,7 +116,8 @@ fn subset_columns(points: &[PointSummary]) -> Vec<(String, arrow_array::ArrayRef
         sub(p).and_then(|e| e.importance.as_ref())
     }
     let fin = |x: f64| x.is_finite().then_some(x);
-    cols.push(("cov".into(), f(points.iter().map(|p| sub(p).and_then(|e| fin(e.cov))).collect())));
+    let cov = |p: &PointSummary| sub(p).map(|e| e.cov).or(p.kriging.as_ref().map(|k| k.cov)).and_then(fin);
+    cols.push(("cov".into(), f(points.iter().map(cov).collect())));
     cols.push((
         "beta".into(),
         f(points.iter().map(|p| sub(p).and_then(|e| e.design_point.as_ref()).map(|d| d.beta)).collect()),

@@ -14,5 +14,6 @@ mod readme;
 mod sampled;
 mod spec_and_plan;
 mod studies;
+mod surrogate;
 mod sweep_runs;
 mod versions;
