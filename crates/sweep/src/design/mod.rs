@@ -72,10 +72,10 @@ impl KrigingSettings {
     pub const DEFAULT_POPULATION: usize = 10_000;
     pub const DEFAULT_BATCH: usize = 4;
     pub const DEFAULT_MAX_RUNS: usize = 1000;
-    /// The run index holds the member in 22 bits, the position in 6 and the batch in 8.
-    pub const MAX_POPULATION: usize = 1 << 22;
+    /// The run index holds the member (the 2d axes, then the population) in 22 bits, the
+    /// position in 6 and the batch in 8 ([`kriging::MAX_BATCHES`]).
+    pub const MAX_POPULATION: usize = (1 << 22) - 2 * kriging::MAX_DIMS;
     pub const MAX_BATCH: usize = 63;
-    pub const MAX_ROUNDS: usize = 255;
 }
 
 impl SubsetLevels {

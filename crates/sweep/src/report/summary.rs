@@ -107,6 +107,12 @@ fn kriging_lines(s: &mut String, p: &PointSummary, label: &str) {
         k.rounds,
         if k.failed > 0 { format!(", {} failed (counted both ways)", k.failed) } else { String::new() }
     );
+    if !k.found {
+        let _ = writeln!(
+            s,
+            "  no direction found a jump within 8 sd: the upper end bounds the share of directions that could"
+        );
+    }
     let lengths: Vec<String> = k.length.iter().map(|l| format!("{l:.3}")).collect();
     let _ = writeln!(
         s,

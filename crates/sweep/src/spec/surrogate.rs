@@ -50,6 +50,15 @@ pub fn parse(
         );
     }
     let d = params.len();
+    if d > crate::design::kriging::MAX_DIMS {
+        return spec_err(
+            "params",
+            format!(
+                "are {d} for the surrogate, at most {} (beyond 8 sd along a ray, which it does not look at, lies more than 1e-9 of the probability)",
+                crate::design::kriging::MAX_DIMS
+            ),
+        );
+    }
     let population =
         whole(m, "population", (1000, KrigingSettings::MAX_POPULATION), KrigingSettings::DEFAULT_POPULATION)?;
     // The 2d axes, and in 2 dimensions d + 2 = 4 directions for a process.

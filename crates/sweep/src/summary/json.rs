@@ -61,7 +61,7 @@ pub fn to_json(points: &[PointSummary]) -> Json {
                     o["cov"] = finite(k.cov);
                     o["surrogate"] = json!({"population": k.population, "directions": k.directions, "batches": k.rounds,
                         "surrogate_low": k.surrogate_low, "surrogate_high": k.surrogate_high, "converged": k.converged,
-                        "nominal_jumps": k.nominal_jumps, "length_scales": k.length});
+                        "nominal_jumps": k.nominal_jumps, "found": k.found, "length_scales": k.length});
                 }
                 if s.method == Method::Saltelli {
                     o["sobol_n"] = json!(s.sobol_n);

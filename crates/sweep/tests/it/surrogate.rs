@@ -119,7 +119,7 @@ fn bad_surrogate_sections_are_refused_naming_the_field() {
         (
             json!({"n": 10, "method": "kriging", "population": 10, "params": theta}),
             "sample.population",
-            "[1000, 4194304]",
+            "[1000, 4194284]",
         ),
         (json!({"n": 10, "method": "kriging", "batch": 64, "params": theta}), "sample.batch", "[1, 63]"),
         (json!({"n": 10, "method": "kriging", "max_runs": 5, "params": theta}), "sample.max_runs", "[11, "),

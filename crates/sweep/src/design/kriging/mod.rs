@@ -22,7 +22,7 @@ mod replay;
 mod scan;
 mod settings;
 
-pub use settings::{Kriging, KrigingEstimate, KrigingReplay, Pick, R_MAX, STEPS, SURE};
+pub use settings::{Kriging, KrigingEstimate, KrigingReplay, MAX_BATCHES, MAX_DIMS, Pick, R_MAX, STEPS, SURE};
 
 #[cfg(test)]
 #[path = "tests.rs"]

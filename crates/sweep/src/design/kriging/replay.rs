@@ -4,7 +4,7 @@
 use std::collections::HashMap;
 
 use super::scan::{Ray, Scan, Walked};
-use super::settings::{Kriging, KrigingEstimate, KrigingReplay, Pick, R_MAX, STEPS, SURE};
+use super::settings::{Kriging, KrigingEstimate, KrigingReplay, MAX_BATCHES, Pick, R_MAX, STEPS, SURE};
 use crate::design::ask::G;
 
 impl Kriging {
@@ -51,17 +51,22 @@ impl Kriging {
                 }
                 return KrigingReplay::Ask(ask);
             }
-            Some(Some(g)) if g <= 0.0 => {
-                // The first round asked for the initial directions' ends beside the nominal:
-                // they count as used.
-                let ends = (0..self.n)
-                    .filter(|&m| look(&self.direction(m).iter().map(|x| R_MAX * x).collect::<Vec<_>>()).is_some());
-                return self.nominal_jumps(1 + ends.count());
+            Some(g) if g.is_none_or(|g| g <= 0.0) => {
+                // The nominal jumps (or failed): directional simulation does not apply. The first
+                // round asked for the initial directions' ends beside it: they count as used.
+                w.count(&origin, g.is_none());
+                for m in 0..self.n {
+                    let z: Vec<f64> = self.direction(m).iter().map(|x| R_MAX * x).collect();
+                    if let Some(e) = look(&z) {
+                        w.count(&z, e.is_none());
+                    }
+                }
+                return self.nominal_jumps(&w, g.is_some());
             }
-            Some(g) => w.count(&origin, g.is_none()),
+            Some(_) => w.count(&origin, false),
         }
-        let pop: Vec<Vec<f64>> = (0..self.population).map(|m| self.direction(m)).collect();
-        let mut members: Vec<usize> = (0..self.n).collect();
+        let pop: Vec<Vec<f64>> = (0..self.members()).map(|m| self.direction(m)).collect();
+        let mut members: Vec<usize> = (0..self.n.min(self.members())).collect();
         let mut batch = 0;
         loop {
             let mut ask = Vec::new();
@@ -83,7 +88,7 @@ impl Kriging {
                 return KrigingReplay::Ask(ask);
             }
             batch += 1;
-            if w.runs >= self.max_runs {
+            if w.runs >= self.max_runs || batch > MAX_BATCHES {
                 return self.finish(&pop, &w, batch - 1, false);
             }
             // A batch stored at every position is taken as asked.
@@ -91,9 +96,18 @@ impl Kriging {
                 .map(|pos| stored.iter().find(|p| p.batch == batch && p.position == pos).map(|p| p.member))
                 .collect();
             if let Some(known) =
-                at.iter().copied().collect::<Option<Vec<usize>>>().filter(|k| k.iter().all(|&m| m < self.population))
+                at.iter().copied().collect::<Option<Vec<usize>>>().filter(|k| k.iter().all(|&m| m < self.members()))
             {
                 members = known;
+                continue;
+            }
+            if !w.rays.values().any(Ray::found) {
+                // No jump found yet: nothing for a process to learn from; explore the next
+                // directions of the population.
+                members = self.averaged().filter(|m| !w.rays.contains_key(m)).take(self.batch).collect();
+                if members.is_empty() {
+                    return self.finish(&pop, &w, batch - 1, false);
+                }
                 continue;
             }
             match self.scan(&pop, &w) {
@@ -103,7 +117,16 @@ impl Kriging {
                 Some((Some(gp), scan)) if scan.sure() && self.stable(&pop, &w, &members, &scan, batch) => {
                     return self.done(&scan, &w, batch - 1, true, gp.length.clone());
                 }
-                Some((Some(gp), scan)) => members = self.pick(&pop, &scan, &gp),
+                Some((Some(gp), scan)) => {
+                    // Where the process is sure of every member not run, more runs cannot narrow
+                    // the bounds of those that ran (failed rays, brackets): stop.
+                    let open =
+                        (0..scan.unsure.len()).any(|i| scan.unsure[i] > 0.0 && !w.rays.contains_key(&(i + scan.first)));
+                    members = if open { self.pick(&pop, &scan, &w, &gp.length) } else { Vec::new() };
+                    if members.is_empty() {
+                        return self.done(&scan, &w, batch - 1, false, gp.length.clone());
+                    }
+                }
             }
         }
     }
@@ -127,20 +150,23 @@ impl Kriging {
         }
     }
 
-    fn nominal_jumps(&self, runs: usize) -> KrigingReplay {
+    /// The estimate where the nominal itself jumps (p 1) or its run failed (undetermined):
+    /// either way the interval is [0, 1].
+    fn nominal_jumps(&self, w: &Walked, jumps: bool) -> KrigingReplay {
         KrigingReplay::Done(Box::new(KrigingEstimate {
-            p: 1.0,
-            cov: 0.0,
+            p: if jumps { 1.0 } else { 0.0 },
+            cov: if jumps { 0.0 } else { f64::INFINITY },
             ci_low: 0.0,
             ci_high: 1.0,
-            runs,
-            failed: 0,
+            runs: w.runs,
+            failed: w.failed,
             directions: 0,
             rounds: 0,
             surrogate_low: 0.0,
             surrogate_high: 1.0,
             converged: false,
-            nominal_jumps: true,
+            nominal_jumps: jumps,
+            found: jumps,
             population: self.population,
             length: Vec::new(),
         }))

@@ -33,14 +33,25 @@ fn contribution(d: usize, rho: f64) -> f64 {
     if rho <= 0.0 { 0.0 } else { tail(d, 1.0 / (rho + 1.0 / R_MAX)) }
 }
 
+/// A contribution's upper bound: at least what lies beyond R_MAX, which no ray looks at.
+fn upper(d: usize, c: f64) -> f64 {
+    c.max(tail(d, R_MAX))
+}
+
 impl Ray {
-    /// The bounds of its contribution, and the estimate's (a failed ray counts as no jump).
+    /// The bounds of its contribution, and the estimate's (a failed run counts as no jump: at
+    /// a known jump at `hi`, its contribution is that of `hi`).
     fn bounds(&self, d: usize) -> (f64, f64, f64) {
         match *self {
-            Ray::Safe => (0.0, 0.0, 0.0),
+            Ray::Safe => (0.0, 0.0, tail(d, R_MAX)),
             Ray::Found { lo, hi } => (tail(d, hi), tail(d, 0.5 * (lo + hi)), tail(d, lo)),
-            Ray::Failed { lo, hi, jump_at_hi } => (if jump_at_hi { tail(d, hi) } else { 0.0 }, 0.0, tail(d, lo)),
+            Ray::Failed { lo, hi, jump_at_hi: true } => (tail(d, hi), tail(d, hi), tail(d, lo)),
+            Ray::Failed { lo, .. } => (0.0, 0.0, tail(d, lo)),
         }
+    }
+
+    pub(super) fn found(&self) -> bool {
+        matches!(self, Ray::Found { .. } | Ray::Failed { jump_at_hi: true, .. })
     }
 
     /// The process's target, None for a failed ray.
@@ -92,12 +103,13 @@ impl Kriging {
             }
         }
         let d = self.dims;
-        let gp = match pop.iter().any(|a| !by_dir.contains_key(&key(a))) {
+        let range = self.averaged();
+        let gp = match pop[range.clone()].iter().any(|a| !by_dir.contains_key(&key(a))) {
             true => Some(Gp::fit(&x, &y)?),
             false => None,
         };
-        let mut s = Scan { low: Vec::new(), mid: Vec::new(), high: Vec::new(), unsure: Vec::new() };
-        for a in pop {
+        let mut s = Scan { first: range.start, low: Vec::new(), mid: Vec::new(), high: Vec::new(), unsure: Vec::new() };
+        for a in &pop[range] {
             let (lo, mid, hi, u) = match by_dir.get(&key(a)) {
                 Some(ray) => {
                     let (lo, mid, hi) = ray.bounds(d);
@@ -106,7 +118,7 @@ impl Kriging {
                 None => {
                     let gp = gp.as_ref()?;
                     let (mu, sd) = gp.predict(a);
-                    let (lo, hi) = (contribution(d, mu - 2.0 * sd), contribution(d, mu + 2.0 * sd));
+                    let (lo, hi) = (contribution(d, mu - 2.0 * sd), upper(d, contribution(d, mu + 2.0 * sd)));
                     (lo, contribution(d, mu), hi, hi - lo)
                 }
             };
@@ -118,13 +130,17 @@ impl Kriging {
         Some((gp, s))
     }
 
-    /// The next batch: the members of largest uncertainty (ties by member), each at least
-    /// [`BATCH_SPACING`] length scales from those picked before it, then the next by uncertainty.
-    pub(super) fn pick(&self, pop: &[Vec<f64>], scan: &Scan, gp: &Gp) -> Vec<usize> {
-        let mut order: Vec<usize> = (0..self.population).filter(|&m| scan.unsure[m] > 0.0).collect();
-        order.sort_by(|&a, &b| scan.unsure[b].total_cmp(&scan.unsure[a]).then(a.cmp(&b)));
+    /// The next batch, of members not run: those of largest uncertainty (ties by member), each
+    /// at least [`BATCH_SPACING`] length scales from those picked before it, then the next by
+    /// uncertainty, then (exploring) the next not run in member order. Empty where every member
+    /// has run.
+    pub(super) fn pick(&self, pop: &[Vec<f64>], scan: &Scan, w: &Walked, length: &[f64]) -> Vec<usize> {
+        let unrun = |m: &usize| !w.rays.contains_key(m);
+        let mut order: Vec<usize> =
+            (0..scan.unsure.len()).filter(|&i| scan.unsure[i] > 0.0).map(|i| i + scan.first).filter(unrun).collect();
+        order.sort_by(|&a, &b| scan.unsure[b - scan.first].total_cmp(&scan.unsure[a - scan.first]).then(a.cmp(&b)));
         let far = |a: &[f64], b: &[f64]| {
-            let d2: f64 = a.iter().zip(b).zip(&gp.length).map(|((x, y), l)| ((x - y) / l).powi(2)).sum();
+            let d2: f64 = a.iter().zip(b).zip(length).map(|((x, y), l)| ((x - y) / l).powi(2)).sum();
             d2 >= BATCH_SPACING * BATCH_SPACING
         };
         let mut picks: Vec<usize> = Vec::new();
@@ -136,7 +152,7 @@ impl Kriging {
                 picks.push(m);
             }
         }
-        for m in order.iter().copied().chain(0..self.population) {
+        for m in order.iter().copied().chain(self.averaged().filter(unrun)) {
             if picks.len() == self.batch {
                 break;
             }
@@ -152,21 +168,31 @@ impl Kriging {
         match self.scan(pop, w) {
             Some((gp, scan)) => self.done(&scan, w, rounds, converged, gp.map(|g| g.length).unwrap_or_default()),
             None => {
-                let n = self.population as f64;
-                let known = w.rays.len() as f64;
+                // No process: the directions run count by their brackets, the others anywhere
+                // in [0, 1].
+                let n = self.averaged().len() as f64;
+                let (mut low, mut mid, mut high) = (0.0, 0.0, 0.0);
+                let mut known = 0.0;
+                for m in self.averaged() {
+                    if let Some(ray) = w.rays.get(&m) {
+                        let (l, c, h) = ray.bounds(self.dims);
+                        (low, mid, high, known) = (low + l, mid + c, high + h, known + 1.0);
+                    }
+                }
                 KrigingReplay::Done(Box::new(KrigingEstimate {
-                    p: 0.0,
+                    p: mid / n,
                     cov: f64::INFINITY,
-                    ci_low: 0.0,
-                    ci_high: ((n - known) / n).max(0.0),
+                    ci_low: low / n,
+                    ci_high: ((high + n - known) / n).min(1.0),
                     runs: w.runs,
                     failed: w.failed,
                     directions: w.rays.len(),
                     rounds,
-                    surrogate_low: 0.0,
-                    surrogate_high: 1.0,
+                    surrogate_low: low / n,
+                    surrogate_high: ((high + n - known) / n).min(1.0),
                     converged: false,
                     nominal_jumps: false,
+                    found: w.rays.values().any(Ray::found),
                     population: self.population,
                     length: Vec::new(),
                 }))
@@ -182,12 +208,21 @@ impl Kriging {
         converged: bool,
         length: Vec<f64>,
     ) -> KrigingReplay {
-        let n = self.population as f64;
+        let n = scan.mid.len() as f64;
         let mean = |v: &[f64]| v.iter().sum::<f64>() / n;
         let p = mean(&scan.mid);
         let sd = (scan.mid.iter().map(|c| (c - p).powi(2)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt();
-        let se = sd / n.sqrt();
-        let (low, high) = (mean(&scan.low), mean(&scan.high));
+        // In one dimension ±1 are the whole distribution of directions: no sampling error.
+        let se = if self.dims == 1 { 0.0 } else { sd / n.sqrt() };
+        let (low, mut high) = (mean(&scan.low), mean(&scan.high));
+        let found = w.rays.values().any(Ray::found);
+        if !found {
+            // No direction found a jump: the process has learnt nothing, and the share of
+            // directions that could jump within R_MAX is bounded only by the k run (random
+            // ones): 1 − 0.025^(1/k) at 97.5 %.
+            let k = self.averaged().filter(|m| w.rays.contains_key(m)).count().max(1) as f64;
+            high = high.max(1.0 - 0.025f64.powf(1.0 / k));
+        }
         KrigingReplay::Done(Box::new(KrigingEstimate {
             p,
             cov: if p > 0.0 { se / p } else { f64::INFINITY },
@@ -199,16 +234,19 @@ impl Kriging {
             rounds,
             surrogate_low: low,
             surrogate_high: high,
-            converged,
+            converged: converged && found,
             nominal_jumps: false,
+            found,
             population: self.population,
             length,
         }))
     }
 }
 
-/// Each member's contribution: its bounds and estimate, and the width the process leaves.
+/// Each averaged member's contribution (member `first + i` at i): its bounds and estimate,
+/// and the width the process leaves.
 pub(super) struct Scan {
+    pub(super) first: usize,
     pub(super) low: Vec<f64>,
     pub(super) mid: Vec<f64>,
     pub(super) high: Vec<f64>,

@@ -1,8 +1,14 @@
 //! The surrogate's settings, what a replay asks for and what it gives: see the module
 //! [`super`].
 
-/// The farthest a ray is searched (standard deviations): P(|z| > 8) < 1e-12 for d ≤ 6.
+/// The farthest a ray is searched (standard deviations): P(|z| > 8) is 6.3e-15 in 2
+/// dimensions, 6.9e-12 in 6 and 6.2e-10 in [`MAX_DIMS`]; a direction without a jump within it
+/// counts up to that much at the interval's upper end.
 pub const R_MAX: f64 = 8.0;
+/// The most sampled parameters.
+pub const MAX_DIMS: usize = 10;
+/// The most batches after the initial one (the run index holds the batch in 8 bits).
+pub const MAX_BATCHES: usize = 255;
 /// Bisection steps of [0, R_MAX] after its end: to 8/2^13 ≈ 1e-3.
 pub const STEPS: usize = 13;
 /// The width the surrogate may leave in the estimate's interval, relative to the estimate.
@@ -54,6 +60,9 @@ pub struct KrigingEstimate {
     pub converged: bool,
     /// The nominal itself jumps (directional simulation does not apply: p is 1).
     pub nominal_jumps: bool,
+    /// Some direction found a jump within R_MAX (else the process has nothing to learn from,
+    /// and the upper end is the binomial bound on the share of directions that could jump).
+    pub found: bool,
     pub population: usize,
     /// The process's length scales at the end.
     pub length: Vec<f64>,
@@ -68,6 +77,17 @@ pub enum KrigingReplay {
 }
 
 impl Kriging {
+    /// The members there are: the 2d axes, then the population (in one dimension ±1 alone).
+    pub fn members(&self) -> usize {
+        if self.dims == 1 { 2 } else { 2 * self.dims + self.population }
+    }
+
+    /// The members the estimate averages over: the population of uniform directions (in one
+    /// dimension ±1, which are that), not the axes, which only teach the process.
+    pub fn averaged(&self) -> std::ops::Range<usize> {
+        if self.dims == 1 { 0..2 } else { 2 * self.dims..2 * self.dims + self.population }
+    }
+
     /// Direction `m` of the population: the 2d axes first (+e_k at 2k, −e_k at 2k + 1: each
     /// tolerance alone to its extremes, so that the initial directions find a boundary any one
     /// tolerance reaches within R_MAX), then standard normal points of subset simulation's level

@@ -169,4 +169,12 @@ fn failed_runs_count_both_ways_and_the_nominal_jumping_is_said() {
     assert!(e.ci_low <= e.p && e.p <= e.ci_high && e.surrogate_high > e.p, "{e:?}");
     let (e, order) = run(&k, |z: &[f64]| Some(-1.0 - z[0]), usize::MAX);
     assert!(e.nominal_jumps && e.p == 1.0 && e.runs == order.len(), "{e:?}");
+    // No jump anywhere: it explores a direction a run until max_runs, says it found nothing
+    // and bounds the share of directions that could jump (1 − 0.025^(1/k) for k run).
+    let k = Kriging { max_runs: 60, ..settings(2, 6) };
+    let (e, order) = run(&k, |_: &[f64]| Some(1.0), usize::MAX);
+    assert!(!e.found && !e.converged && e.p == 0.0 && e.runs == order.len(), "{e:?}");
+    assert!(e.runs >= 60 && e.runs <= 60 + k.batch, "{e:?}");
+    let random = (e.directions - 4) as f64;
+    assert!((e.ci_high - (1.0 - 0.025f64.powf(1.0 / random))).abs() < 1e-3, "{e:?}");
 }
