@@ -12,7 +12,7 @@ use crate::runner::execute;
 use crate::spec::Spec;
 
 /// The most sample runs of the estimate, and the time after which no more rounds of them start.
-const SAMPLE_RUNS: usize = 24;
+const SAMPLE_RUNS: usize = 64;
 const SAMPLE_BUDGET: Duration = Duration::from_secs(3);
 
 /// The van der Corput sequence in base 2: j's bits reversed behind the binary point, so that
@@ -40,8 +40,8 @@ fn sample_runs(n: usize) -> Vec<usize> {
 }
 
 /// `sweep plan`: run count, axes, first runs and a time estimate from sample runs spread over
-/// the plan, run `--jobs` at a time as `sweep run` runs them (so that what runs beside each
-/// other cost counts), round after round for about `SAMPLE_BUDGET`.
+/// the plan, run `--jobs` at a time (so that what runs beside each other costs counts), each
+/// timed alone, round after round for about `SAMPLE_BUDGET`.
 pub fn plan(spec_path: &Path, force: bool, jobs: Option<usize>, stop: &AtomicBool) -> Result<String, SweepError> {
     let spec = Spec::load(spec_path)?;
     let plan = Plan::build(spec, force, stop)?;
@@ -50,20 +50,31 @@ pub fn plan(spec_path: &Path, force: bool, jobs: Option<usize>, stop: &AtomicBoo
         .num_threads(threads)
         .build()
         .map_err(|e| SweepError::Usage(format!("cannot start {threads} threads: {e}")))?;
+    // Each run timed alone while `threads` run beside each other (a round waits for its
+    // slowest, where `sweep run`'s threads take the next run at once); the first round warms up
+    // (threads, allocations) and counts only where it is all.
+    let runs = sample_runs(plan.len);
+    let timed = |i: usize| {
+        let t = Instant::now();
+        drop(execute(&plan.run(i), &plan.spec.solver));
+        t.elapsed().as_secs_f64()
+    };
+    let run_round = |round: &[usize]| pool.install(|| round.par_iter().map(|&i| timed(i)).collect::<Vec<f64>>());
+    let mut rounds = runs.chunks(threads);
     let t0 = Instant::now();
-    let mut done = 0;
-    for round in sample_runs(plan.len).chunks(threads) {
-        pool.install(|| round.par_iter().for_each(|&i| drop(execute(&plan.run(i), &plan.spec.solver))));
+    let first = run_round(rounds.next().unwrap_or(&[]));
+    let (mut spent, mut done) = (0.0, 0);
+    for round in rounds {
+        spent += run_round(round).iter().sum::<f64>();
         done += round.len();
         if t0.elapsed() > SAMPLE_BUDGET {
             break;
         }
     }
-    let estimate = crate::report::Estimate {
-        per_run: t0.elapsed().as_secs_f64() * threads as f64 / done.max(1) as f64,
-        threads,
-        samples: done,
-    };
+    if done == 0 {
+        (spent, done) = (first.iter().sum(), first.len());
+    }
+    let estimate = crate::report::Estimate { per_run: spent / done.max(1) as f64, threads, samples: done };
     Ok(crate::report::plan(&plan, &estimate))
 }
 
