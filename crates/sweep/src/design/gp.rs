@@ -215,16 +215,6 @@ impl Gp {
         let var = self.sigma2 * (1.0 - s.norm_squared() + au.norm_squared());
         (self.mean(z), self.scale * var.max(0.0).sqrt())
     }
-
-    /// An upper bound of the standard deviation at `z` that costs d² (no solve with the runs):
-    /// with s = L⁻¹r (|s| ≤ 1: rᵀR⁻¹r is simple kriging's explained variance) and
-    /// u = (L⁻¹F)ᵀ s − f, √(uᵀA⁻¹u) ≤ |s| + a with a = √(fᵀA⁻¹f) (A⁻¹'s norm of (L⁻¹F)ᵀ s is
-    /// that of s projected on L⁻¹F's columns), so σ²(1 − |s|² + uᵀA⁻¹u) ≤ σ²(1 + a)².
-    pub fn sd_bound(&self, z: &[f64]) -> f64 {
-        let f = DVector::from_iterator(z.len() + 1, trend(z));
-        let a = self.la.solve_lower_triangular(&f).expect("a factor").norm();
-        self.scale * self.sigma2.sqrt() * (1.0 + a)
-    }
 }
 
 #[cfg(test)]
@@ -251,13 +241,13 @@ mod tests {
             assert!((m - v).abs() < 1e-4, "at a run: {m} vs {v}");
             assert!(s < 1e-3, "sd at a run: {s}");
         }
-        // Between the runs it is close, and the bound holds everywhere.
+        // Between the runs it is close, with a finite sd.
         let mut worst: f64 = 0.0;
         for k in 0..200 {
             let z = [-2.9 + 5.8 * ((k * 37) % 200) as f64 / 200.0, -2.9 + 5.8 * ((k * 91) % 200) as f64 / 200.0];
             let (m, s) = gp.predict(&z);
             worst = worst.max((m - g(&z)).abs());
-            assert!(s <= gp.sd_bound(&z) * (1.0 + 1e-12), "bound at {z:?}: {s} > {}", gp.sd_bound(&z));
+            assert!(s.is_finite() && s >= 0.0, "sd at {z:?}: {s}");
         }
         assert!(worst < 0.05, "largest error between the runs {worst}");
     }
@@ -270,7 +260,7 @@ mod tests {
         let gp = Gp::fit(&x, &y).expect("a fit");
         for z in [[8.0, 0.0], [0.0, -9.0], [6.0, 6.0]] {
             assert!((gp.mean(&z) - g(&z)).abs() < 1e-6 * (1.0 + g(&z).abs()), "at {z:?}: {}", gp.mean(&z));
-            assert!(gp.sd_bound(&z).is_finite());
+            assert!(gp.predict(&z).1.is_finite());
         }
     }
 }

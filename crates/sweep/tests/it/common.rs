@@ -151,3 +151,10 @@ pub fn one_run_per_part(dir: &Path, n: usize) -> std::path::PathBuf {
     ok(&["merge", out.to_str().unwrap(), src.to_str().unwrap(), "--max-rows", "1"]);
     out
 }
+
+/// `sweep summary DIR --json`, which must succeed, as its list of grid points.
+pub fn summary(dir: &Path) -> Vec<serde_json::Value> {
+    let o = sweep(&["summary", dir.to_str().unwrap(), "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap().as_array().unwrap().clone()
+}

@@ -5,13 +5,7 @@ use serde_json::{Value, json};
 use statrs::distribution::{ContinuousCDF, Normal};
 use wiper_core::{Params, SolverOptions, simulate};
 
-use crate::common::{ok, rows, stderr, sweep, write_spec};
-
-fn summary(dir: &std::path::Path) -> Vec<Value> {
-    let o = sweep(&["summary", dir.to_str().unwrap(), "--json"]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    serde_json::from_slice::<Value>(&o.stdout).unwrap().as_array().unwrap().clone()
-}
+use crate::common::{ok, rows, stderr, summary, sweep, write_spec};
 
 /// The solver of these tests: the simulation's logic, not the solver's accuracy, is under test.
 fn solver() -> SolverOptions {

@@ -3,15 +3,9 @@
 
 use crate::common;
 
-use crate::common::{ok, stderr, sweep, write_spec};
+use crate::common::{ok, stderr, summary, sweep, write_spec};
 use serde_json::{Value, json};
 use wiper_core::{Params, SolverOptions, simulate};
-
-fn summary(dir: &std::path::Path) -> Vec<Value> {
-    let o = sweep(&["summary", dir.to_str().unwrap(), "--json"]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    serde_json::from_slice::<Value>(&o.stdout).unwrap().as_array().unwrap().clone()
-}
 
 fn jumps_at(theta0: f64) -> bool {
     let p = Params { theta0_deg: theta0, h_d: 0.005, ..Params::table1() };

@@ -6,13 +6,7 @@ use serde_json::{Value, json};
 use statrs::distribution::{ContinuousCDF, Normal};
 use wiper_core::{Params, SolverOptions, simulate};
 
-use crate::common::{ok, rows, stderr, sweep, write_spec};
-
-fn summary(dir: &std::path::Path) -> Vec<Value> {
-    let o = sweep(&["summary", dir.to_str().unwrap(), "--json"]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    serde_json::from_slice::<Value>(&o.stdout).unwrap().as_array().unwrap().clone()
-}
+use crate::common::{ok, rows, stderr, summary, sweep, write_spec};
 
 fn solver() -> SolverOptions {
     SolverOptions { rtol: 1e-6, atol: 1e-7, ..SolverOptions::default() }
