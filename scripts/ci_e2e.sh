@@ -25,6 +25,14 @@ trap 'rm -rf "$out"' EXIT
 "$sweep" compact "$out/smoke"
 "$sweep" status "$out/smoke" > /dev/null
 "$PY" scripts/check_results.py "$out/smoke"
+# The study report (after the compaction, which carries the parts' timings over), opened in
+# headless Chromium: no console error, every figure drawn, no external request.
+"$sweep" report "$out/smoke"
+if [ -x /usr/bin/chromium ] && [ -x /usr/bin/chromedriver ]; then
+  python3 scripts/check_report.py "$out/smoke/report.html"
+else
+  echo "Chromium not installed (apt-get install chromium chromium-driver): the report's browser check is skipped"
+fi
 "$PY" -c "
 import polars as pl, sys
 b = pl.read_parquet('$out/smoke/boundary.parquet')

@@ -1,10 +1,12 @@
 //! Sweep throughput: 200 Table 1 runs (θ0 from 0 to 20°, one round trip each) through the runner
 //! with 1 and with 2 worker threads, side by side. Run: `cargo bench -p sweep`. The runs/s of
-//! each and the speed-up from the second core are printed first; divan then times both.
+//! each and the speed-up from the second core are printed first; divan then times both. Each
+//! run is claimed as a dataset's writer claims it.
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use rayon::prelude::*;
+use sweep::dataset::claims::Claims;
 use sweep::halt::Halt;
 use sweep::plan::{Plan, PlannedRun};
 use sweep::progress::Progress;
@@ -21,8 +23,20 @@ fn sweep(runs: &[PlannedRun], plan: &Plan, jobs: usize) -> usize {
     let (tx, rx) = std::sync::mpsc::channel();
     let progress = Progress::new(runs.len() as u64, "bench", true);
     let (halt, skip) = (Halt::default(), Skip::default());
-    let w =
-        Workers { solver: &plan.spec.solver, jobs: Some(jobs), tx: &tx, progress: &progress, halt: &halt, skip: &skip };
+    // Every run claimed, as a writer of a dataset claims it (a file append under a lock).
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("runs");
+    std::fs::create_dir_all(sweep::dataset::names::state_dir(&dir)).unwrap();
+    let claims = Claims::new(&dir, "bench", "", Default::default());
+    let w = Workers {
+        solver: &plan.spec.solver,
+        jobs: Some(jobs),
+        tx: &tx,
+        progress: &progress,
+        halt: &halt,
+        skip: &skip,
+        claims: &claims,
+    };
     let rows = run_many(runs.par_iter().cloned(), &w, |_| ()).unwrap();
     drop(tx);
     assert_eq!(rx.iter().count(), runs.len());

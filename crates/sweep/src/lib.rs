@@ -15,6 +15,7 @@ pub mod error;
 pub mod execute;
 pub mod exit;
 pub mod halt;
+pub mod html;
 pub mod id;
 pub mod json;
 pub mod overrides;

@@ -81,6 +81,16 @@ enum Cmd {
         #[arg(long = "output", value_name = "COLUMN")]
         outputs: Vec<String>,
     },
+    /// Write one self-contained HTML page of a dataset (OUT/report.html): status, plans and
+    /// specs, the map of outcomes with the boundary, the summary of sampled plans, failures by
+    /// kind, runs per second and wall time per run. Exit status 1 if the dataset is not complete.
+    Report {
+        /// Output directory (holding runs/) or the runs dataset directory.
+        dir: PathBuf,
+        /// Where to write the page (default: OUT/report.html).
+        #[arg(long, short = 'o', value_name = "FILE")]
+        out: Option<PathBuf>,
+    },
     /// Rewrite a dataset's part files into a few large ones, dropping duplicate runs; atomic.
     Compact {
         /// Output directory (holding runs/) or the runs dataset directory.
@@ -132,7 +142,7 @@ fn stop_on_signal(stop: Arc<AtomicBool>) -> Result<(), SweepError> {
 }
 
 /// Ctrl-C or SIGTERM for a command that writes no runs (`simulate`, `plan`, `status`, `summary`,
-/// `rebuild-study`, `params`): exit 130 at once, after any critical section (a compaction `status`
+/// `report`, `rebuild-study`, `params`): exit 130 at once, after any critical section (a compaction `status`
 /// completes), removing the file being written under a temporary name (a trace, a summary).
 fn exit_on_signal() -> Result<(), SweepError> {
     ctrlc::set_handler(|| {
@@ -241,6 +251,10 @@ fn run(cli: Cli) -> Result<ExitCode, SweepError> {
             let s = commands::summary(&dir, &outputs, Output::json_if(json))?;
             print_out(&s.text)?;
             Ok(ExitCode::from(s.status))
+        }
+        Cmd::Report { dir, out } => {
+            exit_on_signal()?;
+            report(commands::report(&dir, out.as_deref())?)
         }
         Cmd::Compact { dir, max_rows } => {
             stop_on_signal(stop.clone())?;

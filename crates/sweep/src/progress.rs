@@ -98,6 +98,15 @@ impl Progress {
         }
     }
 
+    /// A line beside the display (none when quiet).
+    pub fn say(&self, msg: &str) {
+        match (&self.bar, &self.ticker) {
+            (Some(b), _) => b.println(msg),
+            (None, Some(_)) => eprintln!("{msg}"),
+            (None, None) => {}
+        }
+    }
+
     /// Ends the display, printing a final plain line when not on a terminal.
     pub fn finish(mut self, quiet: bool) {
         self.stop.store(true, Ordering::Relaxed);

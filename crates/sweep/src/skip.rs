@@ -36,6 +36,10 @@ impl Skip {
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
+    /// Notes one run found stored (by the claims' look at the parts).
+    pub(crate) fn note_stored(&self, id: RunId) {
+        self.found.write().expect("not poisoned").insert(id);
+    }
     /// Notes the runs of a part another writer committed: those wanted are found.
     pub(crate) fn note(&self, ids: &[RunId]) {
         let wanted = self.wanted.read().expect("not poisoned");

@@ -7,7 +7,7 @@
 //! the thread and raises [`Halt::writer_failed`](crate::halt::Halt::writer_failed), so that the
 //! workers stop within a run.
 
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
@@ -17,6 +17,7 @@ use std::time::{Duration, Instant};
 
 use crate::columns::RunRow;
 use crate::dataset::journal::Journal;
+use crate::dataset::timing::Timing;
 use crate::dataset::{Dataset, names, parts};
 use crate::error::SweepError;
 use crate::halt::Halt;
@@ -54,6 +55,8 @@ struct Writing {
     /// Parts whose ids have been read (this writer's own among them).
     known: HashSet<String>,
     buf: Vec<RunRow>,
+    /// When each buffered run arrived (Unix time, s).
+    arrived: HashMap<RunId, f64>,
     journal: Option<Journal>,
     stats: WriterStats,
 }
@@ -64,8 +67,16 @@ impl DatasetWriter {
         let (tx, rx) = channel::<RunRow>();
         let handle = std::thread::spawn(move || {
             let halt2 = halt.clone();
-            let mut st =
-                Writing { ds, skip, halt, known, buf: Vec::new(), journal: None, stats: WriterStats::default() };
+            let mut st = Writing {
+                ds,
+                skip,
+                halt,
+                known,
+                buf: Vec::new(),
+                arrived: HashMap::new(),
+                journal: None,
+                stats: WriterStats::default(),
+            };
             let r = st.run(rx);
             if r.is_err() {
                 halt2.writer_failed.store(true, Ordering::SeqCst);
@@ -89,6 +100,7 @@ impl DatasetWriter {
 impl Writing {
     fn run(&mut self, rx: Receiver<RunRow>) -> Result<WriterStats, SweepError> {
         let (mut last_part, mut last_look, mut last_check) = (Instant::now(), Instant::now(), Instant::now());
+        let mut asked = crate::dataset::claims::commit_asked(&self.ds.dir);
         loop {
             match rx.recv_timeout(TICK) {
                 Ok(r) => {
@@ -98,6 +110,7 @@ impl Writing {
                         self.journal = Some(Journal::create(path)?);
                     }
                     self.journal.as_mut().expect("created above").append(&r)?;
+                    self.arrived.insert(r.run_id, crate::dataset::timing::now());
                     self.buf.push(r);
                 }
                 Err(RecvTimeoutError::Timeout) => {}
@@ -107,17 +120,22 @@ impl Writing {
                 }
             }
             // Periodic work, whether runs arrive or not.
+            let mut now = false;
             if last_check.elapsed() >= TICK {
                 self.check_journal()?;
                 last_check = Instant::now();
+                // A writer waits for runs that others claimed: commit, and look, now.
+                let a = crate::dataset::claims::commit_asked(&self.ds.dir);
+                now = a != asked;
+                asked = a;
             }
-            if !self.buf.is_empty() && (self.buf.len() >= PART_ROWS || last_part.elapsed() >= PART_EVERY) {
+            if !self.buf.is_empty() && (now || self.buf.len() >= PART_ROWS || last_part.elapsed() >= PART_EVERY) {
                 // While another process holds the lock (a compaction, say), runs go on being
                 // journalled, and the commit is tried again at the next tick.
                 if self.commit(false)? {
                     last_part = Instant::now();
                 }
-            } else if last_look.elapsed() >= LOOK_EVERY && !self.halt.halted() {
+            } else if (now || last_look.elapsed() >= LOOK_EVERY) && !self.halt.halted() {
                 self.look(None)?;
                 last_look = Instant::now();
             }
@@ -190,7 +208,11 @@ impl Writing {
             let path = self.ds.dir.join(&name);
             let batch = runs_batch_of(&rows, version_in(&self.ds.meta)).map_err(SweepError::file(&path))?;
             let state = names::state_dir(&self.ds.dir);
-            let meta = crate::dataset::verify::with_digest(&self.ds.meta, &rows);
+            let mut meta = crate::dataset::verify::with_digest(&self.ds.meta, &rows);
+            let arrived = std::mem::take(&mut self.arrived);
+            if let Some(t) = Timing::of(&self.ds.namer.tag, &rows, |r| arrived.get(&r.run_id).copied()) {
+                meta.push(crate::dataset::timing::entry(&[t]));
+            }
             write_file_via(&state, &self.ds.dir, &name, &batch, meta)?;
             self.known.insert(name);
             self.stats.parts += 1;

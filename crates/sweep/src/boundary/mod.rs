@@ -164,11 +164,22 @@ pub fn run_boundary(
     let progress = Progress::new(0, &format!("{} boundary", spec.name), true);
     let searched = {
         let tx = writer.sender();
-        let workers =
-            Workers { solver: &spec.solver, jobs: args.jobs, tx: &tx, progress: &progress, halt: &halt, skip: &skip };
+        let workers = Workers {
+            solver: &spec.solver,
+            jobs: args.jobs,
+            tx: &tx,
+            progress: &progress,
+            halt: &halt,
+            skip: &skip,
+            claims: &ds.claims,
+        };
         search(&mut lines, &layout, spec, (&dir, &ds), &workers, args.quiet)
     };
     let stats = writer.finish();
+    // Every run claimed is committed: the claims file goes (before the writer lock does).
+    if stats.is_ok() {
+        ds.claims.release()?;
+    }
     progress.finish(true);
     let Searched { cache, used, ran, interrupted } = searched?;
     stats?;

@@ -72,3 +72,33 @@ pub fn params(how: Output) -> String {
         }
     }
 }
+
+/// `sweep report`: writes one self-contained HTML page of the dataset named by `p` to `to`
+/// (default `OUT/report.html`, written under a temporary name and renamed into place); tells
+/// where, and exits 0 (1 if the dataset is not complete or not verified: the page says so).
+pub fn report(p: &Path, to: Option<&Path>) -> Result<Told, SweepError> {
+    let status = dataset_status(p)?;
+    let status_text = crate::report::status(&status);
+    let code = status.exit_code();
+    let shown = crate::html::read(p, status)?;
+    let sampled = shown.study.plans.iter().any(|p| p.spec.get("sample").is_some());
+    let summary_text = if sampled {
+        let (_, runs) = dataset_dirs(p);
+        Some(crate::report::summary(&crate::summary::summarise(&runs, &[])?))
+    } else {
+        None
+    };
+    let page = crate::html::page(&shown, &status_text, summary_text.as_deref(), crate::dataset::timing::now());
+    let dest = to.map_or_else(|| shown.out.join("report.html"), Path::to_path_buf);
+    let name = dest.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "report.html".into());
+    let tmp = dest.with_file_name(crate::parquet_io::temp_name(&name));
+    crate::signals::track_temp(&tmp);
+    let written = std::fs::write(&tmp, page.as_bytes()).and_then(|()| std::fs::rename(&tmp, &dest));
+    if written.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    crate::signals::untrack_temp(&tmp);
+    written.map_err(SweepError::io(&dest))?;
+    let what = if code == 0 { "" } else { " (the dataset is not complete or not verified: the page says so)" };
+    Ok(Told { text: format!("report written: {}{what}", dest.display()), status: code })
+}

@@ -6,7 +6,7 @@
 //! front end parses its arguments, prints or returns the text, and maps the errors.
 //!
 //! Modules: `simulate`, `plan`, `write` (`run`, `boundary`), `inspect` (`status`, `summary`,
-//! `params`), `maintain` (`compact`, `merge`), and `output` (what a command tells).
+//! `report`, `params`), `maintain` (`compact`, `merge`), and `output` (what a command tells).
 
 mod inspect;
 mod maintain;
@@ -15,7 +15,7 @@ mod plan;
 mod simulate;
 mod write;
 
-pub use inspect::{dataset_status, params, status, summary};
+pub use inspect::{dataset_status, params, report, status, summary};
 pub use maintain::{compact, merge, rebuild_study};
 pub use output::{Output, Told};
 pub use plan::plan;

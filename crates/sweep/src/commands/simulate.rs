@@ -211,6 +211,7 @@ fn simulate_into(a: &Simulate, memory: bool) -> Result<(String, Option<TraceTabl
         options: opts,
         after_jump,
         summary: run.summary,
+        seconds: None,
     };
     let json = to_json(&row);
     if let Some(w) = writer {

@@ -63,6 +63,8 @@ struct Sink {
     current: Option<(ArrowWriter<File>, String, usize, Digest)>,
     /// (temporary name, final name) of every file completed.
     done: Vec<(String, String)>,
+    /// The timings of the parts read since the last part closed, for the next one to carry.
+    timing: Vec<super::timing::Timing>,
 }
 
 impl Sink {
@@ -82,6 +84,7 @@ impl Sink {
             buf: Vec::new(),
             current: None,
             done: Vec::new(),
+            timing: Vec::new(),
         }
     }
 
@@ -130,6 +133,9 @@ impl Sink {
     fn close(&mut self) -> Result<(), SweepError> {
         let Some((mut w, name, _, digest)) = self.current.take() else { return Ok(()) };
         w.append_key_value_metadata(super::verify::digest_entry(&digest));
+        if !self.timing.is_empty() {
+            w.append_key_value_metadata(super::timing::entry(&std::mem::take(&mut self.timing)));
+        }
         w.append_key_value_metadata(super::seal::placeholder());
         let tmp_name = temp_name(&name);
         let tmp = self.state.join(&tmp_name);
@@ -184,6 +190,8 @@ pub fn compact(
             return Ok(r);
         }
         all_sealed &= matches!(super::seal::check(&dir.join(p)), Ok(super::seal::Seal::Intact));
+        sink.timing
+            .extend(crate::parquet_io::metadata(&dir.join(p)).map(|m| super::timing::read(&m)).unwrap_or_default());
         let rows = match super::verify::verified_rows(&dir.join(p), study) {
             Ok(rows) => rows,
             Err(e) => {
@@ -261,6 +269,9 @@ pub fn merge(
                 break;
             }
             r.parts_before += 1;
+            sink.timing.extend(
+                crate::parquet_io::metadata(&src.join(&p)).map(|m| super::timing::read(&m)).unwrap_or_default(),
+            );
             for row in super::verify::verified_rows(&src.join(&p), study)? {
                 r.rows_before += 1;
                 if seen.insert(row.run_id) {

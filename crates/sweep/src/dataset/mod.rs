@@ -8,6 +8,7 @@
 //! another study ([`study`]). [`names`] lists every file: the runs directory holds only
 //! finished parts, everything else is in its state directory beside it.
 
+pub mod claims;
 pub mod compact;
 pub mod files;
 pub mod journal;
@@ -20,6 +21,7 @@ pub mod seal;
 pub mod status;
 pub mod study;
 pub mod swap;
+pub mod timing;
 pub mod upgrade;
 pub mod verify;
 
@@ -47,6 +49,8 @@ pub struct Dataset {
     pub meta: Vec<KeyValue>,
     /// The study's fingerprint, which every part of the dataset carries.
     pub study_key: String,
+    /// The runs this writer claimed; dropped before its writer lock.
+    pub claims: claims::Claims,
     _writer: WriterLock,
 }
 
@@ -152,7 +156,8 @@ impl Dataset {
         }
         study.expect("set above").save(dir)?;
         drop(held);
-        let ds = Dataset { dir: dir.to_path_buf(), lock, namer, meta: req.meta, study_key, _writer: writer };
+        let claims = claims::Claims::new(dir, &namer.tag, &study_key, parts_seen.clone());
+        let ds = Dataset { dir: dir.to_path_buf(), lock, namer, meta: req.meta, study_key, claims, _writer: writer };
         Ok(Opened { ds, recovery, stored, parts_seen })
     }
 }

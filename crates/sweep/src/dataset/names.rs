@@ -11,6 +11,8 @@
 //! | `lock` | state | the dataset lock (commits, recovery, compaction) |
 //! | `writer-{tag}.lock` | state | held by a live writer for its lifetime |
 //! | `journal-{tag}-{seq}.jsonl` | state | a writer's runs not yet in a part |
+//! | `claims-{tag}.bin` | state | the runs a writer claimed before computing them ([`super::claims`]) |
+//! | `claims.lock` | state | held while a run is claimed |
 //! | `.{name}.tmp` | state | a file being written (renamed into place when complete), or a part compacted away |
 //! | `compact-{tag}.json` | state | a committed compaction, completed by the next lock holder if its writer died |
 //! | `next/` | state | a compaction's new runs directory, exchanged with `runs/` in one step (the old one, after) |
@@ -24,6 +26,8 @@ use std::sync::atomic::{AtomicU64, Ordering};
 pub const STUDY: &str = "study.json";
 /// The dataset lock, in the state directory.
 pub const LOCK: &str = "lock";
+/// Held while a writer claims a run ([`super::claims`]), in the state directory.
+pub const CLAIMS_LOCK: &str = "claims.lock";
 /// The study file of the earlier layout, inside the runs directory ([`super::upgrade`]).
 pub const OLD_STUDY: &str = "_study.json";
 /// The dataset lock of the earlier layout, inside the runs directory.
@@ -68,6 +72,10 @@ pub fn journal(tag: &str, seq: u64) -> String {
 pub fn writer_lock(tag: &str) -> String {
     format!("writer-{tag}.lock")
 }
+/// The name of a writer's claims file.
+pub fn claims(tag: &str) -> String {
+    format!("claims-{tag}.bin")
+}
 /// The name of a compaction log.
 pub fn compact_log(tag: &str) -> String {
     format!("compact-{tag}.json")
@@ -86,6 +94,10 @@ pub fn journal_tag(name: &str) -> Option<&str> {
 /// The writer tag of a writer lock name.
 pub fn writer_lock_tag(name: &str) -> Option<&str> {
     name.strip_prefix("writer-")?.strip_suffix(".lock")
+}
+/// The writer tag of a claims file name.
+pub fn claims_tag(name: &str) -> Option<&str> {
+    name.strip_prefix("claims-")?.strip_suffix(".bin")
 }
 /// Whether `name` is a temporary file (a write that did not complete, or is in progress).
 pub fn is_temp(name: &str) -> bool {
@@ -132,6 +144,8 @@ mod tests {
         assert_eq!(journal_tag(&journal(&tag, 3)), Some(tag.as_str()));
         assert_eq!(writer_lock_tag(&writer_lock(&tag)), Some(tag.as_str()));
         assert_eq!(compact_log_tag(&compact_log(&tag)), Some(tag.as_str()));
+        assert_eq!(claims_tag(&claims(&tag)), Some(tag.as_str()));
+        assert_eq!(claims_tag(CLAIMS_LOCK), None);
         let n = Namer::new(tag.clone());
         assert_eq!((n.next(), n.clone().next()), (0, 1), "clones share the sequence");
         assert!(is_part(&part(&tag, 1)) && !is_part(STUDY) && is_temp(".part-x-00001.parquet.tmp"));

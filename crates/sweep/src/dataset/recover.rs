@@ -33,6 +33,8 @@ pub struct Recovery {
     pub compactions_completed: usize,
     /// Lock files of dead writers removed (a killed `compact`'s, say).
     pub locks_removed: usize,
+    /// Claims files of dead writers removed (their claims were void already).
+    pub claims_removed: usize,
     /// Parts that failed verification, moved to the state directory's `set-aside/` (never
     /// deleted), with why: their runs are computed again.
     pub set_aside: Vec<(String, String)>,
@@ -49,6 +51,7 @@ impl Recovery {
         self.compactions_completed += o.compactions_completed;
         self.set_aside.extend(o.set_aside);
         self.locks_removed += o.locks_removed;
+        self.claims_removed += o.claims_removed;
     }
 }
 
@@ -79,7 +82,16 @@ pub fn leftovers(dir: &Path) -> Result<Recovery, SweepError> {
             r.locks_removed += 1;
         }
     }
-    if r.temps_removed + r.compactions_completed + r.locks_removed > 0 {
+    for name in state_files(dir)? {
+        if let Some(tag) = names::claims_tag(&name)
+            && let Liveness::Dead(_held) = lock::probe(dir, tag)?
+        {
+            let p = state.join(&name);
+            std::fs::remove_file(&p).map_err(SweepError::io(&p))?;
+            r.claims_removed += 1;
+        }
+    }
+    if r.temps_removed + r.compactions_completed + r.locks_removed + r.claims_removed > 0 {
         sync_dir(&state)?;
     }
     Ok(r)

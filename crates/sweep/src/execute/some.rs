@@ -76,10 +76,15 @@ pub(super) fn run_some<I: Iterator<Item = usize>>(
             progress: &progress,
             halt: &halt,
             skip: &skip,
+            claims: &ds.claims,
         };
         run_many(runs, &w, keep)
     };
     let stats = writer.finish();
+    // Every run claimed is committed: the claims file goes (before the writer lock does).
+    if stats.is_ok() {
+        ds.claims.release()?;
+    }
     progress.finish(args.quiet);
     let (done, stats) = (done?, stats?);
     let ran: Vec<(bool, bool)> =

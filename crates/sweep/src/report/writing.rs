@@ -105,6 +105,9 @@ pub fn recovery(r: &Recovery) -> String {
     if r.locks_removed > 0 {
         s += &format!("\nremoved {} lock file(s) of dead writers", r.locks_removed);
     }
+    if r.claims_removed > 0 {
+        s += &format!("\nremoved {} claims file(s) of dead writers", r.claims_removed);
+    }
     s
 }
 

@@ -2,6 +2,7 @@
 //! seven, and the test harness runs the long tests of every module beside each other.
 
 mod boundary_runs;
+mod claims;
 mod common;
 mod compaction;
 mod concurrency;
@@ -11,6 +12,7 @@ mod integrity;
 mod maintenance;
 mod rare;
 mod readme;
+mod report;
 mod sampled;
 mod spec_and_plan;
 mod studies;

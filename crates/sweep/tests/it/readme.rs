@@ -107,7 +107,7 @@ fn every_subcommand_is_in_the_manual() {
         .filter_map(|l| l.split_whitespace().next())
         .filter(|c| *c != "help")
         .collect();
-    assert_eq!(cmds.len(), 10, "{help}");
+    assert_eq!(cmds.len(), 11, "{help}");
     for cmd in cmds {
         assert!(cli.contains(&format!("## `sweep {cmd}")), "docs/cli.md lacks a section for `sweep {cmd}`");
         assert!(r.contains(&format!("| `sweep {cmd}")), "README.md's tour lacks `sweep {cmd}`");
