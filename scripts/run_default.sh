@@ -11,7 +11,7 @@ step() { echo "== [$(date +%H:%M:%S)] $*"; }
 if [ -x target/release/sweep ]; then
   step "building the release binary (up to date: seconds)"
 else
-  step "building the release binary (the first time about 6 min on 2 cores)"
+  step "building the release binary (the first time about 3-6 min on 2 cores)"
 fi
 cargo build --release -p sweep
 sweep=target/release/sweep

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Creates .venv with what the Python scripts need, pinned in scripts/requirements.txt
 # (idempotent: a second run only checks). Usage: bash scripts/venv.sh [--package]; with
-# --package it also builds the wiperjump Python package (crates/wiper-py, by maturin, the dev
-# profile: our crates optimised) and installs it into .venv, with pytest.
+# --package it also builds the wiperjump Python package (crates/wiper-py, by maturin, in the
+# release profile, so that it reuses the release build of the main job and the tests: 60 s
+# instead of 126 s for the dev profile on a fresh clone) and installs it into .venv, with pytest.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ ! -x .venv/bin/python ]; then
@@ -17,7 +18,7 @@ fi
 .venv/bin/python -c "import pandas, pyarrow, polars, matplotlib, sympy, SALib, duckdb; from importlib.metadata import version; print('python env ok:', ', '.join(f'{m} {version(m)}' for m in ('pandas', 'pyarrow', 'polars', 'matplotlib', 'sympy', 'SALib', 'duckdb')))"
 if [ "${1:-}" = "--package" ]; then
   .venv/bin/pip install --quiet --disable-pip-version-check -r scripts/requirements-package.txt
-  echo "python env: building the wiperjump package (maturin develop)"
-  VIRTUAL_ENV="$PWD/.venv" PATH="$PWD/.venv/bin:$PATH" .venv/bin/maturin develop --quiet -m crates/wiper-py/Cargo.toml
+  echo "python env: building the wiperjump package (maturin develop --release; about a minute after the release build, 5 min without)"
+  VIRTUAL_ENV="$PWD/.venv" PATH="$PWD/.venv/bin:$PATH" .venv/bin/maturin develop --release --quiet -m crates/wiper-py/Cargo.toml
   .venv/bin/python -c "import wiperjump; print('wiperjump', wiperjump.__version__, 'installed in .venv')"
 fi

@@ -204,6 +204,13 @@ fn summary_json(py: Python<'_>, dir: PathBuf, outputs: Vec<String>) -> PyResult<
     interruptible(py, false, move |_| commands::summary(&dir, &outputs, Output::Json).map(|t| t.text))
 }
 
+/// `sweep report DIR [-o FILE]`: the page's path and the exit status.
+#[pyfunction]
+#[pyo3(signature = (dir, to=None))]
+fn report(py: Python<'_>, dir: PathBuf, to: Option<PathBuf>) -> PyResult<(String, u8)> {
+    interruptible(py, false, move |_| commands::report(&dir, to.as_deref()).map(|t| (t.text, t.status)))
+}
+
 /// The runs dataset named by `out` (the output directory or its `runs/`): its runs directory,
 /// the study fingerprint that every part carries (`wiper_jump.study` in its metadata), and the
 /// study as JSON.
@@ -270,6 +277,7 @@ fn _wiperjump(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(write, m)?)?;
     m.add_function(wrap_pyfunction!(status_json, m)?)?;
     m.add_function(wrap_pyfunction!(summary_json, m)?)?;
+    m.add_function(wrap_pyfunction!(report, m)?)?;
     m.add_function(wrap_pyfunction!(study, m)?)?;
     m.add_function(wrap_pyfunction!(runs_columns, m)?)?;
     m.add_function(wrap_pyfunction!(unverified_parts, m)?)?;

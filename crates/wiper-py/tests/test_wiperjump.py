@@ -143,6 +143,17 @@ def test_summary_is_the_clis(tmp_path):
     assert got[0]["n"] == 8
 
 
+def test_report_writes_the_clis_page(tmp_path):
+    spec = {"name": "r", "axes": {"theta0_deg": {"values": [0, 10]}}, "span": {"seconds": 0.3}}
+    wj.run(spec, tmp_path / "o")
+    page = wj.report(tmp_path / "o")
+    assert page == str(tmp_path / "o" / "report.html")
+    html = open(page).read()
+    assert 'id="fig-map"' in html and "2 of the 2 stored runs have timings" in html
+    other = wj.report(tmp_path / "o", tmp_path / "p.html")
+    assert other == str(tmp_path / "p.html") and os.path.exists(other)
+
+
 def test_ctrl_c_stops_a_sweep_that_resume_finishes(tmp_path):
     spec = {"name": "long", "axes": {"theta0_deg": {"linspace": {"start": 0, "stop": 5, "num": 40}}}}
     code = (f"import wiperjump as wj\nwj.run({spec!r}, {str(tmp_path / 'o')!r}, jobs=1)\n")

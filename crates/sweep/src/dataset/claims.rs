@@ -308,4 +308,30 @@ mod tests {
         assert!(!names::state_dir(&dir).join(names::claims("s001of001-b")).exists());
         assert_eq!(c.take(RunId(2)).unwrap(), Claim::Mine);
     }
+
+    /// The cost of a claim, beside one other live writer with 10,000 claims and 50 parts in the
+    /// runs directory: `cargo test --release -p sweep --lib claim_cost -- --ignored --nocapture`.
+    #[test]
+    #[ignore = "prints the cost of a claim"]
+    fn claim_cost() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("runs");
+        std::fs::create_dir_all(&dir).unwrap();
+        for i in 0..50 {
+            std::fs::write(dir.join(format!(".x{i}")), b"").unwrap();
+        }
+        let (_wa, _wb) = (writer(&dir, "s001of001-a"), writer(&dir, "s001of001-b"));
+        let (a, b) = (
+            Claims::new(&dir, "s001of001-a", "k", HashSet::new()),
+            Claims::new(&dir, "s001of001-b", "k", HashSet::new()),
+        );
+        for i in 0..10_000 {
+            a.take(RunId(i)).unwrap();
+        }
+        let t = std::time::Instant::now();
+        for i in 10_000..20_000 {
+            assert_eq!(b.take(RunId(i)).unwrap(), Claim::Mine);
+        }
+        eprintln!("{:.1} µs per claim beside one other live writer", t.elapsed().as_secs_f64() / 1e4 * 1e6);
+    }
 }

@@ -7,6 +7,7 @@ mod common;
 mod compaction;
 mod concurrency;
 mod contact;
+mod docs_examples;
 mod faults;
 mod integrity;
 mod maintenance;

@@ -28,7 +28,7 @@ from typing import Any, Optional, Union
 from . import _wiperjump as _core
 from ._wiperjump import RESULTS_VERSION, WiperJumpError, __version__
 
-__all__ = ["params", "columns", "units", "simulate", "trace", "run", "boundary", "status", "summary", "load",
+__all__ = ["params", "columns", "units", "simulate", "trace", "run", "boundary", "status", "summary", "report", "load",
            "WiperJumpError", "RESULTS_VERSION", "__version__"]
 
 Spec = Union[dict, str, os.PathLike]
@@ -230,6 +230,14 @@ def summary(out: Union[str, os.PathLike], outputs: Union[str, tuple[str, ...]] =
     if isinstance(outputs, str):
         outputs = (outputs,)
     return json.loads(_core.summary_json(os.fspath(out), list(outputs)))
+
+
+def report(out: Union[str, os.PathLike], to: Union[str, os.PathLike, None] = None) -> str:
+    """`sweep report`: writes the study's self-contained HTML page (default `out/report.html`)
+    and returns its path; a dataset not complete or not verified still gets its page, which
+    says so (in a notebook: `IPython.display.IFrame(wiperjump.report(out), 1000, 800)`)."""
+    text, _code = _core.report(os.fspath(out), None if to is None else os.fspath(to))
+    return text.split("report written: ", 1)[1].split(" (", 1)[0]
 
 
 def load(out: Union[str, os.PathLike], *, frame: str = "polars"):
