@@ -2,8 +2,8 @@
 # Creates .venv with what the Python scripts need, pinned in scripts/requirements.txt
 # (idempotent: a second run only checks). Usage: bash scripts/venv.sh [--package]; with
 # --package it also builds the wiperjump Python package (crates/wiper-py, by maturin, in the
-# release profile, so that it reuses the release build of the main job and the tests: 60 s
-# instead of 126 s for the dev profile on a fresh clone) and installs it into .venv, with pytest.
+# release profile, so that it reuses the release build of the main job and the tests: 72 s
+# instead of 134 s for the dev profile on a fresh clone) and installs it into .venv, with pytest.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ ! -x .venv/bin/python ]; then
