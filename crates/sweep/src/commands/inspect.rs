@@ -89,16 +89,55 @@ pub fn report(p: &Path, to: Option<&Path>) -> Result<Told, SweepError> {
         None
     };
     let page = crate::html::page(&shown, &status_text, summary_text.as_deref(), crate::dataset::timing::now());
-    let dest = to.map_or_else(|| shown.out.join("report.html"), Path::to_path_buf);
-    let name = dest.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "report.html".into());
-    let tmp = dest.with_file_name(crate::parquet_io::temp_name(&name));
-    crate::signals::track_temp(&tmp);
-    let written = std::fs::write(&tmp, page.as_bytes()).and_then(|()| std::fs::rename(&tmp, &dest));
-    if written.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+    let dest = destination(to.map_or_else(|| shown.out.join("report.html"), Path::to_path_buf), p)?;
+    let regular = std::fs::metadata(&dest).map_or(true, |m| m.is_file());
+    if !regular {
+        // A device or a pipe (`-o /dev/stdout`): written to as it is.
+        std::fs::write(&dest, page.as_bytes()).map_err(SweepError::io(&dest))?;
+    } else {
+        let name = dest.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "report.html".into());
+        let tmp = dest.with_file_name(crate::parquet_io::temp_name(&name));
+        crate::signals::track_temp(&tmp);
+        let written = std::fs::write(&tmp, page.as_bytes()).and_then(|()| std::fs::rename(&tmp, &dest));
+        if written.is_err() {
+            let _ = std::fs::remove_file(&tmp);
+        }
+        crate::signals::untrack_temp(&tmp);
+        written.map_err(SweepError::io(&dest))?;
     }
-    crate::signals::untrack_temp(&tmp);
-    written.map_err(SweepError::io(&dest))?;
+    // A dataset not complete or not verified still gets its page (exit 1; 2 is an error).
+    let code = if code == 0 { 0 } else { crate::exit::INCOMPLETE };
     let what = if code == 0 { "" } else { " (the dataset is not complete or not verified: the page says so)" };
     Ok(Told { text: format!("report written: {}{what}", dest.display()), status: code })
+}
+
+/// Where `sweep report` writes: through a symbolic link to its target, never inside the
+/// dataset's `runs/` or `runs.state/` (a file there would not be a part: the dataset would fail
+/// to verify); `-` is refused, naming `/dev/stdout`.
+fn destination(dest: std::path::PathBuf, p: &Path) -> Result<std::path::PathBuf, SweepError> {
+    if dest.as_os_str() == "-" {
+        return Err(SweepError::Usage("-o -: give a file, or /dev/stdout for the standard output".into()));
+    }
+    let dest = match std::fs::symlink_metadata(&dest) {
+        // A link to a device or a pipe (`/dev/stdout`): written to through the link.
+        Ok(m) if m.file_type().is_symlink() && std::fs::metadata(&dest).is_ok_and(|t| !t.is_file()) => dest,
+        Ok(m) if m.file_type().is_symlink() => std::fs::canonicalize(&dest).map_err(|e| {
+            SweepError::Usage(format!("-o {}: a symbolic link whose target cannot be reached ({e})", dest.display()))
+        })?,
+        _ => dest,
+    };
+    let (_, runs) = dataset_dirs(p);
+    let parent = dest.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    if let Ok(at) = std::fs::canonicalize(parent) {
+        for inside in [runs.clone(), crate::dataset::names::state_dir(&runs)] {
+            if std::fs::canonicalize(&inside).is_ok_and(|d| at.starts_with(d)) {
+                return Err(SweepError::Usage(format!(
+                    "-o {}: inside the dataset's {} (a file there is not a part, and the dataset would fail to verify); write the page beside runs/",
+                    dest.display(),
+                    inside.display()
+                )));
+            }
+        }
+    }
+    Ok(dest)
 }

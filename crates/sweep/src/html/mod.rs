@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write;
 
 pub use data::{Shown, read};
-use svg::{Axis, Chart, esc, ramp};
+use svg::{Axis, Chart, esc, num, ramp};
 use wiper_core::{PARAMS, Status};
 
 const STYLE: &str = "body{font-family:system-ui,sans-serif;max-width:980px;margin:2em auto;padding:0 1em;color:#222}\
@@ -113,7 +113,7 @@ fn look(r: &crate::columns::RunRow) -> (String, String) {
     match su.status {
         Status::Failed => (FAILED.into(), format!("failed: {}", su.error_kind.map(|k| k.as_str()).unwrap_or("?"))),
         _ => match su.t_jump {
-            Some(t) => (ramp(t / su.t_end.max(f64::MIN_POSITIVE)), format!("jumped at t = {t:.4} s")),
+            Some(t) => (ramp(t / su.t_end.max(f64::MIN_POSITIVE)), format!("jumped at t = {} s", num(t))),
             None => (NO_JUMP.into(), "no jump".into()),
         },
     }
@@ -142,25 +142,35 @@ fn map(s: &Shown) -> String {
     let y = |r: &crate::columns::RunRow| yn.map_or(0.0, |n| get(r, n));
     let xs: Vec<f64> = rows.iter().map(|r| get(r, xn)).collect();
     let ys: Vec<f64> = rows.iter().map(|r| y(r)).collect();
-    let (xa, ya) = (Axis::over(xs.iter().copied(), 0.04), Axis::over(ys.iter().copied(), 0.04));
+    let tip = |r: &crate::columns::RunRow, what: &str| match yn {
+        Some(n) => format!("{xn} = {}, {n} = {}: {what}", num(get(r, xn)), num(y(r))),
+        None => format!("{xn} = {}: {what}", num(get(r, xn))),
+    };
+    // Each run's cell (a grid) or point (a sampled design), and the axes that hold them all.
+    let (ux, uy) = (uniq(&xs), uniq(&ys));
+    let cells: Vec<((f64, f64), (f64, f64))> = rows
+        .iter()
+        .map(|r| {
+            let (x0, x1) = if sampled { (get(r, xn), get(r, xn)) } else { half_ways(&ux, get(r, xn)) };
+            let (y0, y1) = match (sampled, yn) {
+                (true, _) => (y(r), y(r)),
+                (false, Some(_)) => half_ways(&uy, y(r)),
+                (false, None) => (-0.5, 0.5),
+            };
+            ((x0, y0), (x1, y1))
+        })
+        .collect();
+    let pad = if sampled { 0.04 } else { 0.0 };
+    let xa = Axis::over(cells.iter().flat_map(|c| [c.0.0, c.1.0]), pad);
+    let ya = Axis::over(cells.iter().flat_map(|c| [c.0.1, c.1.1]), pad);
     let mut c = Chart::new(xa, ya, &format!("outcome over {xn} and {}", yn.unwrap_or("run")));
-    if sampled {
-        for r in &rows {
-            let (fill, _) = look(r);
-            c.points(&[(get(r, xn), y(r))], &fill, 2.5);
-        }
-    } else {
-        let (ux, uy) = (uniq(&xs), uniq(&ys));
-        for r in &rows {
-            let (fill, tip) = look(r);
-            let (x0, x1) = half_ways(&ux, get(r, xn));
-            let (y0, y1) = if yn.is_some() { half_ways(&uy, y(r)) } else { (-0.5, 0.5) };
-            c.rect(
-                (x0, y0),
-                (x1, y1),
-                &fill,
-                &format!("{xn} = {}, {}: {tip}", get(r, xn), yn.map_or(String::new(), |n| format!("{n} = {}", y(r)))),
-            );
+    c.y_ticks = yn.is_some();
+    for (r, cell) in rows.iter().zip(&cells) {
+        let (fill, what) = look(r);
+        if sampled {
+            c.point(cell.0, &fill, 2.5, &tip(r, &what));
+        } else {
+            c.rect(cell.0, cell.1, &fill, &tip(r, &what));
         }
     }
     let mut crit: Vec<(f64, f64)> = s

@@ -49,12 +49,14 @@ pub struct Chart {
     y: Axis,
     body: String,
     label: String,
+    /// Whether the y axis has tick labels (not for a map of one row).
+    pub y_ticks: bool,
 }
 
 impl Chart {
     /// A chart titled (for screen readers) `label`.
     pub fn new(x: Axis, y: Axis, label: &str) -> Chart {
-        Chart { x, y, body: String::new(), label: label.to_string() }
+        Chart { x, y, body: String::new(), label: label.to_string(), y_ticks: true }
     }
     fn px(&self, x: f64) -> f64 {
         ML + self.x.frac(x) * (W - ML - MR)
@@ -93,6 +95,18 @@ impl Chart {
                 write!(self.body, r#"<circle cx="{:.2}" cy="{:.2}" r="{r}" fill="{fill}"/>"#, self.px(x), self.py(y));
         }
     }
+    /// One point with a tooltip.
+    pub fn point(&mut self, (x, y): (f64, f64), fill: &str, r: f64, tip: &str) {
+        if x.is_finite() && y.is_finite() {
+            let _ = write!(
+                self.body,
+                r#"<circle cx="{:.2}" cy="{:.2}" r="{r}" fill="{fill}"><title>{}</title></circle>"#,
+                self.px(x),
+                self.py(y),
+                esc(tip)
+            );
+        }
+    }
     /// The finished `<svg>`, with ticks and the axis titles `xt`, `yt`.
     pub fn finish(self, xt: &str, yt: &str) -> String {
         let mut s = format!(
@@ -105,7 +119,16 @@ impl Chart {
             W - ML - MR,
             H - MT - MB
         );
-        s += &self.body;
+        // The shapes clipped to the plot area, whatever their extent.
+        let id = format!("c{:016x}", crate::id::fnv1a(self.body.as_bytes()) ^ crate::id::fnv1a(self.label.as_bytes()));
+        let _ = write!(
+            s,
+            r#"<clipPath id="{id}"><rect x="{ML}" y="{MT}" width="{}" height="{}"/></clipPath><g clip-path="url(#{id})">{}</g>"#,
+            W - ML - MR,
+            H - MT - MB,
+            self.body
+        );
+        let (sx, sy) = ((self.x.hi - self.x.lo) / 4.0, (self.y.hi - self.y.lo) / 4.0);
         for i in 0..=4 {
             let f = f64::from(i) / 4.0;
             let (xv, yv) = (self.x.lo + f * (self.x.hi - self.x.lo), self.y.lo + f * (self.y.hi - self.y.lo));
@@ -116,15 +139,18 @@ impl Chart {
                 H - MB,
                 H - MB + 4.0,
                 H - MB + 16.0,
-                tick(xv)
+                tick(xv, sx)
             );
+            if !self.y_ticks {
+                continue;
+            }
             let _ = write!(
                 s,
                 r##"<line x1="{}" y1="{py:.1}" x2="{ML}" y2="{py:.1}" stroke="#888"/><text x="{}" y="{:.1}" font-size="11" text-anchor="end">{}</text>"##,
                 ML - 4.0,
                 ML - 6.0,
                 py + 4.0,
-                tick(yv)
+                tick(yv, sy)
             );
         }
         let _ = write!(
@@ -140,14 +166,27 @@ impl Chart {
     }
 }
 
-/// A tick label: few digits, exponent form for very large or small values.
-fn tick(v: f64) -> String {
-    let a = v.abs();
+/// A tick label of `v` on ticks `step` apart: the digits that tell neighbouring ticks apart,
+/// exponent form for very large or small values.
+fn tick(v: f64, step: f64) -> String {
+    let (a, step) = (v.abs(), step.abs().max(f64::MIN_POSITIVE));
+    // Decimal places that resolve a tenth of a step.
+    let places = (-(step / 10.0).log10().floor()).max(0.0) as usize;
     if a != 0.0 && !(1e-3..1e5).contains(&a) {
-        format!("{v:.2e}")
+        let sig = ((a / step).log10().ceil().max(0.0) as usize).min(12);
+        format!("{v:.sig$e}")
+    } else if a < step * 1e-9 {
+        "0".into()
     } else {
-        format!("{:.4}", v).trim_end_matches('0').trim_end_matches('.').to_string()
+        let t = format!("{v:.places$}");
+        if t.contains('.') { t.trim_end_matches('0').trim_end_matches('.').to_string() } else { t }
     }
+}
+
+/// A value as a person reads it: shortest round-trip digits, exponent form below 1e-4 or from
+/// 1e6.
+pub fn num(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-4..1e6).contains(&v.abs()) { format!("{v:e}") } else { format!("{v}") }
 }
 
 /// A colour for `f` in [0, 1] on a blue-to-yellow ramp (viridis' end points and middle).
@@ -174,6 +213,11 @@ mod tests {
         assert!(s.contains("<title>a &amp; b</title>") && s.contains("aria-label=\"t&lt;1&gt;\""));
         assert_eq!(s.matches("<polyline").count(), 1);
         assert_eq!((ramp(0.0), ramp(1.0)), ("#440154".to_string(), "#fde725".to_string()));
-        assert_eq!((tick(0.25), tick(2e-5), tick(0.0)), ("0.25".into(), "2.00e-5".into(), "0".into()));
+        assert_eq!((tick(0.25, 0.25), tick(2e-5, 1e-5), tick(0.0, 1.0)), ("0.25".into(), "2.0e-5".into(), "0".into()));
+        // Ticks 0.0004 apart on h_d keep the digits that place them.
+        assert_eq!((tick(0.00504, 0.0004), tick(0.005, 0.0004)), ("0.00504".into(), "0.005".into()));
+        assert_eq!(tick(3.5e-6, 1e-6), "3.5e-6");
+        assert_eq!((num(1e-300), num(0.25), num(2e6)), ("1e-300".into(), "0.25".into(), "2e6".into()));
+        assert!(s.contains("<clipPath"), "the shapes are clipped to the plot");
     }
 }

@@ -3,7 +3,7 @@
 
 use std::fmt::Write;
 
-use super::svg::{Axis, Chart, esc};
+use super::svg::{Axis, Chart, esc, num};
 use crate::dataset::timing::Timing;
 
 /// The section: two figures and their numbers, or why there are none.
@@ -11,7 +11,11 @@ pub fn section(timings: &[Timing], stored: usize) -> String {
     let mut runs: Vec<(f64, f64)> =
         timings.iter().flat_map(|t| t.finished.iter().copied().zip(t.seconds.iter().copied())).collect();
     if runs.is_empty() {
-        return "<p>The parts hold no timings (runs recovered from journals, or written before wiper-jump recorded them).</p>".into();
+        return if stored == 0 {
+            "<p>No run is stored yet: no timings.</p>".into()
+        } else {
+            "<p>The parts hold no timings (runs recovered from journals, or written before wiper-jump recorded them).</p>".into()
+        };
     }
     runs.sort_by(|a, b| a.0.total_cmp(&b.0));
     let t0 = runs[0].0 - runs[0].1;
@@ -24,14 +28,14 @@ pub fn section(timings: &[Timing], stored: usize) -> String {
     let mut h = String::new();
     let _ = write!(
         h,
-        "<p>{} of the {stored} stored runs have timings, from {} writer process(es): {:.1} s from the first run's start to the last run's end, {:.2} runs/s on average; wall time per run: median {:.4} s, 90 % {:.4} s, largest {:.4} s; {:.1} thread-seconds in all.</p>",
+        "<p>{} of the {stored} stored runs have timings, from {} writer process(es): {:.1} s from the first run's start to the last run's end, {:.2} runs/s on average; wall time per run: median {} s, 90 % {} s, largest {} s; {:.1} thread-seconds in all.</p>",
         runs.len(),
         writers.len(),
         span,
         runs.len() as f64 / span,
-        q(0.5),
-        q(0.9),
-        sorted[sorted.len() - 1],
+        num(q(0.5)),
+        num(q(0.9)),
+        num(sorted[sorted.len() - 1]),
         busy
     );
     // Runs stored against time.

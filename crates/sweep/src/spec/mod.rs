@@ -67,7 +67,17 @@ impl Spec {
             .map_err(|e| SweepError::spec(path.display().to_string(), format!("is not valid JSON: {e}")))?;
         let mut spec = Spec::from_value(v)?;
         if spec.name.is_empty() {
-            spec.name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("sweep").to_string();
+            // The file's name stands in for `name`, under the same rules.
+            let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("sweep").to_string();
+            let m = Map::from_iter([("name".to_string(), Value::String(stem.clone()))]);
+            spec.name = name(&m).map_err(|_| {
+                SweepError::spec(
+                    "name",
+                    format!(
+                        "is not given, and the file's name `{stem}` cannot stand in for it: a name is letters, digits, '-', '_', '.' from a letter or digit; add a `name`"
+                    ),
+                )
+            })?;
         }
         Ok(spec)
     }

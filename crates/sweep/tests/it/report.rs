@@ -26,7 +26,7 @@ fn a_report_shows_the_study_and_keeps_its_timings_through_a_compaction() {
         assert!(page.contains(want), "the page lacks {want}");
     }
     assert!(page.contains("6 of the 6 stored runs have timings"), "timings");
-    assert_eq!(page.matches("<rect x=").count() - 3, 6, "six cells and three plot frames");
+    assert_eq!(page.matches("<rect x=").count(), 6 + 3 + 3, "six cells, three plot frames and their clips");
     assert!(!page.contains("<script") && !page.contains("src=") && !page.contains("href=\"http"), "self-contained");
     // Compaction carries every part's timings over.
     let c = ok(&["compact", o]);
@@ -35,6 +35,21 @@ fn a_report_shows_the_study_and_keeps_its_timings_through_a_compaction() {
     ok(&["report", o, "-o", to.to_str().unwrap()]);
     let again = std::fs::read_to_string(&to).unwrap();
     assert!(again.contains("6 of the 6 stored runs have timings"), "timings after a compaction");
+    // -o writes through a symbolic link, refuses a place inside the dataset, and `-`.
+    let (target, link) = (t.path().join("target.html"), t.path().join("link.html"));
+    std::fs::write(&target, "old").unwrap();
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    ok(&["report", o, "-o", link.to_str().unwrap()]);
+    assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink(), "the link is kept");
+    assert!(std::fs::read_to_string(&target).unwrap().starts_with("<!DOCTYPE html>"), "written through it");
+    for inside in [out.join("runs/x.html"), out.join("runs.state/x.html")] {
+        let r = sweep(&["report", o, "-o", inside.to_str().unwrap()]);
+        assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
+        assert!(stderr(&r).contains("inside the dataset's") && !inside.exists(), "{}", stderr(&r));
+    }
+    assert_eq!(status(&out).0, Some(0), "the dataset still verifies");
+    let r = sweep(&["report", o, "-o", "-"]);
+    assert!(r.status.code() == Some(2) && stderr(&r).contains("/dev/stdout"), "{}", stderr(&r));
 }
 
 #[test]

@@ -175,6 +175,20 @@ fn every_spec_error_names_its_path() {
     }
 }
 
+/// A spec without `name` is named after its file, under the same rules: a file name that is
+/// not a name is refused, naming the fix.
+#[test]
+fn a_file_name_standing_in_for_name_follows_the_rules() {
+    let t = tempfile::tempdir().unwrap();
+    let good = t.path().join("my-sweep.json");
+    std::fs::write(&good, r#"{"axes": {"theta0_deg": {"values": [1]}}}"#).unwrap();
+    assert_eq!(Spec::load(&good).unwrap().name, "my-sweep");
+    let bad = t.path().join("nn\"<&.json");
+    std::fs::write(&bad, r#"{"axes": {"theta0_deg": {"values": [1]}}}"#).unwrap();
+    let e = Spec::load(&bad).unwrap_err().to_string();
+    assert!(e.contains("name") && e.contains("cannot stand in") && e.contains("add a `name`"), "{e}");
+}
+
 #[test]
 fn a_huge_plan_is_validated_by_its_axes_not_run_by_run() {
     // 1e8 runs: each axis value is checked, and the combinations only of the axes a relation
