@@ -113,6 +113,17 @@ fn kriging_lines(s: &mut String, p: &PointSummary, label: &str) {
             "  no direction found a jump within 8 sd: the upper end bounds the share of directions that could"
         );
     }
+    if let Some(dp) = &k.design_point {
+        let _ = writeln!(
+            s,
+            "  the most likely way to jump among the directions run: β ≤ {:.3} (Φ(−β) = {}), no runs of its own:",
+            dp.beta,
+            fmt_p(crate::design::subset::unit(-dp.beta))
+        );
+        for c in &p.design_point {
+            let _ = writeln!(s, "    {:<14} {:>12.6}   z {:>+7.3}   α² {:.3}", c.param, c.value, c.z, c.importance);
+        }
+    }
     let lengths: Vec<String> = k.length.iter().map(|l| format!("{l:.3}")).collect();
     let _ = writeln!(
         s,

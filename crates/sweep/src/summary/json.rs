@@ -62,6 +62,13 @@ pub fn to_json(points: &[PointSummary]) -> Json {
                     o["surrogate"] = json!({"population": k.population, "directions": k.directions, "batches": k.rounds,
                         "surrogate_low": k.surrogate_low, "surrogate_high": k.surrogate_high, "converged": k.converged,
                         "nominal_jumps": k.nominal_jumps, "found": k.found, "length_scales": k.length});
+                    if let Some(dp) = &k.design_point {
+                        let per = |f: fn(&super::point::DesignCoordinate) -> f64| {
+                            s.design_point.iter().map(|c| (c.param.to_string(), json!(f(c)))).collect::<serde_json::Map<_, _>>()
+                        };
+                        o["design_point"] = json!({"beta": dp.beta, "runs": dp.runs,
+                            "params": per(|c| c.value), "z": per(|c| c.z), "importance": per(|c| c.importance)});
+                    }
                 }
                 if s.method == Method::Saltelli {
                     o["sobol_n"] = json!(s.sobol_n);

@@ -34,7 +34,8 @@ pub fn point_summary(
         (_, Some(k)) => (Some(k.p), k.ci_low, k.ci_high),
         _ => (None, 0.0, 1.0),
     };
-    let design_point = match est.as_ref().and_then(|e| e.design_point.as_ref()) {
+    let found = est.as_ref().and_then(|e| e.design_point.as_ref());
+    let design_point = match found.or(kriging.as_ref().and_then(|k| k.design_point.as_ref())) {
         Some(dp) => {
             let mut at = base.clone();
             design.apply_z(&mut at, &dp.z);

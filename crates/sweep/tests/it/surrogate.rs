@@ -54,6 +54,12 @@ fn the_surrogate_finds_a_rare_jump_probability_from_the_onset() {
     assert!(text.contains(&format!("{n} expected, {n} stored")), "{text}");
     let text = String::from_utf8_lossy(&sweep(&["summary", out.to_str().unwrap()]).stdout).into_owned();
     assert!(text.contains("Surrogate (directional simulation)") && text.contains("bounds"), "{text}");
+    // The design point, free: the ray's bracket end, the onset within the bisection's 1e-3 sd.
+    let dp = &s[0]["design_point"];
+    let at = dp["params"]["theta0_deg"].as_f64().unwrap();
+    assert!((at - hi).abs() <= 1e-3 * 0.2 + 1e-6 && dp["runs"] == json!(0), "{dp} against the onset {hi}");
+    assert!((dp["beta"].as_f64().unwrap() - (hi - 8.2) / 0.2).abs() < 2e-3, "{dp}");
+    assert!(text.contains("the most likely way to jump among the directions run"), "{text}");
     // Plain sampling with as many runs most likely sees no jump, and its interval reaches higher.
     let plain = sweep::stats::wilson(0, n as usize, sweep::stats::Z95).1;
     assert!(hi_ci < plain / 20.0, "{hi_ci:e} against plain sampling's {plain:e} in {n} runs");

@@ -113,9 +113,9 @@ impl Kriging {
             match self.scan(&pop, &w) {
                 None => return self.finish(&pop, &w, batch - 1, false),
                 // Every direction of the population has run: nothing is left to learn.
-                Some((None, scan)) => return self.done(&scan, &w, batch - 1, scan.sure(), Vec::new()),
+                Some((None, scan)) => return self.done(&pop, &scan, &w, (batch - 1, scan.sure()), Vec::new()),
                 Some((Some(gp), scan)) if scan.sure() && self.stable(&pop, &w, &members, &scan, batch) => {
-                    return self.done(&scan, &w, batch - 1, true, gp.length.clone());
+                    return self.done(&pop, &scan, &w, (batch - 1, true), gp.length.clone());
                 }
                 Some((Some(gp), scan)) => {
                     // Where the process is sure of every member not run, more runs cannot narrow
@@ -124,7 +124,7 @@ impl Kriging {
                         (0..scan.unsure.len()).any(|i| scan.unsure[i] > 0.0 && !w.rays.contains_key(&(i + scan.first)));
                     members = if open { self.pick(&pop, &scan, &w, &gp.length) } else { Vec::new() };
                     if members.is_empty() {
-                        return self.done(&scan, &w, batch - 1, false, gp.length.clone());
+                        return self.done(&pop, &scan, &w, (batch - 1, false), gp.length.clone());
                     }
                 }
             }
@@ -169,6 +169,7 @@ impl Kriging {
             found: jumps,
             population: self.population,
             length: Vec::new(),
+            design_point: None,
         }))
     }
 }

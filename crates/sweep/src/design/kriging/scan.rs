@@ -6,6 +6,7 @@ use std::collections::HashMap;
 use statrs::distribution::{ChiSquared, ContinuousCDF};
 
 use super::settings::{Kriging, KrigingEstimate, KrigingReplay, R_MAX, SURE};
+use crate::design::design_point::DesignPoint;
 use crate::design::gp::Gp;
 use crate::stats::Z95;
 
@@ -166,7 +167,7 @@ impl Kriging {
     /// The estimate where the runs stopped without the surrogate sure (max_runs, no process).
     pub(super) fn finish(&self, pop: &[Vec<f64>], w: &Walked, rounds: usize, converged: bool) -> KrigingReplay {
         match self.scan(pop, w) {
-            Some((gp, scan)) => self.done(&scan, w, rounds, converged, gp.map(|g| g.length).unwrap_or_default()),
+            Some((gp, scan)) => self.done(pop, &scan, w, (rounds, converged), gp.map(|g| g.length).unwrap_or_default()),
             None => {
                 // No process: the directions run count by their brackets, the others anywhere
                 // in [0, 1].
@@ -195,6 +196,7 @@ impl Kriging {
                     found: w.rays.values().any(Ray::found),
                     population: self.population,
                     length: Vec::new(),
+                    design_point: design_point(pop, w),
                 }))
             }
         }
@@ -202,10 +204,10 @@ impl Kriging {
 
     pub(super) fn done(
         &self,
+        pop: &[Vec<f64>],
         scan: &Scan,
         w: &Walked,
-        rounds: usize,
-        converged: bool,
+        (rounds, converged): (usize, bool),
         length: Vec<f64>,
     ) -> KrigingReplay {
         let n = scan.mid.len() as f64;
@@ -239,8 +241,27 @@ impl Kriging {
             found,
             population: self.population,
             length,
+            design_point: design_point(pop, w),
         }))
     }
+}
+
+/// The nearest known jump along the directions run (a bracket's upper end, or a failed ray's
+/// known jump): see [`KrigingEstimate::design_point`].
+fn design_point(pop: &[Vec<f64>], w: &Walked) -> Option<DesignPoint> {
+    let mut best: Option<(f64, usize)> = None;
+    let mut ms: Vec<&usize> = w.rays.keys().collect();
+    ms.sort();
+    for &m in ms {
+        let r = match w.rays[&m] {
+            Ray::Found { hi, .. } | Ray::Failed { hi, jump_at_hi: true, .. } => hi,
+            _ => continue,
+        };
+        if best.is_none_or(|(b, _)| r < b) {
+            best = Some((r, m));
+        }
+    }
+    best.map(|(beta, m)| DesignPoint { beta, z: pop[m].iter().map(|a| a * beta).collect(), runs: 0 })
 }
 
 /// Each averaged member's contribution (member `first + i` at i): its bounds and estimate,

@@ -66,6 +66,10 @@ pub struct KrigingEstimate {
     pub population: usize,
     /// The process's length scales at the end.
     pub length: Vec<f64>,
+    /// The most likely way to jump found along the directions run: the nearest known jump
+    /// (a bracket's upper end) over them, an upper bound on the reliability index β (no
+    /// runs of its own: `runs` is 0). None without a direction that found a jump.
+    pub design_point: Option<crate::design::design_point::DesignPoint>,
 }
 
 /// Where a replay stopped.

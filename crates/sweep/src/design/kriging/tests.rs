@@ -90,7 +90,14 @@ fn check(k: &Kriging, g: impl Fn(&[f64]) -> G + Copy, exact: f64, name: &str) ->
 fn p_at_1e_4_to_20_percent_in_under_1000_runs() {
     let beta = -Normal::standard().inverse_cdf(1e-4);
     for (dims, seed) in [(1, 1), (2, 2), (3, 3)] {
-        check(&settings(dims, seed), plane(beta), 1e-4, &format!("plane, {dims} dimension(s)"));
+        let e = check(&settings(dims, seed), plane(beta), 1e-4, &format!("plane, {dims} dimension(s)"));
+        // The design point: the nearest known jump among the directions run, on the jumping side
+        // (β at least the plane's, less the bisection's 1e-3 sd) and near the plane's foot.
+        let dp = e.design_point.expect("a design point");
+        let cos = dp.z.iter().sum::<f64>() / (dims as f64).sqrt() / dp.beta;
+        eprintln!("  design point: β {:.4} (the plane's {beta:.4}), cos to the normal {cos:.4}", dp.beta);
+        assert!(dp.beta >= beta - 1e-3 && dp.beta <= 1.03 * beta && cos >= 0.97, "{dp:?}");
+        assert!(plane(beta)(&dp.z).unwrap() <= 0.0, "the design point jumps");
     }
     let (b, kappa) = (4.0, 0.15);
     let exact = parabola_exact(b, kappa);
