@@ -15,8 +15,13 @@ runs plain sampling needs for the same coefficient of variation ((1 − p)/(p δ
 at 95 % (1.96² (1 − p)/(0.3² p)); the design point's β against the exact one ((onset − mean)/sd),
 and importance sampling about it: its estimate, interval and whether that covers the truth.
 
+With `--method kriging` the surrogate (directional simulation) runs instead, with its default
+n of 2d + 2 initial directions (`--n` ignored); it has no levels and no importance sampling, and
+its design point costs no runs.
+
 Usage: check_subset.py [--sweep target/release/sweep] [--out DIR] [--n 1000] [--seeds 3]
                        [--cases theta:1e-2,theta:1e-4,theta:1e-6,h_d:1e-4] [--jobs 2]
+                       [--method subset|kriging] [--first-seed 0]
        (cases: theta, h_d, A, theta_u (uniform, ±0.5°), theta_hd (two at a time))
 Prints a Markdown table; exits 1 if fewer intervals cover the truth than 95 % coverage makes
 plausible (a binomial tail below 1 %).
@@ -135,6 +140,8 @@ def main():
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--cases", default="theta:1e-2,theta:1e-4,theta:1e-6,h_d:1e-4")
     ap.add_argument("--jobs", default="2")
+    ap.add_argument("--method", default="subset", choices=["subset", "kriging"])
+    ap.add_argument("--first-seed", type=int, default=0)
     a = ap.parse_args()
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -163,12 +170,13 @@ def main():
                 params = {name: {"normal": {"sd": sd}}}
                 single_crossing(a.sweep, fixed, name, x0, side, mean - 6 * sd, mean + 6 * sd)
             base = {**fixed, name: mean}
-        for seed in range(a.seeds):
+        for seed in range(a.first_seed, a.first_seed + a.seeds):
+            n = a.n if a.method == "subset" else 2 * len(params) + 2
             spec = {
-                "name": f"check_{key}_{p_target}_{seed}",
+                "name": f"check_{a.method}_{key}_{p_target}_{seed}",
                 "base": base,
                 "solver": SOLVER,
-                "sample": {"n": a.n, "method": "subset", "seed": seed, "params": params},
+                "sample": {"n": n, "method": a.method, "seed": seed, "params": params},
             }
             d = out / spec["name"]
             path = out / f"{spec['name']}.json"
@@ -198,7 +206,7 @@ def main():
             plain_30 = 1.96**2 * (1 - truth) / (0.3**2 * truth)
             rows.append(
                 f"| {key} | {x0:.9g} | {truth:.3e} | {seed} | {p:.3e} | [{lo_ci:.2e}, {hi_ci:.2e}] | "
-                f"{'yes' if ok else 'no'} | {cov:.2f} | {len(s['levels'])} | {runs} | {plain_cov:.3g} | "
+                f"{'yes' if ok else 'no'} | {cov:.2f} | {len(s.get('levels', []))} | {runs} | {plain_cov:.3g} | "
                 f"{plain_30:.3g} | {norm.isf(truth):.4f} | {beta:.4f} | {extra} | {imp['p_jump']:.3e} | "
                 f"[{imp['ci_low']:.2e}, {imp['ci_high']:.2e}] | {'yes' if is_ok else 'no'} | {wall:.0f} |"
             )
