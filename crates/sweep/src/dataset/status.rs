@@ -78,6 +78,8 @@ pub struct DatasetStatus {
     pub temp_files: usize,
     /// Lock files of dead writers that have no journals (a killed `compact`'s, say).
     pub dead_locks: usize,
+    /// Claims files of dead writers (their claims void; the next writer removes them).
+    pub dead_claims: usize,
     /// Parts that cannot be verified (checksum, run ids, study), and `.parquet` files in the
     /// runs directory that are no parts of it, each with why: their runs do not count.
     pub unverified: Vec<String>,
@@ -187,6 +189,7 @@ pub fn status(dir: &Path, boundary: BoundaryProbe<'_>) -> Result<DatasetStatus, 
         boundaries,
         temp_files: w.temp_files,
         dead_locks: w.dead_locks,
+        dead_claims: w.dead_claims,
         unverified: stored.unverified,
         set_aside: super::files::list(&super::verify::set_aside_dir(dir))?,
         compactions_completed,
@@ -330,6 +333,7 @@ struct Writers {
     dead_journal_rows: usize,
     temp_files: usize,
     dead_locks: usize,
+    dead_claims: usize,
 }
 
 fn writers(dir: &Path, version: u32) -> Result<Writers, SweepError> {
@@ -347,10 +351,14 @@ fn writers(dir: &Path, version: u32) -> Result<Writers, SweepError> {
     tags.sort();
     tags.dedup();
     let (mut live, mut dead_journals, mut dead_journal_rows, mut dead_locks) = (Vec::new(), 0, 0, 0);
+    let mut live_tags = std::collections::HashSet::new();
     for tag in tags {
         let rows = journal_rows.get(&tag).copied().unwrap_or(0);
         match lock::probe(dir, &tag)? {
-            Liveness::Alive(info) => live.push(LiveWriter { info, journal_rows: rows }),
+            Liveness::Alive(info) => {
+                live_tags.insert(tag.clone());
+                live.push(LiveWriter { info, journal_rows: rows });
+            }
             Liveness::Dead(file) => {
                 let journals = names_now.iter().filter(|n| names::journal_tag(n) == Some(tag.as_str())).count();
                 dead_journals += journals;
@@ -360,5 +368,7 @@ fn writers(dir: &Path, version: u32) -> Result<Writers, SweepError> {
         }
     }
     let temp_files = names_now.iter().filter(|n| names::is_temp(n)).count();
-    Ok(Writers { live, dead_journals, dead_journal_rows, temp_files, dead_locks })
+    // A claims file whose writer is not alive (its lock free, or gone) is a dead writer's.
+    let dead_claims = names_now.iter().filter(|n| names::claims_tag(n).is_some_and(|t| !live_tags.contains(t))).count();
+    Ok(Writers { live, dead_journals, dead_journal_rows, temp_files, dead_locks, dead_claims })
 }

@@ -25,11 +25,14 @@ fn state(o: &mut String, s: &DatasetStatus) {
     for u in &s.unverified {
         let _ = writeln!(o, "NOT VERIFIED: {u}");
     }
-    if s.temp_files + s.dead_locks > 0 {
+    if s.temp_files + s.dead_locks + s.dead_claims > 0 {
+        let files = match s.dead_claims {
+            0 => format!("{} temporary file(s) and {} lock file(s)", s.temp_files, s.dead_locks),
+            c => format!("{} temporary file(s), {} lock file(s) and {c} claims file(s)", s.temp_files, s.dead_locks),
+        };
         let _ = writeln!(
             o,
-            "left by killed commands in runs.state/: {} temporary file(s) and {} lock file(s) of dead writers (the next `sweep` command that writes the dataset removes them)",
-            s.temp_files, s.dead_locks
+            "left by killed commands in runs.state/: {files} of dead writers (the next `sweep` command that writes the dataset removes them)"
         );
     }
     if !s.set_aside.is_empty() {

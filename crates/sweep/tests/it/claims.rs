@@ -69,8 +69,11 @@ fn a_dead_writers_claims_are_taken_over() {
     let mut ids: Vec<_> = stored.iter().map(|r| r.run_id).collect();
     ids.dedup();
     assert_eq!((stored.len(), ids.len()), (40, 40), "every run once, the dead writer's claimed ones too");
-    // The dead writer's journal and claims are left; the next opener recovers and removes them.
+    // The dead writer's journal and claims are left, `status` says so, and the next opener
+    // recovers and removes them.
     assert!(sweep::dataset::state_files(&dir).unwrap().iter().any(|n| n.starts_with("claims-")), "{state:?}");
+    let (_, text) = status(&out);
+    assert!(text.contains("1 claims file(s) of dead writers"), "{text}");
     let r = ok(&["run", s, "--out", o, "--resume", "--quiet"]);
     assert!(r.contains("removed 1 claims file(s) of dead writers"), "{r}");
     assert!(!sweep::dataset::state_files(&dir).unwrap().iter().any(|n| n.starts_with("claims-")));
