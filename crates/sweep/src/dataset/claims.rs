@@ -61,6 +61,8 @@ struct Inner {
 /// and a writer commits its runs before it removes its claims file.
 struct Parts {
     study_key: String,
+    /// The prefix of this writer's own part names: its runs are in `mine` already.
+    own: String,
     seen: HashSet<String>,
     stored: HashSet<RunId>,
     /// The runs directory's modification time at the last listing.
@@ -79,7 +81,8 @@ impl Claims {
     /// The claims of writer `tag` of dataset `dir` (registered: its writer lock is held), whose
     /// parts are of the study `study_key`; `seen` are the parts read at the open.
     pub fn new(dir: &Path, tag: &str, study_key: &str, seen: HashSet<String>) -> Claims {
-        let parts = Parts { study_key: study_key.to_string(), seen, stored: HashSet::new(), mtime: None };
+        let own = format!("part-{tag}-");
+        let parts = Parts { study_key: study_key.to_string(), own, seen, stored: HashSet::new(), mtime: None };
         let inner =
             Inner { lock: None, own: None, mine: HashSet::new(), others: HashMap::new(), parts, dead: HashSet::new() };
         Claims { dir: dir.to_path_buf(), tag: tag.to_string(), inner: Mutex::new(inner) }
@@ -106,6 +109,18 @@ impl Claims {
         let _ = lock.unlock();
         inner.lock = Some(lock);
         r
+    }
+
+    /// Removes this writer's claims file: call it once every run it claimed is committed, and
+    /// before its writer lock is released (a claims file beside a free lock reads as a dead
+    /// writer's). A writer that fails or is killed leaves its file, and its claims are void.
+    pub fn release(&self) -> Result<(), SweepError> {
+        let mut inner = self.inner.lock().expect("not poisoned");
+        if inner.own.take().is_some() {
+            let p = names::state_dir(&self.dir).join(names::claims(&self.tag));
+            std::fs::remove_file(&p).map_err(SweepError::io(&p))?;
+        }
+        Ok(())
     }
 
     /// Takes `claims.lock`; as no wait is endless, gives up after the dataset lock's timeout
@@ -161,12 +176,10 @@ impl Claims {
         if let Some((tag, _)) = inner.others.iter().find(|(_, t)| !t.finished && t.ids.contains(&id)) {
             return Ok(Claim::Theirs(tag.clone()));
         }
-        if inner.own.is_none() {
-            let p = state.join(names::claims(&self.tag));
-            let f = File::options().append(true).create(true).open(&p).map_err(SweepError::io(&p))?;
-            inner.own = Some(f);
-        }
         let p = state.join(names::claims(&self.tag));
+        if inner.own.is_none() {
+            inner.own = Some(File::options().append(true).create(true).open(&p).map_err(SweepError::io(&p))?);
+        }
         inner.own.as_mut().expect("created above").write_all(&id.0.to_le_bytes()).map_err(SweepError::io(&p))?;
         inner.mine.insert(id);
         Ok(Claim::Mine)
@@ -185,7 +198,7 @@ impl Parts {
         }
         self.mtime = m;
         for p in super::files::parts(dir)? {
-            if self.seen.contains(&p) {
+            if self.seen.contains(&p) || p.starts_with(&self.own) {
                 continue;
             }
             match crate::parquet_io::read_ids(&dir.join(&p), &self.study_key) {
@@ -254,20 +267,6 @@ fn refresh(
         t.read += whole as u64;
     }
     Ok(())
-}
-
-impl Claims {
-    /// Removes this writer's claims file: call it once every run it claimed is committed, and
-    /// before its writer lock is released (a claims file beside a free lock reads as a dead
-    /// writer's). A writer that fails or is killed leaves its file, and its claims are void.
-    pub fn release(&self) -> Result<(), SweepError> {
-        let mut inner = self.inner.lock().expect("not poisoned");
-        if inner.own.take().is_some() {
-            let p = names::state_dir(&self.dir).join(names::claims(&self.tag));
-            std::fs::remove_file(&p).map_err(SweepError::io(&p))?;
-        }
-        Ok(())
-    }
 }
 
 #[cfg(test)]

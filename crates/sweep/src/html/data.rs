@@ -29,8 +29,6 @@ pub struct Shown {
     pub timings: Vec<Timing>,
     /// The boundary table's critical points: (outer axis values by name, searched axis, critical).
     pub boundary: Vec<Critical>,
-    /// Whether the sampled plans have a summary (`summary.parquet` may be rewritten by it).
-    pub summary: Option<String>,
 }
 
 /// Reads the dataset named by `p` (an output directory or its `runs/`); `status` is its status.
@@ -48,7 +46,7 @@ pub fn read(p: &Path, status: DatasetStatus) -> Result<Shown, SweepError> {
     rows.sort_by_key(|r| (r.index, r.run_id));
     let table = out.join("boundary.parquet");
     let boundary = if table.exists() { boundary_points(&table)? } else { Vec::new() };
-    Ok(Shown { out, study, status, rows, timings, boundary, summary: None })
+    Ok(Shown { out, study, status, rows, timings, boundary })
 }
 
 /// The critical points of a boundary table.
